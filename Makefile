@@ -1,0 +1,52 @@
+# The front door. `make demo` and `make test` work on a fresh Debian 12 machine: they
+# install what is missing (make deps) and build first.
+BUILD ?= build
+JOBS ?= $(shell nproc)
+CMAKE_FLAGS ?=
+PYTHON := /usr/bin/python3
+VISMAP := $(BUILD)/vismap
+export VISMAP_DATA ?= $(abspath ../shared/datasets)
+
+.PHONY: all deps configure build test demo bench format lint sanitize reproduce clean
+
+all: build
+
+deps:
+	@bash scripts/install_deps.sh
+
+$(BUILD)/CMakeCache.txt:
+	@bash scripts/install_deps.sh --check || bash scripts/install_deps.sh
+	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_FLAGS)
+
+configure: $(BUILD)/CMakeCache.txt
+
+build: configure
+	cmake --build $(BUILD) -j $(JOBS)
+
+test: build
+	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+demo: build
+	@bash scripts/demo.sh $(VISMAP)
+
+bench: build
+	cmake --build $(BUILD) --target bench
+
+# AddressSanitizer + UndefinedBehaviorSanitizer build of everything, tests run under it.
+sanitize:
+	@bash scripts/install_deps.sh --check || bash scripts/install_deps.sh
+	cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVISMAP_SANITIZE=ON -DVISMAP_BUILD_BENCHMARKS=OFF
+	cmake --build build-sanitize -j $(JOBS)
+	cd build-sanitize && ASAN_OPTIONS=detect_leaks=0 ctest --output-on-failure -j $(JOBS)
+
+format:
+	find pipeline evaluation datasets tests -name '*.cc' -o -name '*.h' | xargs clang-format -i
+
+lint: configure
+	find pipeline evaluation datasets -name '*.cc' ! -name '*_test.cc' | xargs clang-tidy -p $(BUILD) --quiet
+
+reproduce: build
+	@bash scripts/reproduce.sh $(VISMAP)
+
+clean:
+	rm -rf $(BUILD) build-sanitize

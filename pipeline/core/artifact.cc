@@ -1,0 +1,193 @@
+#include "pipeline/core/artifact.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "pipeline/core/errors.h"
+#include "pipeline/core/hash.h"
+
+namespace fs = std::filesystem;
+
+namespace vismap {
+
+Json Manifest::ToJson() const {
+  Json j;
+  j["stage"] = stage;
+  j["format_version"] = format_version;
+  j["config_hash"] = config_hash;
+  j["input_hashes"] = input_hashes;
+  j["counts"] = counts;
+  j["timings_s"] = timings_s;
+  j["tool_version"] = tool_version;
+  j["extra"] = extra;
+  return j;
+}
+
+Manifest Manifest::FromJson(const Json& j, const std::string& source) {
+  Manifest m;
+  try {
+    m.stage = j.at("stage").get<std::string>();
+    m.format_version = j.at("format_version").get<int>();
+    m.config_hash = j.value("config_hash", "");
+    m.input_hashes = j.value("input_hashes", std::map<std::string, std::string>{});
+    m.counts = j.value("counts", std::map<std::string, int64_t>{});
+    m.timings_s = j.value("timings_s", std::map<std::string, double>{});
+    m.tool_version = j.value("tool_version", "");
+    m.extra = j.value("extra", Json::object());
+  } catch (const Json::exception& e) {
+    ThrowInputError(source, 0, std::string("malformed manifest: ") + e.what());
+  }
+  return m;
+}
+
+void AtomicWriteFile(const std::string& path, const std::string& bytes) {
+  const std::string temp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    if (!out) ThrowInputError(path, 0, "cannot write file");
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    out.flush();
+    if (!out) {
+      std::remove(temp.c_str());
+      ThrowInputError(path, 0, "write failed (disk full?)");
+    }
+  }
+  if (std::rename(temp.c_str(), path.c_str()) != 0) {
+    std::remove(temp.c_str());
+    ThrowInputError(path, 0, "cannot rename temporary file into place");
+  }
+}
+
+void WriteJsonFile(const std::string& path, const Json& json) {
+  AtomicWriteFile(path, json.dump(2) + "\n");
+}
+
+void WriteManifest(const std::string& dir, const Manifest& manifest) {
+  WriteJsonFile(dir + "/manifest.json", manifest.ToJson());
+}
+
+Manifest ReadManifest(const std::string& dir, const std::string& expected_stage,
+                      int expected_version) {
+  const std::string path = dir + "/manifest.json";
+  if (!fs::exists(path)) ThrowInputError(path, 0, "missing manifest (run the '" + expected_stage + "' stage first)");
+  const Manifest m = Manifest::FromJson(ReadJsonFile(path), path);
+  if (m.stage != expected_stage)
+    ThrowInputError(path, 0, "is a '" + m.stage + "' artifact, expected '" + expected_stage + "'");
+  if (m.format_version != expected_version)
+    ThrowInputError(path, 0, "format version " + std::to_string(m.format_version) + ", this vismap reads version " +
+                                 std::to_string(expected_version) + " (rerun the stage with --force)");
+  return m;
+}
+
+bool ManifestMatches(const std::string& dir, const Manifest& wanted) {
+  const std::string path = dir + "/manifest.json";
+  if (!fs::exists(path)) return false;
+  try {
+    const Manifest m = Manifest::FromJson(ReadJsonFile(path), path);
+    return m.stage == wanted.stage && m.format_version == wanted.format_version &&
+           m.config_hash == wanted.config_hash && m.input_hashes == wanted.input_hashes;
+  } catch (const InputError&) {
+    return false;
+  }
+}
+
+StagingDir::StagingDir(std::string final_dir) : final_dir_(std::move(final_dir)) {
+  while (final_dir_.size() > 1 && final_dir_.back() == '/') final_dir_.pop_back();
+  temp_dir_ = final_dir_ + ".partial." + std::to_string(::getpid());
+  std::error_code ec;
+  fs::remove_all(temp_dir_, ec);
+  const fs::path parent = fs::path(final_dir_).parent_path();
+  if (!parent.empty()) fs::create_directories(parent, ec);
+  if (!fs::create_directories(temp_dir_, ec) || ec)
+    ThrowInputError(final_dir_, 0, "cannot create output folder (" + ec.message() + ")");
+}
+
+StagingDir::~StagingDir() {
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove_all(temp_dir_, ec);
+  }
+}
+
+void StagingDir::Commit() {
+  std::error_code ec;
+  const std::string old_dir = final_dir_ + ".old." + std::to_string(::getpid());
+  const bool had_old = fs::exists(final_dir_);
+  if (had_old) {
+    fs::rename(final_dir_, old_dir, ec);
+    if (ec) ThrowInputError(final_dir_, 0, "cannot replace existing folder (" + ec.message() + ")");
+  }
+  fs::rename(temp_dir_, final_dir_, ec);
+  if (ec) {
+    if (had_old) fs::rename(old_dir, final_dir_, ec);
+    ThrowInputError(final_dir_, 0, "cannot move output folder into place");
+  }
+  if (had_old) fs::remove_all(old_dir, ec);
+  committed_ = true;
+}
+
+void ByteWriter::PutString(const std::string& s) {
+  Put<uint64_t>(s.size());
+  bytes_ += s;
+}
+
+std::string ByteReader::GetString() {
+  const uint64_t n = Get<uint64_t>();
+  if (n > bytes_.size() - pos_) Truncated();
+  std::string s = bytes_.substr(pos_, n);
+  pos_ += n;
+  return s;
+}
+
+void ByteReader::Truncated() const { ThrowInputError(source_, 0, "truncated binary artifact"); }
+
+std::string ReadFileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) ThrowInputError(path, 0, "cannot open file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+void WriteBinaryArtifact(const std::string& path, const std::string& magic, uint32_t version,
+                         const std::string& payload) {
+  VISMAP_CHECK(magic.size() == 8, "magic must be 8 bytes");
+  ByteWriter w;
+  std::string header = magic;
+  Fnv1a64 h;
+  h.Update(payload);
+  w.Put<uint32_t>(version);
+  w.Put<uint64_t>(payload.size());
+  AtomicWriteFile(path, header + w.bytes() + payload + [&] {
+    ByteWriter tail;
+    tail.Put<uint64_t>(h.Digest());
+    return tail.bytes();
+  }());
+}
+
+std::string ReadBinaryArtifact(const std::string& path, const std::string& magic,
+                               uint32_t expected_version) {
+  const std::string bytes = ReadFileBytes(path);
+  if (bytes.size() < 8 + 4 + 8 + 8) ThrowInputError(path, 0, "too short for a vismap binary artifact");
+  if (bytes.compare(0, 8, magic) != 0) ThrowInputError(path, 0, "wrong magic (expected '" + magic + "')");
+  uint32_t version;
+  uint64_t size;
+  std::memcpy(&version, &bytes[8], 4);
+  std::memcpy(&size, &bytes[12], 8);
+  if (version != expected_version)
+    ThrowInputError(path, 0, "format version " + std::to_string(version) + ", expected " + std::to_string(expected_version));
+  if (size != bytes.size() - 28) ThrowInputError(path, 0, "truncated binary artifact");
+  std::string payload = bytes.substr(20, size);
+  uint64_t checksum;
+  std::memcpy(&checksum, &bytes[20 + size], 8);
+  Fnv1a64 h;
+  h.Update(payload);
+  if (h.Digest() != checksum) ThrowInputError(path, 0, "checksum mismatch (corrupt file)");
+  return payload;
+}
+
+}  // namespace vismap

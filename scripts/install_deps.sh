@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs the Debian packages vismap needs (idempotent). `--check` only reports whether
+# all are present (exit 1 when something is missing).
+set -euo pipefail
+PACKAGES=(
+  build-essential cmake pkg-config
+  libeigen3-dev libopencv-dev libceres-dev libsuitesparse-dev libflann-dev
+  libgeographiclib-dev nlohmann-json3-dev libcli11-dev libbz2-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  clang-format clang-tidy
+  python3-numpy python3-matplotlib
+)
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ "${1:-}" = "--check" ]; then
+  [ ${#missing[@]} -eq 0 ] && exit 0
+  echo "missing Debian packages: ${missing[*]}" >&2
+  exit 1
+fi
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "all ${#PACKAGES[@]} Debian packages are installed"
+  exit 0
+fi
+echo "installing: ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
