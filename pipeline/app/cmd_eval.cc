@@ -1,4 +1,5 @@
 #include "pipeline/app/commands.h"
-namespace vismap::app {
-void RegisterEvalCommand(CLI::App& app) { app.add_subcommand("eval", "Evaluate a trajectory against ground truth"); }
-}
+
+static vismap::app::CommandRegistrar registrar("eval", [](CLI::App& app) {
+  app.add_subcommand("eval", "Evaluate a trajectory against ground truth");
+});

@@ -1,13 +1,27 @@
-// Each subcommand lives in its own cmd_<name>.cc and registers itself on the CLI11 app.
-// To add one: write cmd_<name>.cc with a Register<Name>Command, declare it here, and call it
-// in main.cc. A command's callback throws InputError on bad input; main turns that into one
-// line on stderr and exit code 2.
+// Each subcommand lives in its own cmd_<name>.cc and registers itself with a static
+// CommandRegistrar, so adding a command touches no other file:
+//
+//   static vismap::app::CommandRegistrar reg("eval", [](CLI::App& app) { ... });
+//
+// A command's callback throws InputError on bad input; main turns that into one line on
+// stderr and exit code 2.
 #pragma once
+
+#include <functional>
+#include <map>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
 namespace vismap::app {
 
-void RegisterEvalCommand(CLI::App& app);
+using RegisterFn = std::function<void(CLI::App& app)>;
+
+// Name -> registration function, ordered by name so --help is stable.
+std::map<std::string, RegisterFn>& CommandRegistry();
+
+struct CommandRegistrar {
+  CommandRegistrar(const std::string& name, RegisterFn fn) { CommandRegistry()[name] = std::move(fn); }
+};
 
 }  // namespace vismap::app

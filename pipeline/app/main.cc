@@ -9,6 +9,13 @@
 #include "pipeline/core/log.h"
 #include "pipeline/core/version.h"
 
+namespace vismap::app {
+std::map<std::string, RegisterFn>& CommandRegistry() {
+  static std::map<std::string, RegisterFn> registry;
+  return registry;
+}
+}  // namespace vismap::app
+
 int main(int argc, char** argv) {
   CLI::App app{"vismap: offline stereo visual SLAM reconstruction and trajectory evaluation"};
   app.set_version_flag("--version", std::string("vismap ") + vismap::ToolVersion());
@@ -21,7 +28,7 @@ int main(int argc, char** argv) {
                                : verbose ? vismap::Verbosity::kVerbose : vismap::Verbosity::kNormal);
   });
 
-  vismap::app::RegisterEvalCommand(app);
+  for (auto& [name, register_fn] : vismap::app::CommandRegistry()) register_fn(app);
 
   try {
     app.parse(argc, argv);

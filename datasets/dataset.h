@@ -1,0 +1,69 @@
+// The one interface every dataset reader hands to the pipeline (issue 3 implements it for
+// Rawseeds — real and synthetic — and KITTI). Stages open a dataset from its descriptor JSON
+// and never look at the layout on disk.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "pipeline/core/camera.h"
+#include "pipeline/core/geometry.h"
+
+namespace vismap {
+
+struct StereoCalibration {
+  PinholeCamera left;   // with the dataset's distortion (the pipeline undistorts)
+  PinholeCamera right;
+  Rigid3d right_from_left;  // stereo extrinsic: point_in_right = right_from_left * point_in_left
+  Rigid3d robot_from_left;  // left optical frame in the robot frame (x forward, y left, z up)
+  bool rectified = false;   // true when images are already rectified and undistorted (KITTI)
+};
+
+struct StereoFrameInfo {
+  int index = 0;            // position in the selected sequence, 0-based
+  double timestamp = 0.0;   // seconds
+  std::string left_path;
+  std::string right_path;
+};
+
+// Wheel odometry sample: the robot's planar pose in the odometry frame.
+struct OdometrySample {
+  double timestamp = 0.0;
+  double x = 0.0, y = 0.0, theta = 0.0;
+};
+
+// Counts of what the reader dropped or could not pair, reported in the features manifest.
+struct DatasetReport {
+  int left_images = 0;
+  int right_images = 0;
+  int paired = 0;
+  int unpaired_left = 0;
+  int unpaired_right = 0;
+  int skipped = 0;  // frames skipped by an explicit option (never silently)
+};
+
+class StereoDataset {
+ public:
+  virtual ~StereoDataset() = default;
+  virtual const std::string& name() const = 0;
+  virtual const std::string& descriptor_path() const = 0;
+  virtual const StereoCalibration& calibration() const = 0;
+  virtual const std::vector<StereoFrameInfo>& frames() const = 0;
+  // Loads frame i as 8-bit greyscale; InputError naming the file when unreadable, truncated,
+  // or when left and right differ in size.
+  virtual void LoadFrame(int i, cv::Mat* left, cv::Mat* right) const = 0;
+  // Empty when the dataset has no odometry.
+  virtual const std::vector<OdometrySample>& odometry() const = 0;
+  // Ground truth file and its evaluator format ("rawseeds", "tum", "kitti", ...); empty if none.
+  virtual std::string ground_truth_path() const = 0;
+  virtual std::string ground_truth_format() const = 0;
+  virtual const DatasetReport& report() const = 0;
+};
+
+// Opens the dataset a descriptor JSON names; InputError on any problem.
+std::unique_ptr<StereoDataset> OpenDataset(const std::string& descriptor_path);
+
+}  // namespace vismap
