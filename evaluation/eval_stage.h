@@ -1,0 +1,40 @@
+// The `eval` stage: a trajectory file against a ground-truth file -> eval/ folder with
+// metrics.json, the aligned trajectory, per-sample errors, and the effective configuration.
+// This is what `vismap eval` and `vismap run` call.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "pipeline/core/config.h"
+
+namespace vismap {
+
+struct EvalOptions {
+  std::string est_format = "tum";      // tum | kitti | rawseeds
+  std::string gt_format = "rawseeds";  // rawseeds | tum | kitti | euroc | gps
+  std::string align = "se2";           // se2 | se3 | sim3 | none
+  bool plane_fit = false;              // fit a plane to the estimated centres first (thesis §6.1)
+  double t_start = -1e300;             // evaluate only ground truth inside [t_start, t_end]
+  double t_end = 1e300;
+  double max_gap = 0.0;                // > 0: skip GT times farther than this from an estimate [s]
+  std::string relations_path;          // Rawseeds .relations file for RPE (optional)
+  std::vector<double> rpe_lengths = {100, 200, 300, 400, 500, 600, 700, 800};  // KITTI RPE [m]
+  double est_rate_hz = 10.0;           // KITTI estimate without a times file
+  std::string est_times_path;          // KITTI times.txt for the estimate (optional)
+  double gt_rate_hz = 10.0;            // KITTI ground truth without a times file
+  std::string gt_times_path;
+  int histogram_bins = 20;
+
+  Json ToJson() const;
+  void FromJson(const Json& j, const std::string& source);
+  // Returns false and names the bad field.
+  bool Check(std::string* error) const;
+};
+
+// Runs the evaluation and writes out_dir atomically (nothing is left on error).
+// Returns metrics.json's content. Throws InputError on bad input.
+Json RunEval(const std::string& est_path, const std::string& gt_path, const EvalOptions& options,
+             const std::string& out_dir);
+
+}  // namespace vismap
