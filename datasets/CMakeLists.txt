@@ -1,1 +1,7 @@
-# Filled by its module's issue.
+# Dataset readers (KITTI odometry, the Rawseeds layout) and the synthetic stereo world.
+file(GLOB VISMAP_SYNTH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/synth/*.cc)
+list(FILTER VISMAP_SYNTH_SOURCES EXCLUDE REGEX "_test\\.cc$|_bench\\.cc$")
+vismap_add_library(vismap_datasets
+  SOURCES dataset.cc descriptor.cc kitti_reader.cc rawseeds_reader.cc ${VISMAP_SYNTH_SOURCES}
+  DEPS vismap_core ${OpenCV_LIBS})
+target_include_directories(vismap_datasets PUBLIC ${OpenCV_INCLUDE_DIRS})

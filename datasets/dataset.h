@@ -3,6 +3,7 @@
 // and never look at the layout on disk.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -61,9 +62,31 @@ class StereoDataset {
   virtual std::string ground_truth_path() const = 0;
   virtual std::string ground_truth_format() const = 0;
   virtual const DatasetReport& report() const = 0;
+
+  // KITTI-style ground truth has no timestamps: a times file, or else a rate (EvalOptions
+  // gt_times_path / gt_rate_hz). Empty / 0 for formats that carry their own times.
+  virtual std::string ground_truth_times_path() const { return ""; }
+  virtual double ground_truth_rate_hz() const { return 0.0; }
+  // The point of the robot the ground truth describes, in the robot frame (RAWSEEDS.md [U]:
+  // not stated for Bicocca; descriptor key ground_truth.robot_from_gt, default identity).
+  virtual const Rigid3d& robot_from_ground_truth() const = 0;
+  // The selected segment's name ("" = all frames).
+  virtual const std::string& segment() const = 0;
+  // Further files the descriptor names ("extra_files": e.g. the synthetic world's
+  // "camera_poses_tum" (6-D TUM ground truth of the left camera), "floorplan", "world"),
+  // resolved to paths.
+  virtual const std::map<std::string, std::string>& extra_files() const = 0;
 };
 
-// Opens the dataset a descriptor JSON names; InputError on any problem.
-std::unique_ptr<StereoDataset> OpenDataset(const std::string& descriptor_path);
+// Opens the dataset a descriptor JSON names; InputError on any problem. `segment` selects a
+// named entry of the descriptor's "segments" (overriding its "segment" key); "" = the default.
+std::unique_ptr<StereoDataset> OpenDataset(const std::string& descriptor_path,
+                                           const std::string& segment = "");
+
+// The odometry pose of the left camera: odom_from_robot(x, y, theta) * robot_from_left.
+Rigid3d OdomFromLeft(const OdometrySample& sample, const StereoCalibration& calibration);
+// Linear interpolation (theta along the shorter arc) at time t; clamps outside the samples.
+// VISMAP_CHECK: `odometry` not empty.
+OdometrySample InterpolateOdometry(const std::vector<OdometrySample>& odometry, double t);
 
 }  // namespace vismap
