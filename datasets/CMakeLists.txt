@@ -5,3 +5,5 @@ vismap_add_library(vismap_datasets
   SOURCES dataset.cc descriptor.cc kitti_reader.cc rawseeds_reader.cc ${VISMAP_SYNTH_SOURCES}
   DEPS vismap_core ${OpenCV_LIBS})
 target_include_directories(vismap_datasets PUBLIC ${OpenCV_INCLUDE_DIRS})
+
+vismap_add_benchmark(datasets_synth_bench SOURCES synth/synth_bench.cc DEPS vismap_datasets Threads::Threads)
