@@ -138,9 +138,8 @@ cv::Mat Render(const World& world, const CameraRays& rays, const Rigid3d& world_
       auto plane_value = [&](bool is_floor) {
         const double s = is_floor ? cz / yn : (wall_h - cz) / -yn;
         const double px = c.x() + s * d.x(), py = c.y() + s * d.y();
-        const double small = s * sigma * std::sqrt(ray_norm2);
-        const double big = s * sigma * ray_norm2 / std::abs(yn);
-        const double footprint = std::max(small, 0.5 * big);
+        // The footprint's long side, halved (the short side s sigma |ray| is always smaller here).
+        const double footprint = 0.5 * s * sigma * ray_norm2 / std::abs(yn);
         return (is_floor ? world.floor : world.ceiling).Sample(px - floor_u0, py - floor_v0, footprint);
       };
       double value;

@@ -94,9 +94,9 @@ inline float FastLog2(float x) {
 
 inline float TexturePyramid::Bilinear(const Level& m, float u, float v) const {
   const float x = u * m.inv_texel - 0.5f, y = v * m.inv_texel - 0.5f;
-  const float fx = std::floor(x), fy = std::floor(y);
-  const float ax = x - fx, ay = y - fy;
-  int x0 = static_cast<int>(fx), y0 = static_cast<int>(fy);
+  // floor() without a libm call (baseline x86-64 has no SSE4.1 round): coordinates > -4096.
+  int x0 = static_cast<int>(x + 4096.0f) - 4096, y0 = static_cast<int>(y + 4096.0f) - 4096;
+  const float ax = x - static_cast<float>(x0), ay = y - static_cast<float>(y0);
   int x1 = x0 + 1, y1 = y0 + 1;
   x0 = std::clamp(x0, 0, m.max_x);
   x1 = std::clamp(x1, 0, m.max_x);

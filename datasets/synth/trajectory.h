@@ -65,8 +65,8 @@ struct OdometryErrorModel {
   double wheel_base_m = 0.5;
   double scale_right = 0.004;       // relative scale error of the right wheel
   double scale_left = 0.003;        // of the left wheel (their difference turns the heading)
-  double scale_walk_per_sqrt_m = 0.0005;  // random walk of both scale errors
-  double noise_per_sqrt_m = 0.002;  // white noise of each wheel's distance [m/sqrt(m)]
+  double scale_walk_per_sqrt_m = 0.00002;  // random walk of each scale error [1/sqrt(m)]
+  double noise_per_sqrt_m = 0.001;  // white noise of each wheel's distance [m/sqrt(m)]
   double tick_m = 0.0001;           // metres per encoder tick
 
   Json ToJson() const;
