@@ -202,6 +202,19 @@ void DrawMarker(cv::Mat wall, int x, int y, int square, int wall_index, double t
     for (int i = 1; i <= 2; ++i) markers->push_back({wall_index, (x + i * square) * texel, (y + j * square) * texel});
 }
 
+// Splatter of small dots over a stretch of paint: corners and small blobs everywhere.
+void DrawSpeckles(cv::Mat roi, double texel, double per_square_metre, Rng* rng) {
+  if (roi.empty()) return;
+  const int n = static_cast<int>(per_square_metre * roi.cols * roi.rows * texel * texel);
+  for (int i = 0; i < n; ++i) {
+    const cv::Point c(rng->Int(0, roi.cols - 1), rng->Int(0, roi.rows - 1));
+    const int r = std::max(1, static_cast<int>(rng->Uniform(0.004, 0.02) / texel));
+    const int value = rng->Uniform() < 0.5 ? rng->Int(20, 100) : rng->Int(200, 255);
+    if (rng->Uniform() < 0.5) cv::circle(roi, c, r, cv::Scalar(value), cv::FILLED, cv::LINE_AA);
+    else cv::rectangle(roi, cv::Rect(c.x, c.y, 2 * r, r + rng->Int(0, 2 * r)), cv::Scalar(value), cv::FILLED);
+  }
+}
+
 }  // namespace
 
 TexturePyramid MakeWallTexture(const WallTextureRequest& request, double texel, Rng* rng,
@@ -213,21 +226,26 @@ TexturePyramid MakeWallTexture(const WallTextureRequest& request, double texel, 
     const size_t i = std::min(request.style_per_half_metre.size() - 1, static_cast<size_t>(std::max(0.0, u / 0.5)));
     return request.style_per_half_metre[i];
   };
-  // Paint: per-style contrast of low-frequency and fine noise.
+  // Paint: per-style contrast of low-frequency, mid-frequency and fine noise.
   const cv::Mat low = FractalNoise(cv::Size(w, h), 0.8 / texel, rng);
+  const cv::Mat mid = FractalNoise(cv::Size(w, h), 0.06 / texel, rng);
   const cv::Mat fine = NoiseOctave(cv::Size(w, h), 2.0, rng);
   cv::Mat paint(h, w, CV_8U);
   const double base = rng->Uniform(165, 205);
   for (int x = 0; x < w; ++x) {
     const WallStyle style = style_at(x * texel);
     const double low_amp = style == WallStyle::kRich ? 25 : style == WallStyle::kWeak ? 5 : style == WallStyle::kBrick ? 10 : 0.0;
+    const double mid_amp = style == WallStyle::kRich ? 30 : style == WallStyle::kBrick ? 8 : 0.0;
     const double fine_amp = style == WallStyle::kRich ? 10 : style == WallStyle::kWhite ? 1.0 : 2.5;
     const double level = style == WallStyle::kWhite ? 236 : base;
     for (int y = 0; y < h; ++y) {
-      const double value = level + low_amp * low.at<float>(y, x) + fine_amp * fine.at<float>(y, x);
+      const double value = level + low_amp * low.at<float>(y, x) + mid_amp * mid.at<float>(y, x) + fine_amp * fine.at<float>(y, x);
       paint.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(value);
     }
   }
+  // Speckles on the rich stretches.
+  for (double u = 0; u < request.length; u += 0.5)
+    if (style_at(u) == WallStyle::kRich) DrawSpeckles(Clip(paint, cv::Rect(static_cast<int>(u / texel), 0, static_cast<int>(0.5 / texel), h)), texel, 40.0, rng);
   // Items along the wall: brick stretches, posters, doors, signs, markers.
   double next_door = rng->Uniform(1.0, 4.0);
   double next_marker = request.markers ? rng->Uniform(0.3, 1.5) : 1e300;
@@ -240,16 +258,19 @@ TexturePyramid MakeWallTexture(const WallTextureRequest& request, double texel, 
     const int x = static_cast<int>(u / texel);
     if (u >= next_door && u + 1.2 < request.length && style != WallStyle::kBrick) {
       DrawDoor(paint, x, texel, rng);
-      next_door = u + (style == WallStyle::kWeak ? rng->Uniform(7, 12) : rng->Uniform(3, 8));
+      next_door = u + (style == WallStyle::kWeak ? rng->Uniform(7, 12) : rng->Uniform(5, 10));
       u += 1.3;
       continue;
     }
     if (u >= next_marker && u + 0.5 < request.length && style == WallStyle::kRich) {
-      const int square = static_cast<int>(std::lround(0.10 / texel));
+      const int square = static_cast<int>(std::lround(rng->Uniform(0.08, 0.12) / texel));
       const int y = static_cast<int>(std::lround(rng->Uniform(1.5, 2.0) / texel));  // from the top
       DrawMarker(paint, x + square, y, square, request.wall_index, texel, markers);
-      next_marker = u + rng->Uniform(0.8, 1.8);
-      u += 0.6;
+      // A unique label under the board, so that boards differ beyond their corners.
+      cv::putText(paint, RandomWord(rng, 4), cv::Point(x + square / 2, y + 4 * square + static_cast<int>(0.05 / texel)),
+                  cv::FONT_HERSHEY_SIMPLEX, 0.05 / texel / 22.0, cv::Scalar(15), std::max(1, static_cast<int>(0.006 / texel)), cv::LINE_AA);
+      next_marker = u + rng->Uniform(1.2, 2.5);
+      u += 0.65;
       continue;
     }
     if (style == WallStyle::kBrick) {
@@ -270,16 +291,16 @@ TexturePyramid MakeWallTexture(const WallTextureRequest& request, double texel, 
     }
     // Rich: posters of several sizes at several heights, dense but not wall to wall.
     const double pw = std::min(request.length - u - 0.05, rng->Uniform(0.25, 1.1));
-    const double ph = rng->Uniform(0.3, 1.1);
+    const double ph = rng->Uniform(0.35, 1.3);
     const double top = rng->Uniform(0.35, std::max(0.36, request.height - 0.3 - ph - 0.4));
     if (pw > 0.1) DrawPoster(Clip(paint, cv::Rect(x, static_cast<int>(top / texel), static_cast<int>(pw / texel), static_cast<int>(ph / texel))), texel, rng);
-    if (rng->Uniform() < 0.4) {  // a second, lower item under it
+    if (rng->Uniform() < 0.7) {  // a second, lower item under it
       const double ph2 = rng->Uniform(0.2, 0.5), pw2 = std::min(pw, rng->Uniform(0.2, 0.6));
       const double top2 = top + ph + rng->Uniform(0.1, 0.3);
       if (top2 + ph2 < request.height - 0.15 && pw2 > 0.1)
         DrawPoster(Clip(paint, cv::Rect(x, static_cast<int>(top2 / texel), static_cast<int>(pw2 / texel), static_cast<int>(ph2 / texel))), texel, rng);
     }
-    u += pw + rng->Uniform(0.1, 0.6);
+    u += pw + rng->Uniform(0.05, 0.35);
   }
   // Baseboard: a dark band along the floor.
   paint(cv::Rect(0, h - static_cast<int>(0.08 / texel), w, static_cast<int>(0.08 / texel))).setTo(rng->Int(40, 80));
