@@ -1,7 +1,9 @@
 // The KITTI reader on the real 51-frame slice of sequence 01, through the committed descriptor.
+#include <filesystem>
 #include <fstream>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "datasets/dataset.h"
 #include "pipeline/core/errors.h"
@@ -55,6 +57,42 @@ TEST(KittiReader, NamedSegmentSelectsFrameRange) {
   EXPECT_EQ(dataset->segment(), "first_half");
   EXPECT_EQ(dataset->frames().back().index, 25);
   EXPECT_THROW(OpenDataset(kDescriptor, "no_such_segment"), InputError);
+}
+
+// A two-frame KITTI sequence made here, broken one way at a time.
+std::string KittiError(const std::string& name, const std::string& calib, const std::string& times,
+                       const std::string& poses) {
+  const std::string dir = ::vismap::testing::ScratchDir(name);
+  for (const char* cam : {"image_0", "image_1"}) {
+    std::filesystem::create_directories(dir + "/" + cam);
+    for (const char* frame : {"000000.png", "000001.png"})
+      cv::imwrite(dir + "/" + cam + "/" + frame, cv::Mat(10, 20, CV_8UC1, cv::Scalar(7)));
+  }
+  std::ofstream(dir + "/calib.txt") << calib;
+  if (!times.empty()) std::ofstream(dir + "/times.txt") << times;
+  if (!poses.empty()) std::ofstream(dir + "/poses.txt") << poses;
+  std::ofstream(dir + "/d.json") << R"({"reader": "kitti", "root": "."})";
+  try {
+    const auto dataset = OpenDataset(dir + "/d.json");
+    return "opened " + std::to_string(dataset->frames().size()) + " frames";
+  } catch (const InputError& e) {
+    return e.what();
+  }
+}
+
+TEST(KittiReader, BadInputNamesFileAndLine) {
+  const std::string p0 = "P0: 100 0 10 0 0 100 5 0 0 0 1 0\n";
+  const std::string p1 = "P1: 100 0 10 -50 0 100 5 0 0 0 1 0\n";
+  const std::string pose = "1 0 0 0 0 1 0 0 0 0 1 0\n";
+  EXPECT_EQ(KittiError("kitti_ok", p0 + p1, "0.0\n0.1\n", pose + pose), "opened 2 frames");
+  EXPECT_NE(KittiError("kitti_no_p1", p0, "", "").find("calib.txt: missing P1"), std::string::npos);
+  EXPECT_NE(KittiError("kitti_bad_calib", p0 + "P1: 100 0 x\n", "", "").find("calib.txt:2: not a number in P1"), std::string::npos)
+      << KittiError("kitti_bad_calib", p0 + "P1: 100 0 x\n", "", "");
+  EXPECT_NE(KittiError("kitti_times", p0 + p1, "0.1\n0.0\n", "").find("times.txt:2: timestamps not strictly increasing"), std::string::npos);
+  EXPECT_NE(KittiError("kitti_nan", p0 + p1, "", pose + "1 0 0 nan 0 1 0 0 0 0 1 0\n").find("poses.txt:2: column 4 is not finite"), std::string::npos)
+      << KittiError("kitti_nan", p0 + p1, "", pose + "1 0 0 nan 0 1 0 0 0 0 1 0\n");
+  EXPECT_NE(KittiError("kitti_short", p0 + p1, "", pose).find("poses.txt: has 1 poses for 2 frames"), std::string::npos);
+  EXPECT_NE(KittiError("kitti_flipped", p0 + "P1: 100 0 10 50 0 100 5 0 0 0 1 0\n", "", "").find("baseline <= 0"), std::string::npos);
 }
 
 }  // namespace

@@ -59,53 +59,37 @@ FloorPlan::FloorPlan(const std::vector<Rect>& free_rects, double cell) : cell_(c
 void FloorPlan::ExtractWalls() {
   vertical_edge_wall_.assign(static_cast<size_t>(nx_ + 1) * ny_, -1);
   horizontal_edge_wall_.assign(static_cast<size_t>(nx_) * (ny_ + 1), -1);
-  // Vertical walls (x = const): runs of edges with the same free side.
-  for (int ix = 0; ix <= nx_; ++ix) {
-    int current = -1, current_side = 0;
-    for (int iy = 0; iy < ny_; ++iy) {
-      const bool left = FreeCell(ix - 1, iy), right = FreeCell(ix, iy);
-      const int side = left == right ? 0 : (right ? 1 : -1);
-      if (side == 0) {
-        current = -1;
-        current_side = 0;
-        continue;
+  // axis 0: walls x = const between cells (line - 1, i) and (line, i); axis 1: y = const.
+  for (int axis = 0; axis < 2; ++axis) {
+    const int lines = axis == 0 ? nx_ : ny_, cells = axis == 0 ? ny_ : nx_;
+    const double line_origin = axis == 0 ? origin_.x() : origin_.y();
+    const double cell_origin = axis == 0 ? origin_.y() : origin_.x();
+    for (int line = 0; line <= lines; ++line) {
+      int current = -1, current_side = 0;
+      for (int i = 0; i < cells; ++i) {
+        const bool before = axis == 0 ? FreeCell(line - 1, i) : FreeCell(i, line - 1);
+        const bool after = axis == 0 ? FreeCell(line, i) : FreeCell(i, line);
+        // Runs of boundary edges with the free space on the same side form one wall.
+        const int side = before == after ? 0 : (after ? 1 : -1);
+        if (side == 0) {
+          current = -1;
+          current_side = 0;
+          continue;
+        }
+        if (side != current_side) {
+          WallSegment w;
+          w.axis = axis;
+          w.coord = line_origin + line * cell_;
+          w.from = cell_origin + i * cell_;
+          w.normal_sign = side;
+          walls_.push_back(w);
+          current = static_cast<int>(walls_.size()) - 1;
+          current_side = side;
+        }
+        walls_[current].to = cell_origin + (i + 1) * cell_;
+        if (axis == 0) vertical_edge_wall_[static_cast<size_t>(i) * (nx_ + 1) + line] = current;
+        else horizontal_edge_wall_[static_cast<size_t>(line) * nx_ + i] = current;
       }
-      if (side != current_side) {
-        WallSegment w;
-        w.axis = 0;
-        w.coord = origin_.x() + ix * cell_;
-        w.from = origin_.y() + iy * cell_;
-        w.normal_sign = side;
-        walls_.push_back(w);
-        current = static_cast<int>(walls_.size()) - 1;
-        current_side = side;
-      }
-      walls_[current].to = origin_.y() + (iy + 1) * cell_;
-      vertical_edge_wall_[static_cast<size_t>(iy) * (nx_ + 1) + ix] = current;
-    }
-  }
-  for (int iy = 0; iy <= ny_; ++iy) {
-    int current = -1, current_side = 0;
-    for (int ix = 0; ix < nx_; ++ix) {
-      const bool below = FreeCell(ix, iy - 1), above = FreeCell(ix, iy);
-      const int side = below == above ? 0 : (above ? 1 : -1);
-      if (side == 0) {
-        current = -1;
-        current_side = 0;
-        continue;
-      }
-      if (side != current_side) {
-        WallSegment w;
-        w.axis = 1;
-        w.coord = origin_.y() + iy * cell_;
-        w.from = origin_.x() + ix * cell_;
-        w.normal_sign = side;
-        walls_.push_back(w);
-        current = static_cast<int>(walls_.size()) - 1;
-        current_side = side;
-      }
-      walls_[current].to = origin_.x() + (ix + 1) * cell_;
-      horizontal_edge_wall_[static_cast<size_t>(iy) * nx_ + ix] = current;
     }
   }
 }
