@@ -25,6 +25,7 @@ struct EvalOptions {
   double gt_rate_hz = 10.0;            // KITTI ground truth without a times file
   std::string gt_times_path;
   int histogram_bins = 20;
+  double length_max_gap_s = 30.0;      // a longer time gap between matches splits the length sum
 
   Json ToJson() const;
   void FromJson(const Json& j, const std::string& source);

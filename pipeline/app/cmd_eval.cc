@@ -1,5 +1,79 @@
-#include "pipeline/app/commands.h"
+// vismap eval: one trajectory against ground truth (evaluation/eval_stage.h).
+#include <cstdio>
+#include <memory>
 
-static vismap::app::CommandRegistrar registrar("eval", [](CLI::App& app) {
-  app.add_subcommand("eval", "Evaluate a trajectory against ground truth");
-});
+#include "evaluation/eval_stage.h"
+#include "pipeline/app/commands.h"
+#include "pipeline/core/config.h"
+#include "pipeline/core/errors.h"
+#include "pipeline/core/log.h"
+
+namespace vismap::app {
+namespace {
+
+struct EvalArgs {
+  std::string est, gt, out, config;
+  std::string est_format, gt_format, align;
+  bool plane_fit = false;
+  double t_start = 0, t_end = 0, max_gap = 0;
+  std::string relations, est_times, gt_times;
+  double est_rate = 0, gt_rate = 0;
+  std::vector<double> rpe_lengths;
+};
+
+void Register(CLI::App& app) {
+  auto args = std::make_shared<EvalArgs>();
+  CLI::App* sub = app.add_subcommand("eval", "Evaluate a trajectory against ground truth (ATE, RPE, lengths)");
+  sub->add_option("--est", args->est, "Estimated trajectory file")->required();
+  sub->add_option("--est-format", args->est_format, "tum | kitti | rawseeds (default tum)");
+  sub->add_option("--gt", args->gt, "Ground-truth file")->required();
+  sub->add_option("--gt-format", args->gt_format, "rawseeds | tum | kitti | euroc | gps (default rawseeds)");
+  sub->add_option("--align", args->align, "se2 | se3 | sim3 | none (default se2, as the Rawseeds toolkit)");
+  sub->add_flag("--plane-fit", args->plane_fit, "Fit a plane to the estimated centres and evaluate in it (thesis 6.1)");
+  auto* ts = sub->add_option("--t-start", args->t_start, "Evaluate ground truth from this time [s]");
+  auto* te = sub->add_option("--t-end", args->t_end, "Evaluate ground truth up to this time [s]");
+  auto* mg = sub->add_option("--max-gap", args->max_gap, "Skip GT times whose bracketing estimates are further apart [s]");
+  sub->add_option("--relations", args->relations, "Rawseeds .relations file for the RPE");
+  sub->add_option("--rpe-lengths", args->rpe_lengths, "Segment lengths of the per-distance RPE [m] (default 100..800)");
+  sub->add_option("--est-times", args->est_times, "KITTI estimate: times file");
+  auto* er = sub->add_option("--est-rate", args->est_rate, "KITTI estimate without times: rate [Hz] (default 10)");
+  sub->add_option("--gt-times", args->gt_times, "KITTI ground truth: times file");
+  auto* gr = sub->add_option("--gt-rate", args->gt_rate, "KITTI ground truth without times: rate [Hz] (default 10)");
+  sub->add_option("--config", args->config, "JSON file of evaluation options (flags override it)");
+  sub->add_option("--out", args->out, "Output folder (metrics.json, errors.csv, aligned_estimate.tum)")->required();
+  sub->callback([args, ts, te, mg, er, gr] {
+    EvalOptions o;
+    if (!args->config.empty()) o.FromJson(ReadJsonFile(args->config), args->config);
+    if (!args->est_format.empty()) o.est_format = args->est_format;
+    if (!args->gt_format.empty()) o.gt_format = args->gt_format;
+    if (!args->align.empty()) o.align = args->align;
+    if (args->plane_fit) o.plane_fit = true;
+    if (ts->count()) o.t_start = args->t_start;
+    if (te->count()) o.t_end = args->t_end;
+    if (mg->count()) o.max_gap = args->max_gap;
+    if (!args->relations.empty()) o.relations_path = args->relations;
+    if (!args->rpe_lengths.empty()) o.rpe_lengths = args->rpe_lengths;
+    if (!args->est_times.empty()) o.est_times_path = args->est_times;
+    if (er->count()) o.est_rate_hz = args->est_rate;
+    if (!args->gt_times.empty()) o.gt_times_path = args->gt_times;
+    if (gr->count()) o.gt_rate_hz = args->gt_rate;
+    const Json m = RunEval(args->est, args->gt, o, args->out);
+    if (GetVerbosity() != Verbosity::kQuiet) {
+      std::printf("matched %d  ATE mean %.4f  std %.4f  rmse %.4f  median %.4f  max %.4f  [m]\n",
+                  m["matched"].get<int>(), m["ate"]["mean"].get<double>(), m["ate"]["std"].get<double>(),
+                  m["ate"]["rmse"].get<double>(), m["ate"]["median"].get<double>(), m["ate"]["max"].get<double>());
+      std::printf("length gt %.2f  est %.2f  [m]   alignment %s scale %.5f\n", m["length"]["gt"].get<double>(),
+                  m["length"]["est"].get<double>(), o.align.c_str(), m["alignment"]["scale"].get<double>());
+      if (m["rpe"].contains("relations"))
+        std::printf("RPE relations: %d pairs  trans RMS %.4f m  heading RMS %.3f deg\n",
+                    m["rpe"]["relations"]["pairs"].get<int>(), m["rpe"]["relations"]["trans_rms_m"].get<double>(),
+                    m["rpe"]["relations"]["rot_rms_deg"].get<double>());
+      std::printf("wrote %s/metrics.json\n", args->out.c_str());
+    }
+  });
+}
+
+CommandRegistrar registrar("eval", Register);
+
+}  // namespace
+}  // namespace vismap::app

@@ -26,6 +26,11 @@ void JsonFields::Fail(const std::string& key, const std::string& what) const {
 
 bool JsonFields::Has(const char* key) const { return object_.contains(key); }
 
+bool JsonFields::IsNull(const char* key) {
+  const Json* j = Find(key);
+  return j && j->is_null();
+}
+
 const Json* JsonFields::Find(const char* key) {
   used_.insert(key);
   auto it = object_.find(key);

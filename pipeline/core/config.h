@@ -34,6 +34,8 @@ class JsonFields {
   // Nested object: returns a JsonFields for it (an empty object when absent).
   JsonFields Object(const char* key);
   bool Has(const char* key) const;
+  // True when the key is present and null (it is then counted as read).
+  bool IsNull(const char* key);
   // Throws InputError naming the first key that was never read.
   void Finish() const;
 

@@ -1,0 +1,195 @@
+#include "evaluation/eval_stage.h"
+
+#include <cstdio>
+#include <filesystem>
+
+#include "evaluation/evaluate.h"
+#include "evaluation/trajectory_io.h"
+#include "pipeline/core/artifact.h"
+#include "pipeline/core/errors.h"
+#include "pipeline/core/hash.h"
+#include "pipeline/core/log.h"
+#include "pipeline/core/version.h"
+
+namespace vismap {
+
+static constexpr int kEvalFormatVersion = 1;
+
+Json EvalOptions::ToJson() const {
+  Json j;
+  j["est_format"] = est_format;
+  j["gt_format"] = gt_format;
+  j["align"] = align;
+  j["plane_fit"] = plane_fit;
+  // Open bounds are written as null (JSON has no infinity).
+  j["t_start"] = t_start > -1e299 ? Json(t_start) : Json(nullptr);
+  j["t_end"] = t_end < 1e299 ? Json(t_end) : Json(nullptr);
+  j["max_gap"] = max_gap;
+  j["relations_path"] = relations_path;
+  j["rpe_lengths"] = rpe_lengths;
+  j["est_rate_hz"] = est_rate_hz;
+  j["est_times_path"] = est_times_path;
+  j["gt_rate_hz"] = gt_rate_hz;
+  j["gt_times_path"] = gt_times_path;
+  j["histogram_bins"] = histogram_bins;
+  j["length_max_gap_s"] = length_max_gap_s;
+  return j;
+}
+
+void EvalOptions::FromJson(const Json& j, const std::string& source) {
+  JsonFields f(j, source);
+  f.ReadChoice("est_format", {"tum", "kitti", "rawseeds"}, &est_format);
+  f.ReadChoice("gt_format", {"rawseeds", "tum", "kitti", "euroc", "gps"}, &gt_format);
+  f.ReadChoice("align", {"se2", "se3", "sim3", "none"}, &align);
+  f.Read("plane_fit", &plane_fit);
+  for (auto [key, value] : {std::pair<const char*, double*>{"t_start", &t_start}, {"t_end", &t_end}}) {
+    if (!f.IsNull(key)) f.Read(key, value);  // null means an open bound
+  }
+  f.Read("max_gap", &max_gap);
+  f.Read("relations_path", &relations_path);
+  f.Read("rpe_lengths", &rpe_lengths);
+  f.Read("est_rate_hz", &est_rate_hz);
+  f.Read("est_times_path", &est_times_path);
+  f.Read("gt_rate_hz", &gt_rate_hz);
+  f.Read("gt_times_path", &gt_times_path);
+  f.Read("histogram_bins", &histogram_bins);
+  f.Read("length_max_gap_s", &length_max_gap_s);
+  f.Finish();
+}
+
+bool EvalOptions::Check(std::string* error) const {
+  auto fail = [&](const std::string& what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!(t_end > t_start)) return fail("t_end must be later than t_start");
+  if (max_gap < 0) return fail("max_gap must be >= 0");
+  if (!(length_max_gap_s > 0)) return fail("length_max_gap_s must be > 0");
+  if (histogram_bins < 1 || histogram_bins > 10000) return fail("histogram_bins must be in 1..10000");
+  for (double l : rpe_lengths)
+    if (!(l > 0)) return fail("rpe_lengths must be positive");
+  if (!(est_rate_hz > 0) || !(gt_rate_hz > 0)) return fail("rates must be positive");
+  return true;
+}
+
+static Json SimToJson(const Sim3d& s, const std::string& mode) {
+  const Eigen::Matrix3d r = s.rotation.toRotationMatrix();
+  Json rot = Json::array();
+  for (int i = 0; i < 3; ++i) rot.push_back({r(i, 0), r(i, 1), r(i, 2)});
+  return Json{{"mode", mode},
+              {"scale", s.scale},
+              {"rotation", rot},
+              {"translation", {s.translation.x(), s.translation.y(), s.translation.z()}},
+              {"yaw_deg", std::atan2(r(1, 0), r(0, 0)) * 180.0 / M_PI},
+              {"rotation_angle_deg", RotationAngle(r) * 180.0 / M_PI}};
+}
+
+static Json MetricsJson(const EvaluationResult& r, const EvalOptions& o, const std::string& est_path,
+                        const std::string& gt_path) {
+  Json m;
+  m["ate"] = ToJson(r.ate);
+  m["matched"] = r.association.matches.size();
+  m["gt_in_window"] = r.association.gt_in_window;
+  m["gt_outside_estimate_span"] = r.association.outside_span;
+  m["gt_skipped_by_gap"] = r.association.skipped_by_gap;
+  m["length"] = {{"gt", r.length_gt}, {"est", r.length_est},
+                 {"ratio", r.length_gt > 0 ? r.length_est / r.length_gt : 0.0},
+                 {"stretches", r.length_stretches}};
+  m["planarity"] = r.plane ? Json(r.plane->mean_squared_distance) : Json(nullptr);
+  if (r.plane) {
+    m["plane"] = {{"normal", {r.plane->normal.x(), r.plane->normal.y(), r.plane->normal.z()}},
+                  {"mean_squared_distance", r.plane->mean_squared_distance},
+                  {"rms_distance", r.plane->rms_distance},
+                  {"max_distance", r.plane->max_distance}};
+  }
+  m["alignment"] = SimToJson(r.gt_from_est, o.align);
+  const auto& mt = r.association.matches;
+  m["time_span"] = {{"matched", {mt.front().gt.t, mt.back().gt.t}}};
+  Json rpe = Json::object();
+  if (r.relation_rpe) {
+    const auto& q = *r.relation_rpe;
+    rpe["relations"] = {{"pairs", q.pairs},         {"skipped", q.skipped},
+                        {"trans_rms_m", q.trans_rms}, {"trans_mean_m", q.trans_mean},
+                        {"rot_rms_deg", q.rot_rms_deg}, {"rot_mean_deg", q.rot_mean_deg}};
+  }
+  if (r.kitti_rpe) {
+    Json segs = Json::array();
+    for (const auto& s : r.kitti_rpe->segments)
+      segs.push_back({{"length_m", s.length}, {"count", s.count}, {"trans_pct", s.trans_pct},
+                      {"rot_deg_per_m", s.rot_deg_per_m}});
+    rpe["per_distance"] = {{"segments", segs}, {"count", r.kitti_rpe->count},
+                           {"trans_pct", r.kitti_rpe->trans_pct}, {"rot_deg_per_m", r.kitti_rpe->rot_deg_per_m}};
+  }
+  m["rpe"] = rpe;
+  m["histogram"] = {{"edges", r.histogram.edges}, {"counts", r.histogram.counts}};
+  m["inputs"] = {{"estimate", est_path}, {"ground_truth", gt_path}, {"est_format", o.est_format},
+                 {"gt_format", o.gt_format}};
+  m["notes"] = r.notes;
+  return m;
+}
+
+static std::string ErrorsCsv(const EvaluationResult& r) {
+  std::string out = "t,gt_x,gt_y,gt_z,est_x,est_y,est_z,error\n";
+  char line[256];
+  for (size_t i = 0; i < r.association.matches.size(); ++i) {
+    const Match& m = r.association.matches[i];
+    std::snprintf(line, sizeof(line), "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", m.gt.t, m.gt.position.x(),
+                  m.gt.position.y(), m.gt.position.z(), m.est.position.x(), m.est.position.y(), m.est.position.z(),
+                  r.errors[i]);
+    out += line;
+  }
+  return out;
+}
+
+Json RunEval(const std::string& est_path, const std::string& gt_path, const EvalOptions& options,
+             const std::string& out_dir) {
+  std::string error;
+  if (!options.Check(&error)) throw InputError("eval options: " + error);
+  CheckTrajectoryFormat(options.est_format, "--est-format", false);
+  CheckTrajectoryFormat(options.gt_format, "--gt-format", true);
+  Stopwatch total;
+
+  TrajectoryReadOptions est_read{options.est_format, options.est_times_path, options.est_rate_hz};
+  TrajectoryReadOptions gt_read{options.gt_format, options.gt_times_path, options.gt_rate_hz};
+  const Trajectory est = ReadTrajectory(est_path, est_read);
+  const Trajectory gt = ReadTrajectory(gt_path, gt_read);
+  std::vector<Relation> relations;
+  if (!options.relations_path.empty()) relations = ReadRelations(options.relations_path);
+  const double read_s = total.Seconds();
+
+  EvaluateOptions eo;
+  eo.align = ParseAlignmentMode(options.align);
+  eo.plane_fit = options.plane_fit;
+  eo.association = {options.t_start, options.t_end, options.max_gap};
+  eo.rpe_lengths = options.rpe_lengths;
+  eo.histogram_bins = options.histogram_bins;
+  eo.length_max_gap_s = options.length_max_gap_s;
+  Stopwatch compute;
+  const EvaluationResult result = Evaluate(est, gt, eo, options.relations_path.empty() ? nullptr : &relations);
+  const double compute_s = compute.Seconds();
+
+  Json metrics = MetricsJson(result, options, est_path, gt_path);
+  StagingDir stage(out_dir);
+  WriteJsonFile(stage.File("metrics.json"), metrics);
+  WriteJsonFile(stage.File("config.json"), options.ToJson());
+  AtomicWriteFile(stage.File("errors.csv"), ErrorsCsv(result));
+  WriteTum(stage.File("aligned_estimate.tum"), result.aligned_estimate);
+  Manifest manifest;
+  manifest.stage = "eval";
+  manifest.format_version = kEvalFormatVersion;
+  manifest.config_hash = HashHex(options.ToJson().dump());
+  manifest.input_hashes["estimate"] = HashFileHex(est_path);
+  manifest.input_hashes["ground_truth"] = HashFileHex(gt_path);
+  if (!options.relations_path.empty()) manifest.input_hashes["relations"] = HashFileHex(options.relations_path);
+  manifest.counts["estimate_poses"] = static_cast<int64_t>(est.size());
+  manifest.counts["ground_truth_poses"] = static_cast<int64_t>(gt.size());
+  manifest.counts["matched"] = static_cast<int64_t>(result.association.matches.size());
+  manifest.timings_s["read"] = read_s;
+  manifest.timings_s["evaluate"] = compute_s;
+  manifest.tool_version = ToolVersion();
+  WriteManifest(stage.path(), manifest);
+  stage.Commit();
+  return metrics;
+}
+
+}  // namespace vismap
