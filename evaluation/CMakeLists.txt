@@ -2,3 +2,7 @@ file(GLOB VISMAP_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc
 list(FILTER VISMAP_EVAL_SOURCES EXCLUDE REGEX "_test\\.cc$")
 vismap_add_library(vismap_evaluation SOURCES ${VISMAP_EVAL_SOURCES}
   DEPS vismap_core vismap_geographiclib)
+
+vismap_add_test(evaluation_test
+  SOURCES alignment_test.cc association_test.cc metrics_test.cc plane_fit_test.cc trajectory_io_test.cc
+  DEPS vismap_evaluation)

@@ -47,7 +47,10 @@ Association Associate(const Trajectory& est, const Trajectory& gt, const Associa
     }
     if (options.max_gap > 0.0 && est.size() > 1) {
       const size_t i = Bracket(est.samples, g.t, &hint);
-      if (est.samples[i + 1].t - est.samples[i].t > options.max_gap) {
+      const PoseSample& a = est.samples[i];
+      const PoseSample& b = est.samples[i + 1];
+      // A time that coincides with an estimate sample is never "in a gap".
+      if (b.t - a.t > options.max_gap && g.t != a.t && g.t != b.t) {
         ++result.skipped_by_gap;
         continue;
       }

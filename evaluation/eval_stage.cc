@@ -110,7 +110,8 @@ static Json MetricsJson(const EvaluationResult& r, const EvalOptions& o, const s
     const auto& q = *r.relation_rpe;
     rpe["relations"] = {{"pairs", q.pairs},         {"skipped", q.skipped},
                         {"trans_rms_m", q.trans_rms}, {"trans_mean_m", q.trans_mean},
-                        {"rot_rms_deg", q.rot_rms_deg}, {"rot_mean_deg", q.rot_mean_deg}};
+                        {"rot_rms_deg", q.rot_rms_deg}, {"rot_mean_deg", q.rot_mean_deg},
+                        {"trans_median_m", q.trans_median}, {"rot_median_deg", q.rot_median_deg}};
   }
   if (r.kitti_rpe) {
     Json segs = Json::array();

@@ -92,6 +92,8 @@ RelationRpe ComputeRelationRpe(const Trajectory& est, const std::vector<Relation
   out.trans_mean = ts.mean;
   out.rot_rms_deg = rs.rmse;
   out.rot_mean_deg = rs.mean;
+  out.trans_median = ts.median;
+  out.rot_median_deg = rs.median;
   return out;
 }
 

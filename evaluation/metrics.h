@@ -36,8 +36,10 @@ std::vector<Relation> ReadRelations(const std::string& path);
 struct RelationRpe {
   int pairs = 0;         // relations evaluated
   int skipped = 0;       // outside the estimate's span or the time window
-  double trans_rms = 0.0, trans_mean = 0.0;      // m
-  double rot_rms_deg = 0.0, rot_mean_deg = 0.0;  // degrees
+  // The file mixes short steps with long-range pairs (t1, t2 minutes apart), so the RMS is
+  // dominated by global drift; the median shows the local accuracy.
+  double trans_rms = 0.0, trans_mean = 0.0, trans_median = 0.0;  // m
+  double rot_rms_deg = 0.0, rot_mean_deg = 0.0, rot_median_deg = 0.0;
 };
 // `estimate` is planar and already aligned; errors as inv(gt_ij)·est_ij (Rawseeds toolkit).
 RelationRpe ComputeRelationRpe(const Trajectory& estimate, const std::vector<Relation>& relations,

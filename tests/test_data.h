@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <string>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 namespace vismap::testing {
@@ -22,9 +24,13 @@ inline bool RealDataRequired() {
   return env && std::string(env) == "1";
 }
 
-// A fresh, empty scratch folder for one test.
+// A fresh, empty scratch folder, private to the running test (ctest runs tests in parallel)
+// and to this process.
 inline std::string ScratchDir(const std::string& name) {
-  const std::filesystem::path p = std::filesystem::temp_directory_path() / ("vismap_test_" + name);
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string test = info ? std::string(info->test_suite_name()) + "." + info->name() : "global";
+  const std::filesystem::path p = std::filesystem::temp_directory_path() /
+                                  ("vismap_test_" + test + "_" + std::to_string(::getpid()) + "_" + name);
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p.string();
