@@ -6,3 +6,4 @@ vismap_add_library(vismap_evaluation SOURCES ${VISMAP_EVAL_SOURCES}
 vismap_add_test(evaluation_test
   SOURCES alignment_test.cc association_test.cc metrics_test.cc plane_fit_test.cc trajectory_io_test.cc
   DEPS vismap_evaluation)
+vismap_add_benchmark(evaluation_bench SOURCES evaluate_bench.cc DEPS vismap_evaluation)

@@ -38,6 +38,7 @@ Association Associate(const Trajectory& est, const Trajectory& gt, const Associa
   Association result;
   if (est.empty() || gt.empty()) return result;
   size_t hint = 0;
+  result.matches.reserve(gt.size());
   for (const PoseSample& g : gt.samples) {
     if (g.t < options.t_start || g.t > options.t_end) continue;
     ++result.gt_in_window;

@@ -92,6 +92,9 @@ EvaluationResult Evaluate(const Trajectory& estimate_in, const Trajectory& gt, c
                      " samples match the ground truth in time (at least 3 are needed)");
 
   std::vector<Eigen::Vector3d> model, data;
+  model.reserve(matches.size());
+  data.reserve(matches.size());
+  r.errors.reserve(matches.size());
   for (const Match& m : matches) {
     model.push_back(m.est.position);
     data.push_back(m.gt.position);
@@ -107,6 +110,7 @@ EvaluationResult Evaluate(const Trajectory& estimate_in, const Trajectory& gt, c
   }
   r.aligned_estimate.source = est.source;
   r.aligned_estimate.planar = est.planar;
+  r.aligned_estimate.samples.reserve(est.size());
   for (const PoseSample& s : est.samples) r.aligned_estimate.samples.push_back(Transform(r.gt_from_est, s, est.planar));
 
   r.ate = ComputeStats(r.errors);
@@ -115,6 +119,7 @@ EvaluationResult Evaluate(const Trajectory& estimate_in, const Trajectory& gt, c
   for (size_t i = 1; i <= matches.size(); ++i) {
     if (i < matches.size() && matches[i].gt.t - matches[i - 1].gt.t <= options.length_max_gap_s) continue;
     std::vector<Eigen::Vector3d> gt_path;
+    gt_path.reserve(i - stretch_begin);
     for (size_t k = stretch_begin; k < i; ++k) gt_path.push_back(matches[k].gt.position);
     r.length_gt += PathLength(gt_path);
     r.length_est += EstimateLengthBetween(r.aligned_estimate, matches[stretch_begin].gt.t, matches[i - 1].gt.t);
