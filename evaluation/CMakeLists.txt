@@ -1,5 +1,5 @@
 file(GLOB VISMAP_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-list(FILTER VISMAP_EVAL_SOURCES EXCLUDE REGEX "_test\\.cc$")
+list(FILTER VISMAP_EVAL_SOURCES EXCLUDE REGEX "_(test|bench)\\.cc$")
 vismap_add_library(vismap_evaluation SOURCES ${VISMAP_EVAL_SOURCES}
   DEPS vismap_core vismap_geographiclib)
 

@@ -1,7 +1,7 @@
 # Stage drivers run_<stage>(inputs, config) -> artifacts: the only layer that does file I/O
 # for the modules. One file pair per stage; sources are globbed so stages can be added freely.
 file(GLOB VISMAP_STAGE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-list(FILTER VISMAP_STAGE_SOURCES EXCLUDE REGEX "_test\\.cc$")
+list(FILTER VISMAP_STAGE_SOURCES EXCLUDE REGEX "_(test|bench)\\.cc$")
 if(VISMAP_STAGE_SOURCES)
   set(VISMAP_STAGE_DEPS "")
   foreach(lib vismap_frontend vismap_features vismap_datasets vismap_evaluation vismap_core)
