@@ -157,6 +157,9 @@ Json RunEval(const std::string& est_path, const std::string& gt_path, const Eval
   std::vector<Relation> relations;
   if (!options.relations_path.empty()) relations = ReadRelations(options.relations_path);
   const double read_s = total.Seconds();
+  LogVerbose("eval: " + std::to_string(est.size()) + " estimated poses from " + est_path + ", " +
+             std::to_string(gt.size()) + " ground-truth poses from " + gt_path +
+             (relations.empty() ? "" : ", " + std::to_string(relations.size()) + " relations"));
 
   EvaluateOptions eo;
   eo.align = ParseAlignmentMode(options.align);
@@ -168,6 +171,11 @@ Json RunEval(const std::string& est_path, const std::string& gt_path, const Eval
   Stopwatch compute;
   const EvaluationResult result = Evaluate(est, gt, eo, options.relations_path.empty() ? nullptr : &relations);
   const double compute_s = compute.Seconds();
+  LogVerbose("eval: " + std::to_string(result.association.gt_in_window) + " ground-truth samples in the window, " +
+             std::to_string(result.association.outside_span) + " outside the estimate's span, " +
+             std::to_string(result.association.skipped_by_gap) + " skipped by max_gap, " +
+             std::to_string(result.association.matches.size()) + " matched");
+  for (const std::string& note : result.notes) LogVerbose("eval: " + note);
 
   Json metrics = MetricsJson(result, options, est_path, gt_path);
   StagingDir stage(out_dir);
