@@ -9,7 +9,7 @@ ROOT="$DATA/rawseeds/Bicocca_2009-02-25b"
 OUT=${OUT:-runs/rawseeds_peers}
 DESC=datasets/descriptors/bicocca_2009-02-25b.json
 if [ ! -d "$ROOT" ]; then echo "rawseeds_peers: $ROOT is missing (set VISMAP_DATA)" >&2; exit 1; fi
-read -r T0 T1 < <(/usr/bin/python3 -c "import json;s=json.load(open('$DESC'))['segments']['thesis'];print('%.6f %.6f'%(s['t_start'],s['t_end']))")
+read -r T0 T1 < <(/usr/bin/python3 -c "import json;s=json.load(open('$DESC'))['segments']['thesis_segment'];print('%.6f %.6f'%(s['t_start'],s['t_end']))")
 mkdir -p "$OUT"
 for s in CI-GRAPH_Stereo H-SLAM_Trinocular GraphSLAM_Laser; do
   "$VISMAP" -q eval --est "$ROOT/solutions/$s.csv" --est-format rawseeds \

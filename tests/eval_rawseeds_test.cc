@@ -16,7 +16,7 @@ Json Baseline() { return ReadJsonFile(std::string(VISMAP_SOURCE_DIR) + "/results
 
 Json ThesisSegment() {
   const Json d = ReadJsonFile(std::string(VISMAP_SOURCE_DIR) + "/datasets/descriptors/bicocca_2009-02-25b.json");
-  return d.at("segments").at("thesis");
+  return d.at("segments").at("thesis_segment");
 }
 
 Json Evaluate(const std::string& root, const std::string& solution, const std::string& gt_file, bool segment) {
