@@ -8,7 +8,7 @@ PACKAGES=(
   libgeographiclib-dev nlohmann-json3-dev libcli11-dev libbz2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format clang-tidy
-  python3-numpy python3-matplotlib
+  python3-numpy python3-matplotlib python3-opencv
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
