@@ -1,0 +1,215 @@
+// SURF orientation and descriptor (Bay et al., CVIU 2008, §4.1-4.2):
+//  - orientation: Haar responses of side 4s at samples of step s within radius 6s, weighted
+//    by a Gaussian (sigma = 2s); the sum of responses in a sliding window of pi/3 (moved in
+//    steps of 5 degrees, as OpenCV) with the longest vector gives the angle;
+//  - descriptor: a 20s square window oriented along that angle, 4x4 sub-regions of 5x5
+//    samples, Haar responses of side 2s taken on the integral image at the rotated sample
+//    positions and rotated into the keypoint frame, Gaussian weight sigma = 3.3s; each
+//    sub-region contributes (sum dx, sum |dx|, sum dy, sum |dy|); unit length.
+//    Extended (128-d): the sums of dx, |dx| are split by the sign of dy and vice versa.
+#include <array>
+#include <cmath>
+
+#include "pipeline/core/errors.h"
+#include "pipeline/features/surf.h"
+
+namespace vismap::features {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kOrientationRadius = 6;  // in units of s
+constexpr int kOrientationBins = 72;   // 5-degree steps of the sliding window
+constexpr int kWindowBins = 12;        // pi/3
+
+struct OrientationSample {
+  int dx, dy;  // offset in units of s
+  float weight;
+};
+
+// The 109 samples inside the radius-6s circle with their Gaussian (sigma = 2s) weights.
+const std::vector<OrientationSample>& OrientationSamples() {
+  static const std::vector<OrientationSample> samples = [] {
+    std::vector<OrientationSample> out;
+    for (int j = -kOrientationRadius; j <= kOrientationRadius; ++j)
+      for (int i = -kOrientationRadius; i <= kOrientationRadius; ++i)
+        if (i * i + j * j < kOrientationRadius * kOrientationRadius)
+          out.push_back({i, j, static_cast<float>(std::exp(-(i * i + j * j) / (2.0 * 2.0 * 2.0)))});
+    return out;
+  }();
+  return samples;
+}
+
+// Gaussian weights (sigma = 3.3s) of the 20x20 descriptor samples at (k - 9.5) s.
+const std::array<float, 400>& DescriptorWeights() {
+  static const std::array<float, 400> weights = [] {
+    std::array<float, 400> w{};
+    for (int v = 0; v < 20; ++v)
+      for (int u = 0; u < 20; ++u) {
+        const double du = u - 9.5, dv = v - 9.5;
+        w[v * 20 + u] = static_cast<float>(std::exp(-(du * du + dv * dv) / (2.0 * 3.3 * 3.3)));
+      }
+    return w;
+  }();
+  return weights;
+}
+
+int EvenHaarSize(double s, double factor) {
+  const int size = 2 * static_cast<int>(std::lround(factor * s / 2.0));
+  return size < 2 ? 2 : size;
+}
+
+// The even-sized Haar box whose centre line (between pixels x - 1 and x) is nearest to the
+// continuous position p; choosing it this way keeps sampling symmetric under image
+// rotation and mirroring (rounding p to a pixel would shift mirrored boxes by one pixel).
+inline int HaarCentre(double p) { return static_cast<int>(std::floor(p)) + 1; }
+
+// Haar responses without bounds checks; the caller guarantees the box is inside.
+inline void HaarUnchecked(const IntegralImage& ii, int x, int y, int size, float* dx, float* dy) {
+  const int h = size / 2;
+  const uint32_t* base = ii.data();
+  const size_t stride = ii.stride();
+  const uint32_t* r0 = base + static_cast<size_t>(y - h) * stride;
+  const uint32_t* r1 = r0 + static_cast<size_t>(h) * stride;
+  const uint32_t* r2 = r1 + static_cast<size_t>(h) * stride;
+  const int x0 = x - h, x1 = x, x2 = x + h;
+  const float left = static_cast<float>(r2[x1] - r2[x0] - r0[x1] + r0[x0]);
+  const float right = static_cast<float>(r2[x2] - r2[x1] - r0[x2] + r0[x1]);
+  const float top = static_cast<float>(r1[x2] - r1[x0] - r0[x2] + r0[x0]);
+  const float bottom = static_cast<float>(r2[x2] - r2[x0] - r1[x2] + r1[x0]);
+  *dx = right - left;
+  *dy = bottom - top;
+}
+
+float AssignOrientation(const IntegralImage& ii, const SurfKeypoint& kp) {
+  const double s = kp.scale;
+  const int haar = EvenHaarSize(s, 4.0);
+  std::array<float, kOrientationBins> bin_x{}, bin_y{};
+  for (const OrientationSample& sample : OrientationSamples()) {
+    const int x = HaarCentre(kp.x + sample.dx * s);
+    const int y = HaarCentre(kp.y + sample.dy * s);
+    float dx, dy;
+    if (!HaarResponse(ii, x, y, haar, &dx, &dy)) continue;
+    dx *= sample.weight;
+    dy *= sample.weight;
+    if (dx == 0.f && dy == 0.f) continue;
+    const double angle = std::atan2(dy, dx) + kPi;  // [0, 2 pi]
+    int bin = static_cast<int>(angle * kOrientationBins / (2 * kPi));
+    if (bin >= kOrientationBins) bin -= kOrientationBins;
+    bin_x[bin] += dx;
+    bin_y[bin] += dy;
+  }
+  double best_norm = -1.0, best_x = 0.0, best_y = 0.0;
+  for (int start = 0; start < kOrientationBins; ++start) {
+    double sx = 0.0, sy = 0.0;
+    for (int k = 0; k < kWindowBins; ++k) {
+      const int b = (start + k) % kOrientationBins;
+      sx += bin_x[b];
+      sy += bin_y[b];
+    }
+    const double norm = sx * sx + sy * sy;
+    if (norm > best_norm) {
+      best_norm = norm;
+      best_x = sx;
+      best_y = sy;
+    }
+  }
+  if (best_norm <= 0.0) return 0.f;
+  double degrees = std::atan2(best_y, best_x) * 180.0 / kPi;
+  if (degrees < 0.0) degrees += 360.0;
+  if (degrees >= 360.0) degrees -= 360.0;
+  return static_cast<float>(degrees);
+}
+
+void ComputeDescriptor(const IntegralImage& ii, const SurfKeypoint& kp, bool extended, float* out) {
+  const double s = kp.scale;
+  const int haar = EvenHaarSize(s, 2.0);
+  const double theta = kp.angle * kPi / 180.0;
+  const double co = std::cos(theta), si = std::sin(theta);
+  const std::array<float, 400>& weights = DescriptorWeights();
+  const int dims = extended ? 8 : 4;
+  float acc[16][8] = {};
+  // Every sample lies within 9.5 * sqrt(2) s of the centre; inside that margin no check is needed.
+  const double reach = 9.5 * std::sqrt(2.0) * s + haar / 2 + 2;
+  const bool inside = kp.x - reach >= 0 && kp.y - reach >= 0 && kp.x + reach < ii.width() &&
+                      kp.y + reach < ii.height();
+  for (int v = 0; v < 20; ++v) {
+    const double dv = (v - 9.5) * s;
+    for (int u = 0; u < 20; ++u) {
+      const double du = (u - 9.5) * s;
+      // Sample position: the grid rotated by theta about the keypoint.
+      const int x = HaarCentre(kp.x + co * du - si * dv);
+      const int y = HaarCentre(kp.y + si * du + co * dv);
+      float gx, gy;
+      if (inside) {
+        HaarUnchecked(ii, x, y, haar, &gx, &gy);
+      } else if (!HaarResponse(ii, x, y, haar, &gx, &gy)) {
+        continue;  // outside the image: contributes zero
+      }
+      const float w = weights[v * 20 + u];
+      // Response in the keypoint frame: along the orientation (rx) and across it (ry).
+      const float rx = w * static_cast<float>(co * gx + si * gy);
+      const float ry = w * static_cast<float>(-si * gx + co * gy);
+      float* a = acc[(v / 5) * 4 + (u / 5)];
+      if (!extended) {
+        a[0] += rx;
+        a[1] += std::abs(rx);
+        a[2] += ry;
+        a[3] += std::abs(ry);
+      } else {
+        const int ox = ry >= 0.f ? 0 : 2;  // dx sums split by the sign of dy
+        a[ox] += rx;
+        a[ox + 1] += std::abs(rx);
+        const int oy = rx >= 0.f ? 4 : 6;  // dy sums split by the sign of dx
+        a[oy] += ry;
+        a[oy + 1] += std::abs(ry);
+      }
+    }
+  }
+  double norm2 = 0.0;
+  for (int r = 0; r < 16; ++r)
+    for (int k = 0; k < dims; ++k) norm2 += static_cast<double>(acc[r][k]) * acc[r][k];
+  const float inv = norm2 > 0.0 ? static_cast<float>(1.0 / std::sqrt(norm2)) : 0.f;
+  for (int r = 0; r < 16; ++r)
+    for (int k = 0; k < dims; ++k) out[r * dims + k] = acc[r][k] * inv;
+}
+
+}  // namespace
+
+bool HaarResponse(const IntegralImage& ii, int x, int y, int size, float* dx, float* dy) {
+  const int h = size / 2;
+  if (size < 2 || size % 2 != 0 || !ii.BoxInside(x - h, y - h, size, size)) {
+    *dx = *dy = 0.f;
+    return false;
+  }
+  HaarUnchecked(ii, x, y, size, dx, dy);
+  return true;
+}
+
+cv::Mat DescribeSurf(const cv::Mat& grey, std::vector<SurfKeypoint>* keypoints, const SurfOptions& options) {
+  return DescribeSurf(IntegralImage(grey), keypoints, options);
+}
+
+cv::Mat DescribeSurf(const IntegralImage& ii, std::vector<SurfKeypoint>* keypoints, const SurfOptions& options) {
+  VISMAP_CHECK(keypoints != nullptr, "keypoints must not be null");
+  const int dims = options.descriptor_size();
+  cv::Mat descriptors(static_cast<int>(keypoints->size()), dims, CV_32F, cv::Scalar(0));
+  if (ii.empty()) return descriptors;
+  for (size_t i = 0; i < keypoints->size(); ++i) {
+    SurfKeypoint& kp = (*keypoints)[i];
+    VISMAP_CHECK(std::isfinite(kp.x) && std::isfinite(kp.y) && kp.scale > 0.f && std::isfinite(kp.scale),
+                 "keypoint " << i << " has no finite position and positive scale");
+    kp.angle = options.upright ? 0.f : AssignOrientation(ii, kp);
+    ComputeDescriptor(ii, kp, options.extended, descriptors.ptr<float>(static_cast<int>(i)));
+  }
+  return descriptors;
+}
+
+SurfFeatures DetectAndDescribeSurf(const cv::Mat& grey, const SurfOptions& options) {
+  const IntegralImage ii(grey);
+  SurfFeatures features;
+  features.keypoints = DetectSurf(ii, options);
+  features.descriptors = DescribeSurf(ii, &features.keypoints, options);
+  return features;
+}
+
+}  // namespace vismap::features

@@ -1,0 +1,279 @@
+#include "pipeline/features/surf.h"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "pipeline/core/errors.h"
+
+namespace vismap::features {
+namespace {
+
+// Smooth random texture with blobs at several scales, deterministic.
+cv::Mat TexturedImage(int width, int height, uint32_t seed) {
+  std::mt19937 rng(seed);
+  cv::Mat image(height, width, CV_32F, cv::Scalar(0));
+  std::uniform_real_distribution<float> unit(0.f, 1.f);
+  for (int blur : {3, 7, 15}) {
+    cv::Mat noise(height, width, CV_32F);
+    for (int y = 0; y < height; ++y)
+      for (int x = 0; x < width; ++x) noise.at<float>(y, x) = unit(rng);
+    cv::GaussianBlur(noise, noise, cv::Size(0, 0), blur);
+    cv::normalize(noise, noise, 0, 1, cv::NORM_MINMAX);
+    image += noise;
+  }
+  cv::Mat out;
+  cv::normalize(image, image, 0, 255, cv::NORM_MINMAX);
+  image.convertTo(out, CV_8U);
+  return out;
+}
+
+TEST(IntegralImage, BoxSumsMatchHandSums) {
+  // 3x4 image with values 1..12 row by row.
+  cv::Mat image(3, 4, CV_8U);
+  for (int i = 0; i < 12; ++i) image.at<uint8_t>(i / 4, i % 4) = static_cast<uint8_t>(i + 1);
+  const IntegralImage ii(image);
+  EXPECT_EQ(ii.BoxSum(0, 0, 4, 3), 78.f);               // 1 + ... + 12
+  EXPECT_EQ(ii.BoxSum(1, 1, 2, 2), 6.f + 7 + 10 + 11);  // the inner 2x2
+  EXPECT_EQ(ii.BoxSum(3, 0, 1, 3), 4.f + 8 + 12);       // last column
+  EXPECT_EQ(ii.BoxSum(2, 2, 0, 1), 0.f);                // empty box
+  EXPECT_TRUE(ii.BoxInside(0, 0, 4, 3));
+  EXPECT_FALSE(ii.BoxInside(1, 0, 4, 3));
+}
+
+TEST(IntegralImage, LargeImageSumsStayExact) {
+  // 5000 x 4000 x 255 = 5.1e9 > 2^32: the table wraps, box sums must not.
+  cv::Mat image(4000, 5000, CV_8U, cv::Scalar(255));
+  const IntegralImage ii(image);
+  EXPECT_EQ(ii.BoxSum(4000, 3000, 100, 100), 255.f * 100 * 100);
+  EXPECT_EQ(ii.BoxSum(4900, 3990, 100, 10), 255.f * 1000);
+}
+
+TEST(IntegralImage, RejectsWrongType) {
+  cv::Mat colour(10, 10, CV_8UC3, cv::Scalar(1, 2, 3));
+  EXPECT_THROW(IntegralImage{colour}, InputError);
+  cv::Mat floats(10, 10, CV_32F, cv::Scalar(1));
+  EXPECT_THROW(IntegralImage{floats}, InputError);
+  EXPECT_TRUE(IntegralImage(cv::Mat()).empty());
+}
+
+TEST(SurfFilters, SizesFollowThePapers) {
+  EXPECT_EQ(SurfFilterSize(0, 0), 9);
+  EXPECT_EQ(SurfFilterSize(0, 3), 27);
+  EXPECT_EQ(SurfFilterSize(1, 0), 15);
+  EXPECT_EQ(SurfFilterSize(1, 3), 51);
+  EXPECT_EQ(SurfFilterSize(2, 1), 51);
+  EXPECT_EQ(SurfFilterSize(3, 3), 195);
+}
+
+TEST(SurfFilters, BoxHessianMatchesHandComputedValues) {
+  // A single bright pixel (value 90) at the centre of a 9x9 filter at (10, 10):
+  // Dyy and Dxx see it in their middle lobe (weight -2), Dxy in none of its lobes.
+  cv::Mat image(21, 21, CV_8U, cv::Scalar(0));
+  image.at<uint8_t>(10, 10) = 90;
+  const IntegralImage ii(image);
+  HessianResponse h = BoxHessian(ii, 10, 10, 9);
+  EXPECT_FLOAT_EQ(h.dxx, -2.f * 90 / 81);
+  EXPECT_FLOAT_EQ(h.dyy, -2.f * 90 / 81);
+  EXPECT_FLOAT_EQ(h.dxy, 0.f);
+  EXPECT_FLOAT_EQ(h.det(), (180.f / 81) * (180.f / 81));
+  // The pixel at (x - 2, y - 2) lies in the Dxy top-left lobe (+1) and in the outer lobes
+  // of neither Dxx (rows y-2..y+2, columns x-4..x-2: left lobe, +1) nor... check both.
+  image.at<uint8_t>(10, 10) = 0;
+  image.at<uint8_t>(8, 8) = 81;
+  const IntegralImage ii2(image);
+  h = BoxHessian(ii2, 10, 10, 9);
+  EXPECT_FLOAT_EQ(h.dxy, 1.f);   // top-left lobe, weight +1, 81 / 81
+  EXPECT_FLOAT_EQ(h.dxx, 1.f);   // column 8 = x-2 is in the left lobe (x-4..x-2), row within y+-2
+  EXPECT_FLOAT_EQ(h.dyy, 1.f);   // symmetric
+  // Outside Dxx's 5-row band (row y-3) but inside Dyy's top lobe and Dxy's top-left lobe.
+  image.at<uint8_t>(8, 8) = 0;
+  image.at<uint8_t>(7, 9) = 81;
+  const IntegralImage ii3(image);
+  h = BoxHessian(ii3, 10, 10, 9);
+  EXPECT_FLOAT_EQ(h.dxx, 0.f);
+  EXPECT_FLOAT_EQ(h.dyy, 1.f);
+  EXPECT_FLOAT_EQ(h.dxy, 1.f);
+}
+
+TEST(SurfFilters, HaarOfARampIsItsSlopeTimesArea) {
+  // I(x, y) = 3x + 2y: right half minus left half over a size-4 box is 3 * (2 * 4) * 2 = 48.
+  cv::Mat image(20, 20, CV_8U);
+  for (int y = 0; y < 20; ++y)
+    for (int x = 0; x < 20; ++x) image.at<uint8_t>(y, x) = static_cast<uint8_t>(3 * x + 2 * y);
+  const IntegralImage ii(image);
+  float dx, dy;
+  ASSERT_TRUE(HaarResponse(ii, 10, 10, 4, &dx, &dy));
+  EXPECT_FLOAT_EQ(dx, 3.f * 2 * 8);  // each of the 8 pixels on the right is 2 columns further: 3*2
+  EXPECT_FLOAT_EQ(dy, 2.f * 2 * 8);
+  EXPECT_FALSE(HaarResponse(ii, 1, 10, 4, &dx, &dy));
+  EXPECT_EQ(dx, 0.f);
+}
+
+TEST(SurfDescriptor, GradientPatchGivesHandComputedDescriptor) {
+  // A horizontal ramp I = 2x: every Haar dx is 2 * (size/2) * size^2/2 > 0, dy = 0. Upright,
+  // each sub-region gives (S, S, 0, 0) with S its Gaussian weight sum; after unit scaling
+  // the descriptor is (w_r, w_r, 0, 0) / sqrt(2 sum w_r^2).
+  cv::Mat image(101, 101, CV_8U);
+  for (int y = 0; y < 101; ++y)
+    for (int x = 0; x < 101; ++x) image.at<uint8_t>(y, x) = static_cast<uint8_t>(2 * x + 20);
+  SurfKeypoint kp;
+  kp.x = 50.f;
+  kp.y = 50.f;
+  kp.scale = 1.6f;  // Haar size 2 * round(1.6) = 4... (2s = 3.2 -> 4)
+  kp.size = kp.scale * 9.f / 1.2f;
+  std::vector<SurfKeypoint> kps = {kp};
+  SurfOptions opt;
+  opt.upright = true;
+  const cv::Mat d = DescribeSurf(image, &kps, opt);
+  ASSERT_EQ(d.rows, 1);
+  ASSERT_EQ(d.cols, 64);
+  // Hand value: sub-region weight sums of the Gaussian sigma = 3.3 (sample units) on the
+  // 20x20 grid at (k - 9.5); the Haar response is the same constant at every sample.
+  double w[16] = {};
+  for (int v = 0; v < 20; ++v)
+    for (int u = 0; u < 20; ++u)
+      w[(v / 5) * 4 + u / 5] += std::exp(-((u - 9.5) * (u - 9.5) + (v - 9.5) * (v - 9.5)) / (2 * 3.3 * 3.3));
+  double norm2 = 0;
+  for (double x : w) norm2 += 2 * x * x;
+  for (int r = 0; r < 16; ++r) {
+    EXPECT_NEAR(d.at<float>(0, 4 * r + 0), w[r] / std::sqrt(norm2), 1e-5) << r;
+    EXPECT_NEAR(d.at<float>(0, 4 * r + 1), w[r] / std::sqrt(norm2), 1e-5) << r;
+    EXPECT_NEAR(d.at<float>(0, 4 * r + 2), 0.0, 1e-6) << r;
+    EXPECT_NEAR(d.at<float>(0, 4 * r + 3), 0.0, 1e-6) << r;
+  }
+  // With orientation, the ramp's gradient points along +x: angle 0 (within a 5-degree bin).
+  opt.upright = false;
+  DescribeSurf(image, &kps, opt);
+  EXPECT_TRUE(kps[0].angle < 5.f || kps[0].angle > 355.f) << kps[0].angle;
+}
+
+TEST(SurfDescriptor, VerticalRampRotatesTheDescriptor) {
+  // I = 2y: gradient along +y, so the orientation is 90 degrees and, in the keypoint frame,
+  // the response again lies along the first axis: same descriptor as the horizontal ramp.
+  cv::Mat horizontal(101, 101, CV_8U), vertical(101, 101, CV_8U);
+  for (int y = 0; y < 101; ++y)
+    for (int x = 0; x < 101; ++x) {
+      horizontal.at<uint8_t>(y, x) = static_cast<uint8_t>(2 * x + 20);
+      vertical.at<uint8_t>(y, x) = static_cast<uint8_t>(2 * y + 20);
+    }
+  SurfKeypoint kp;
+  kp.x = kp.y = 50.f;
+  kp.scale = 2.f;
+  SurfOptions opt;
+  std::vector<SurfKeypoint> a = {kp}, b = {kp};
+  const cv::Mat da = DescribeSurf(horizontal, &a, opt);
+  const cv::Mat db = DescribeSurf(vertical, &b, opt);
+  EXPECT_NEAR(b[0].angle, 90.f, 5.f);
+  EXPECT_LT(cv::norm(da, db, cv::NORM_L2), 0.05);
+}
+
+SurfKeypoint StrongestOnBlob(double cx, double cy, double sigma, int size) {
+  cv::Mat image(size, size, CV_8U);
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x)
+      image.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(
+          20 + 200 * std::exp(-((x - cx) * (x - cx) + (y - cy) * (y - cy)) / (2 * sigma * sigma)));
+  const std::vector<SurfKeypoint> kps = DetectSurf(image, SurfOptions());
+  return kps.empty() ? SurfKeypoint{} : kps.front();
+}
+
+TEST(SurfDetector, FindsABlobAtItsPositionAndScaleCovariantly) {
+  // Bright Gaussian blobs (Laplacian negative) found at sub-pixel accuracy. The box filters'
+  // scale convention s = 1.2 L / 9 (the papers', and OpenCV's) is not the blob's sigma — the
+  // det response of these filters peaks near s = 0.72 sigma (measured) — but it must be
+  // covariant: a blob twice as large gives a scale twice as large.
+  const SurfKeypoint small = StrongestOnBlob(60.3, 70.6, 3.0, 128);
+  const SurfKeypoint large = StrongestOnBlob(120.7, 110.2, 6.0, 256);
+  ASSERT_GT(small.scale, 0.f);
+  ASSERT_GT(large.scale, 0.f);
+  EXPECT_NEAR(small.x, 60.3, 0.3);
+  EXPECT_NEAR(small.y, 70.6, 0.3);
+  EXPECT_NEAR(large.x, 120.7, 0.3);
+  EXPECT_NEAR(large.y, 110.2, 0.3);
+  EXPECT_EQ(small.laplacian, -1);
+  EXPECT_NEAR(large.scale / small.scale, 2.0, 0.2);
+  EXPECT_NEAR(small.scale / 3.0, 0.72, 0.1);
+}
+
+TEST(SurfDetector, Rotation90GivesTheSameKeypointsRotated) {
+  // Odd sizes with (size - 1) divisible by 8 keep every octave's sample grid aligned.
+  const cv::Mat image = TexturedImage(321, 257, 7);
+  cv::Mat rotated;
+  cv::rotate(image, rotated, cv::ROTATE_90_CLOCKWISE);  // (x, y) -> (H - 1 - y, x)
+  SurfOptions opt;
+  opt.hessian_threshold = 50;
+  const SurfFeatures a = DetectAndDescribeSurf(image, opt);
+  const SurfFeatures b = DetectAndDescribeSurf(rotated, opt);
+  ASSERT_GT(a.keypoints.size(), 100u);
+  ASSERT_EQ(a.keypoints.size(), b.keypoints.size());
+  int same_angle = 0, close_descriptor = 0;
+  for (size_t i = 0; i < a.keypoints.size(); ++i) {
+    const SurfKeypoint& p = a.keypoints[i];
+    const float ex = 256.f - p.y, ey = p.x;
+    size_t best = 0;
+    float best_d = 1e9f;
+    for (size_t j = 0; j < b.keypoints.size(); ++j) {
+      const float d = std::hypot(b.keypoints[j].x - ex, b.keypoints[j].y - ey);
+      if (d < best_d) best_d = d, best = j;
+    }
+    const SurfKeypoint& q = b.keypoints[best];
+    ASSERT_LT(best_d, 1e-3f) << "keypoint " << i << " at (" << p.x << ", " << p.y << ")";
+    EXPECT_NEAR(q.size, p.size, 1e-3f);
+    EXPECT_NEAR(q.response, p.response, 1e-4f * p.response);
+    EXPECT_EQ(q.laplacian, p.laplacian);
+    const float turn = std::fmod(q.angle - p.angle + 720.f, 360.f);
+    if (std::abs(turn - 90.f) < 6.f) ++same_angle;
+    if (cv::norm(a.descriptors.row(static_cast<int>(i)), b.descriptors.row(static_cast<int>(best))) < 0.15)
+      ++close_descriptor;
+  }
+  // Orientation bins and Haar boxes are symmetric under the rotation up to rounding ties;
+  // measured: all 133 agree. Require 97 % so a tie or two cannot fail the test.
+  EXPECT_GT(same_angle, 0.97 * a.keypoints.size());
+  EXPECT_GT(close_descriptor, 0.97 * a.keypoints.size());
+}
+
+TEST(SurfDetector, BadInputIsHandled) {
+  SurfOptions opt;
+  EXPECT_TRUE(DetectAndDescribeSurf(cv::Mat(), opt).keypoints.empty());
+  const cv::Mat tiny(8, 8, CV_8U, cv::Scalar(100));  // smaller than the first 9x9 filter
+  const SurfFeatures f = DetectAndDescribeSurf(tiny, opt);
+  EXPECT_TRUE(f.keypoints.empty());
+  EXPECT_EQ(f.descriptors.rows, 0);
+  const cv::Mat flat(200, 200, CV_8U, cv::Scalar(100));  // zero keypoints
+  EXPECT_TRUE(DetectAndDescribeSurf(flat, opt).keypoints.empty());
+  EXPECT_THROW(DetectSurf(cv::Mat(50, 50, CV_16U, cv::Scalar(1)), opt), InputError);
+  SurfOptions bad;
+  bad.octaves = 0;
+  EXPECT_THROW(DetectSurf(flat, bad), InputError);
+  // Keypoints at and beyond the border are described without reading outside the image.
+  std::vector<SurfKeypoint> edge(3);
+  edge[0].x = 0.f, edge[0].y = 0.f, edge[0].scale = 3.f;
+  edge[1].x = 199.f, edge[1].y = 100.f, edge[1].scale = 10.f;
+  edge[2].x = -50.f, edge[2].y = 500.f, edge[2].scale = 2.f;
+  const cv::Mat textured = TexturedImage(200, 200, 3);
+  const cv::Mat d = DescribeSurf(textured, &edge, opt);
+  EXPECT_EQ(d.rows, 3);
+  EXPECT_EQ(cv::norm(d.row(2)), 0.0);  // nothing of it inside the image
+}
+
+TEST(SurfDetector, IsDeterministicAndHonoursMaxKeypoints) {
+  const cv::Mat image = TexturedImage(200, 160, 11);
+  SurfOptions opt;
+  const SurfFeatures a = DetectAndDescribeSurf(image, opt);
+  const SurfFeatures b = DetectAndDescribeSurf(image, opt);
+  ASSERT_EQ(a.keypoints.size(), b.keypoints.size());
+  EXPECT_EQ(cv::norm(a.descriptors, b.descriptors, cv::NORM_INF), 0.0);
+  opt.max_keypoints = 10;
+  const SurfFeatures c = DetectAndDescribeSurf(image, opt);
+  ASSERT_EQ(c.keypoints.size(), 10u);
+  EXPECT_EQ(c.keypoints[9].response, a.keypoints[9].response);
+  opt.extended = true;
+  EXPECT_EQ(DetectAndDescribeSurf(image, opt).descriptors.cols, 128);
+}
+
+}  // namespace
+}  // namespace vismap::features
