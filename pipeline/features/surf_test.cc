@@ -8,28 +8,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include "pipeline/core/errors.h"
+#include "pipeline/features/test_images.h"
 
 namespace vismap::features {
 namespace {
 
-// Smooth random texture with blobs at several scales, deterministic.
-cv::Mat TexturedImage(int width, int height, uint32_t seed) {
-  std::mt19937 rng(seed);
-  cv::Mat image(height, width, CV_32F, cv::Scalar(0));
-  std::uniform_real_distribution<float> unit(0.f, 1.f);
-  for (int blur : {3, 7, 15}) {
-    cv::Mat noise(height, width, CV_32F);
-    for (int y = 0; y < height; ++y)
-      for (int x = 0; x < width; ++x) noise.at<float>(y, x) = unit(rng);
-    cv::GaussianBlur(noise, noise, cv::Size(0, 0), blur);
-    cv::normalize(noise, noise, 0, 1, cv::NORM_MINMAX);
-    image += noise;
-  }
-  cv::Mat out;
-  cv::normalize(image, image, 0, 255, cv::NORM_MINMAX);
-  image.convertTo(out, CV_8U);
-  return out;
-}
+cv::Mat TexturedImage(int width, int height, uint32_t seed) { return TexturedTestImage(width, height, seed); }
 
 TEST(IntegralImage, BoxSumsMatchHandSums) {
   // 3x4 image with values 1..12 row by row.

@@ -1,0 +1,87 @@
+#include "pipeline/features/stereo_matching.h"
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "pipeline/core/errors.h"
+#include "pipeline/features/surf.h"
+#include "pipeline/features/test_images.h"
+
+namespace vismap::features {
+namespace {
+
+TEST(StereoGeometry, FundamentalFromCalibrationPutsProjectionsOnTheLine) {
+  PinholeCamera cam;
+  cam.width = 640;
+  cam.height = 480;
+  cam.fx = cam.fy = 500;
+  cam.cx = 320;
+  cam.cy = 240;
+  const Rigid3d right_from_left(Eigen::Matrix3d(Eigen::AngleAxisd(0.05, Eigen::Vector3d(0.2, 1, 0.1).normalized())),
+                                Eigen::Vector3d(-0.18, 0.01, 0.02));
+  const StereoGeometry g = StereoGeometry::FromCalibration(cam, cam, right_from_left);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-2, 2), depth(2, 20);
+  for (int i = 0; i < 50; ++i) {
+    const Eigen::Vector3d p_left(u(rng), u(rng), depth(rng));
+    const Eigen::Vector2d l = cam.ProjectIdeal(p_left), r = cam.ProjectIdeal(right_from_left * p_left);
+    EXPECT_LT(g.EpipolarDistance(cv::Point2f(l.x(), l.y()), cv::Point2f(r.x(), r.y())), 1e-3);
+    // A point 5 px off the projection, perpendicular-ish, is off the line.
+    EXPECT_GT(g.EpipolarDistance(cv::Point2f(l.x(), l.y()), cv::Point2f(r.x(), r.y() + 5)), 3.0);
+  }
+}
+
+// Rectified pair with a constant disparity of 12 px: right(x) = left(x + 12).
+TEST(MatchStereo, RectifiedDescriptorAndPatchMatchesHaveTheTrueDisparity) {
+  const cv::Mat left = TexturedTestImage(300, 200, 21);
+  const cv::Mat right = left(cv::Rect(12, 0, 288, 200)).clone();
+  SurfOptions surf;
+  const SurfFeatures fl = DetectAndDescribeSurf(left, surf), fr = DetectAndDescribeSurf(right, surf);
+  StereoSide sl, sr;
+  for (const SurfKeypoint& k : fl.keypoints) sl.points.emplace_back(k.x, k.y), sl.laplacian.push_back(k.laplacian);
+  for (const SurfKeypoint& k : fr.keypoints) sr.points.emplace_back(k.x, k.y), sr.laplacian.push_back(k.laplacian);
+  sl.descriptors = fl.descriptors;
+  sr.descriptors = fr.descriptors;
+  StereoMatchOptions opt;
+  opt.max_disparity = 50;
+  const std::vector<StereoMatch> m = MatchStereo(sl, sr, StereoGeometry::Rectified(), opt);
+  ASSERT_GT(m.size(), 30u);
+  int exact = 0;
+  for (const StereoMatch& x : m) {
+    EXPECT_LE(x.epipolar_distance, opt.epipolar_band);
+    exact += std::abs(x.disparity - 12.f) < 0.5f;
+  }
+  EXPECT_GE(exact, 0.95 * m.size());
+  // Patch cost on integer corners.
+  StereoSide pl, pr;
+  for (int y = 20; y < 180; y += 17)
+    for (int x = 40; x < 260; x += 23) {
+      Patch p;
+      ASSERT_TRUE(ExtractPatch(left, x, y, 8, &p));
+      pl.points.emplace_back(x, y), pl.patches.push_back(p);
+      ASSERT_TRUE(ExtractPatch(right, x - 12, y, 8, &p));
+      pr.points.emplace_back(x - 12, y), pr.patches.push_back(p);
+    }
+  opt.cost = StereoCost::kPatch;
+  const std::vector<StereoMatch> pm = MatchStereo(pl, pr, StereoGeometry::Rectified(), opt);
+  ASSERT_EQ(pm.size(), pl.points.size());
+  for (const StereoMatch& x : pm) {
+    EXPECT_EQ(x.right, x.left);
+    EXPECT_FLOAT_EQ(x.cost, 0.f);
+  }
+}
+
+TEST(MatchStereo, EmptyAndInconsistentInput) {
+  StereoSide a, b;
+  EXPECT_TRUE(MatchStereo(a, b, StereoGeometry::Rectified(), StereoMatchOptions()).empty());
+  a.points = {{1, 1}};
+  b.points = {{1, 1}};
+  EXPECT_THROW(MatchStereo(a, b, StereoGeometry::Rectified(), StereoMatchOptions()), InputError);
+  StereoMatchOptions bad;
+  bad.epipolar_band = 0;
+  EXPECT_THROW(MatchStereo(StereoSide(), StereoSide(), StereoGeometry::Rectified(), bad), InputError);
+}
+
+}  // namespace
+}  // namespace vismap::features
