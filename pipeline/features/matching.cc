@@ -12,9 +12,17 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
+// Eight independent partial sums so the compiler can vectorize without -ffast-math.
 float SquaredL2(const float* a, const float* b, int dims) {
-  float sum = 0.f;
-  for (int k = 0; k < dims; ++k) {
+  float acc[8] = {0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f};
+  int k = 0;
+  for (; k + 8 <= dims; k += 8)
+    for (int j = 0; j < 8; ++j) {
+      const float d = a[k + j] - b[k + j];
+      acc[j] += d * d;
+    }
+  float sum = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+  for (; k < dims; ++k) {
     const float d = a[k] - b[k];
     sum += d * d;
   }
@@ -79,14 +87,15 @@ std::vector<TwoNearest> NearestTwo(const cv::Mat& query, const cv::Mat& train, c
       }
       continue;
     }
-    const cv::Mat train_group = SelectRows(train, t_groups[g]);
-    const DescriptorIndex index(train_group, options);
-    for (int qi : q_groups[g]) {
-      const std::vector<Neighbor> nn = index.Knn(query.ptr<float>(qi), 2);
+    const DescriptorIndex index(SelectRows(train, t_groups[g]), options);
+    const std::vector<std::vector<Neighbor>> all = index.KnnBatch(SelectRows(query, q_groups[g]), 2);
+    for (size_t k = 0; k < q_groups[g].size(); ++k) {
+      const std::vector<Neighbor>& nn = all[k];
       if (nn.empty()) continue;
-      result[qi].index = t_groups[g][nn[0].index];
-      result[qi].d1 = nn[0].distance;
-      result[qi].d2 = nn.size() > 1 ? nn[1].distance : kInf;
+      TwoNearest& r = result[q_groups[g][k]];
+      r.index = t_groups[g][nn[0].index];
+      r.d1 = nn[0].distance;
+      r.d2 = nn.size() > 1 ? nn[1].distance : kInf;
     }
   }
   return result;
@@ -150,6 +159,33 @@ std::vector<Neighbor> DescriptorIndex::Knn(const float* query, int k) const {
     if (static_cast<int>(out.size()) > k) out.pop_back();
   }
   for (Neighbor& n : out) n.distance = std::sqrt(n.distance);
+  return out;
+}
+
+std::vector<std::vector<Neighbor>> DescriptorIndex::KnnBatch(const cv::Mat& queries, int k) const {
+  CheckDescriptors(queries, "query");
+  std::vector<std::vector<Neighbor>> out(queries.rows);
+  k = std::min(k, data_.rows);
+  if (k <= 0 || queries.rows == 0) return out;
+  VISMAP_CHECK(queries.cols == data_.cols, "query length " << queries.cols << " != " << data_.cols);
+  if (!flann_) {
+    for (int i = 0; i < queries.rows; ++i) out[i] = Knn(queries.ptr<float>(i), k);
+    return out;
+  }
+  // One FLANN call for all queries: per-call overhead dominates single-row searches.
+  std::vector<size_t> indices(static_cast<size_t>(queries.rows) * k);
+  std::vector<float> dists(indices.size());
+  flann::Matrix<size_t> index_m(indices.data(), queries.rows, k);
+  flann::Matrix<float> dist_m(dists.data(), queries.rows, k);
+  flann::Matrix<float> query_m(const_cast<float*>(queries.ptr<float>()), queries.rows, queries.cols);
+  const int checks = options_.flann_checks > 0 ? options_.flann_checks : flann::FLANN_CHECKS_UNLIMITED;
+  flann_->index.knnSearch(query_m, index_m, dist_m, k, flann::SearchParams(checks));
+  for (int i = 0; i < queries.rows; ++i)
+    for (int j = 0; j < k; ++j) {
+      const size_t idx = indices[static_cast<size_t>(i) * k + j];
+      if (idx < static_cast<size_t>(data_.rows))
+        out[i].push_back({static_cast<int>(idx), std::sqrt(std::max(0.f, dists[static_cast<size_t>(i) * k + j]))});
+    }
   return out;
 }
 

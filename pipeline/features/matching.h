@@ -64,6 +64,8 @@ class DescriptorIndex {
   // The k nearest rows to `query` (a 1 x dims CV_32F row), nearest first; fewer when the
   // set is smaller than k.
   std::vector<Neighbor> Knn(const float* query, int k) const;
+  // The same for every row of `queries` (CV_32F, same length): one search call, much faster.
+  std::vector<std::vector<Neighbor>> KnnBatch(const cv::Mat& queries, int k) const;
 
  private:
   struct Flann;

@@ -13,23 +13,45 @@
 namespace vismap::features {
 namespace {
 
-// One layer of an octave: det and trace sign on the octave's sample grid. Grid cell (r, c)
+// One layer of an octave: det on the octave's sample grid. Grid cell (r, c)
 // is the pixel (c * step, r * step); cells where the filter does not fit hold 0.
 struct Layer {
   int filter_size = 0;
   int c_min = 0, c_max = -1, r_min = 0, r_max = -1;  // where the filter fits
-  std::vector<float> det;
-  std::vector<int8_t> laplacian;
+  std::vector<float> det;  // the Laplacian sign is recomputed at the few maxima only
 };
 
 int CeilDiv(int a, int b) { return (a + b - 1) / b; }
+
+// Box sum of the rectangle whose four integral-image corners are the pointers, at column i.
+struct BoxCorners {
+  const uint32_t *top_left, *top_right, *bottom_left, *bottom_right;
+  int32_t At(int i) const {
+    return static_cast<int32_t>(bottom_right[i] - bottom_left[i] - top_right[i] + top_left[i]);
+  }
+};
+
+// One grid row of a layer. kStep is the sample step when known at compile time (1 in the
+// first octave, which is most of the work: the loop then vectorizes), or 0 for `step`.
+template <int kStep>
+void ComputeRow(const BoxCorners boxes[8], int c_min, int c_max, int step, float inv_area,
+                float* __restrict det_out) {
+  const int st = kStep > 0 ? kStep : step;
+  for (int c = c_min; c <= c_max; ++c) {
+    const int i = c * st;
+    // Dyy, Dxx: whole 3-lobe box minus 3 x the middle lobe (weights +1 -2 +1); Dxy: 4 lobes.
+    const float dyy = static_cast<float>(boxes[0].At(i) - 3 * boxes[1].At(i)) * inv_area;
+    const float dxx = static_cast<float>(boxes[2].At(i) - 3 * boxes[3].At(i)) * inv_area;
+    const float dxy = static_cast<float>(boxes[4].At(i) - boxes[5].At(i) - boxes[6].At(i) + boxes[7].At(i)) * inv_area;
+    det_out[c] = dxx * dyy - 0.81f * dxy * dxy;
+  }
+}
 
 void ComputeLayer(const IntegralImage& ii, int step, int grid_w, int grid_h, Layer* layer) {
   const int L = layer->filter_size;
   const int half = (L - 1) / 2;
   const int lobe = L / 3;
   layer->det.assign(static_cast<size_t>(grid_w) * grid_h, 0.f);
-  layer->laplacian.assign(static_cast<size_t>(grid_w) * grid_h, 1);
   layer->c_min = CeilDiv(half, step);
   layer->r_min = CeilDiv(half, step);
   layer->c_max = ii.width() - 1 - half < 0 ? -1 : (ii.width() - 1 - half) / step;
@@ -39,43 +61,30 @@ void ComputeLayer(const IntegralImage& ii, int step, int grid_w, int grid_h, Lay
   const float inv_area = 1.f / (static_cast<float>(L) * L);
   const uint32_t* base = ii.data();
   const size_t stride = ii.stride();
-  auto row = [&](int y) { return base + static_cast<size_t>(y) * stride; };
+  // Rectangle [x + dx0, x + dx1) x [y + dy0, y + dy1) relative to the filter centre (x, y),
+  // as corner pointers already offset for x = 0 so that column i is simply index i.
+  auto box = [&](int y, int dx0, int dy0, int dx1, int dy1) {
+    const uint32_t* top = base + static_cast<size_t>(y + dy0) * stride;
+    const uint32_t* bottom = base + static_cast<size_t>(y + dy1) * stride;
+    return BoxCorners{top + dx0, top + dx1, bottom + dx0, bottom + dx1};
+  };
   for (int r = layer->r_min; r <= layer->r_max; ++r) {
     const int y = r * step;
-    // Dyy: three lobes stacked vertically, 2*lobe-1 wide (weights +1 -2 +1 = whole - 3 middle).
-    const uint32_t* yy0 = row(y - half);
-    const uint32_t* yy1 = row(y - half + lobe);
-    const uint32_t* yy2 = row(y - half + 2 * lobe);
-    const uint32_t* yy3 = row(y + half + 1);
-    // Dxx: the same, transposed.
-    const uint32_t* xx0 = row(y - lobe + 1);
-    const uint32_t* xx1 = row(y + lobe);
-    // Dxy: four lobe x lobe boxes around the centre pixel, one pixel apart.
-    const uint32_t* xy0 = row(y - lobe);
-    const uint32_t* xy1 = row(y);
-    const uint32_t* xy2 = row(y + 1);
-    const uint32_t* xy3 = row(y + lobe + 1);
+    const BoxCorners boxes[8] = {
+        box(y, -lobe + 1, -half, lobe, half + 1),                // Dyy: all three lobes
+        box(y, -lobe + 1, -half + lobe, lobe, -half + 2 * lobe),  // Dyy: middle lobe
+        box(y, -half, -lobe + 1, half + 1, lobe),                 // Dxx: all three lobes
+        box(y, -half + lobe, -lobe + 1, -half + 2 * lobe, lobe),  // Dxx: middle lobe
+        box(y, -lobe, -lobe, 0, 0),                               // Dxy: top-left (+)
+        box(y, 1, -lobe, lobe + 1, 0),                            // Dxy: top-right (-)
+        box(y, -lobe, 1, 0, lobe + 1),                            // Dxy: bottom-left (-)
+        box(y, 1, 1, lobe + 1, lobe + 1),                         // Dxy: bottom-right (+)
+    };
     float* det_out = layer->det.data() + static_cast<size_t>(r) * grid_w;
-    int8_t* lap_out = layer->laplacian.data() + static_cast<size_t>(r) * grid_w;
-    for (int c = layer->c_min; c <= layer->c_max; ++c) {
-      const int x = c * step;
-      const int ya = x - lobe + 1, yb = x + lobe;  // columns of the Dyy lobes
-      const int32_t yy_all = static_cast<int32_t>(yy3[yb] - yy3[ya] - yy0[yb] + yy0[ya]);
-      const int32_t yy_mid = static_cast<int32_t>(yy2[yb] - yy2[ya] - yy1[yb] + yy1[ya]);
-      const int x0 = x - half, x1 = x0 + lobe, x2 = x0 + 2 * lobe, x3 = x + half + 1;
-      const int32_t xx_all = static_cast<int32_t>(xx1[x3] - xx1[x0] - xx0[x3] + xx0[x0]);
-      const int32_t xx_mid = static_cast<int32_t>(xx1[x2] - xx1[x1] - xx0[x2] + xx0[x1]);
-      const int u0 = x - lobe, u1 = x, u2 = x + 1, u3 = x + lobe + 1;
-      const int32_t tl = static_cast<int32_t>(xy1[u1] - xy1[u0] - xy0[u1] + xy0[u0]);
-      const int32_t tr = static_cast<int32_t>(xy1[u3] - xy1[u2] - xy0[u3] + xy0[u2]);
-      const int32_t bl = static_cast<int32_t>(xy3[u1] - xy3[u0] - xy2[u1] + xy2[u0]);
-      const int32_t br = static_cast<int32_t>(xy3[u3] - xy3[u2] - xy2[u3] + xy2[u2]);
-      const float dyy = static_cast<float>(yy_all - 3 * yy_mid) * inv_area;
-      const float dxx = static_cast<float>(xx_all - 3 * xx_mid) * inv_area;
-      const float dxy = static_cast<float>(tl - tr - bl + br) * inv_area;
-      det_out[c] = dxx * dyy - 0.81f * dxy * dxy;
-      lap_out[c] = (dxx + dyy) >= 0.f ? 1 : -1;
-    }
+    if (step == 1)
+      ComputeRow<1>(boxes, layer->c_min, layer->c_max, step, inv_area, det_out);
+    else
+      ComputeRow<0>(boxes, layer->c_min, layer->c_max, step, inv_area, det_out);
   }
 }
 
@@ -192,7 +201,8 @@ std::vector<SurfKeypoint> DetectSurf(const IntegralImage& ii, const SurfOptions&
           kp.size = static_cast<float>(layers[l].filter_size + offset[2] * size_step);
           kp.scale = 1.2f * kp.size / 9.f;
           kp.response = value;
-          kp.laplacian = layers[l].laplacian[static_cast<size_t>(r) * grid_w + c];
+          const HessianResponse h = BoxHessian(ii, c * step, r * step, layers[l].filter_size);
+          kp.laplacian = (h.dxx + h.dyy) >= 0.f ? 1 : -1;
           kp.octave = static_cast<int8_t>(octave);
           kp.layer = static_cast<int8_t>(l);
           keypoints.push_back(kp);

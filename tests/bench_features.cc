@@ -1,0 +1,98 @@
+// Feature benchmarks on a 640x480 textured image, single thread (`make bench`):
+// SURF detect + describe (~1,000 keypoints), Harris + 8x8 patches, FLANN 1,000 x 1,000.
+#include <benchmark/benchmark.h>
+#include <opencv2/core.hpp>
+
+#include "pipeline/features/corners.h"
+#include "pipeline/features/matching.h"
+#include "pipeline/features/patch.h"
+#include "pipeline/features/surf.h"
+#include "pipeline/features/test_images.h"
+
+namespace vf = vismap::features;
+
+namespace {
+
+const cv::Mat& Image() {
+  static const cv::Mat image = vf::TexturedTestImage(640, 480, 42);
+  return image;
+}
+
+// The threshold that gives about 1,000 SURF keypoints on the benchmark image.
+vf::SurfOptions BenchSurfOptions() {
+  vf::SurfOptions opt;
+  opt.hessian_threshold = 75;  // measured: 1,003 keypoints
+  return opt;
+}
+
+void BM_SurfDetect(benchmark::State& state) {
+  const vf::IntegralImage ii(Image());
+  size_t n = 0;
+  for (auto _ : state) n = vf::DetectSurf(ii, BenchSurfOptions()).size();
+  state.counters["keypoints"] = static_cast<double>(n);
+}
+BENCHMARK(BM_SurfDetect)->Unit(benchmark::kMillisecond);
+
+void BM_SurfDetectDescribe(benchmark::State& state) {
+  cv::setNumThreads(1);
+  size_t n = 0;
+  for (auto _ : state) n = vf::DetectAndDescribeSurf(Image(), BenchSurfOptions()).keypoints.size();
+  state.counters["keypoints"] = static_cast<double>(n);
+}
+BENCHMARK(BM_SurfDetectDescribe)->Unit(benchmark::kMillisecond);
+
+void BM_SurfUprightDetectDescribe(benchmark::State& state) {
+  vf::SurfOptions opt = BenchSurfOptions();
+  opt.upright = true;
+  size_t n = 0;
+  for (auto _ : state) n = vf::DetectAndDescribeSurf(Image(), opt).keypoints.size();
+  state.counters["keypoints"] = static_cast<double>(n);
+}
+BENCHMARK(BM_SurfUprightDetectDescribe)->Unit(benchmark::kMillisecond);
+
+void HarrisOrFastWithPatches(benchmark::State& state, vf::CornerDetector detector) {
+  cv::setNumThreads(1);
+  vf::CornerOptions opt;
+  opt.detector = detector;
+  size_t n = 0;
+  for (auto _ : state) {
+    const vf::ImagePyramid pyramid = vf::BuildPyramid(Image(), opt.pyramid_levels);
+    const std::vector<vf::Corner> corners = vf::DetectCorners(pyramid, opt);
+    std::vector<vf::Patch> patches(corners.size());
+    for (size_t i = 0; i < corners.size(); ++i)
+      vf::ExtractPatch(pyramid.levels[corners[i].level], corners[i].level_x, corners[i].level_y, 8, &patches[i]);
+    n = corners.size();
+    benchmark::DoNotOptimize(patches.data());
+  }
+  state.counters["corners"] = static_cast<double>(n);
+}
+void BM_HarrisPatches(benchmark::State& state) { HarrisOrFastWithPatches(state, vf::CornerDetector::kHarris); }
+void BM_FastPatches(benchmark::State& state) { HarrisOrFastWithPatches(state, vf::CornerDetector::kFast); }
+BENCHMARK(BM_HarrisPatches)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FastPatches)->Unit(benchmark::kMillisecond);
+
+// 1,000 x 1,000 SURF descriptors of two overlapping crops, ratio + mutual + Laplacian.
+void Matching(benchmark::State& state, vf::MatcherType type) {
+  vf::SurfOptions opt = BenchSurfOptions();
+  opt.max_keypoints = 1000;
+  const vf::SurfFeatures a = vf::DetectAndDescribeSurf(Image()(cv::Rect(0, 0, 600, 480)).clone(), opt);
+  const vf::SurfFeatures b = vf::DetectAndDescribeSurf(Image()(cv::Rect(40, 0, 600, 480)).clone(), opt);
+  std::vector<int8_t> la, lb;
+  for (const auto& k : a.keypoints) la.push_back(k.laplacian);
+  for (const auto& k : b.keypoints) lb.push_back(k.laplacian);
+  vf::MatchOptions mo;
+  mo.matcher = type;
+  size_t n = 0;
+  for (auto _ : state) n = vf::MatchDescriptors(a.descriptors, b.descriptors, mo, &la, &lb).size();
+  state.counters["query"] = a.descriptors.rows;
+  state.counters["train"] = b.descriptors.rows;
+  state.counters["matches"] = static_cast<double>(n);
+}
+void BM_MatchFlann(benchmark::State& state) { Matching(state, vf::MatcherType::kFlann); }
+void BM_MatchBruteForce(benchmark::State& state) { Matching(state, vf::MatcherType::kBruteForce); }
+BENCHMARK(BM_MatchFlann)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MatchBruteForce)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
