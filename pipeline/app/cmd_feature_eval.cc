@@ -17,6 +17,7 @@
 #include "pipeline/core/log.h"
 #include "pipeline/features/any_detector.h"
 #include "pipeline/features/homography_eval.h"
+#include "pipeline/features/stereo_eval.h"
 
 namespace {
 
@@ -24,6 +25,8 @@ namespace vf = vismap::features;
 
 struct EvalArgs {
   std::string oxford;
+  std::string kitti;
+  int kitti_frames = 10;
   std::string out;
   std::vector<std::string> sets = {"graf", "boat", "bikes", "leuven"};
   int max_keypoints = 3000;
@@ -44,8 +47,62 @@ Eigen::Matrix3d ReadHomography(const std::string& path) {
   return h;
 }
 
+// Stereo figures on a rectified KITTI-layout folder (image_0/, image_1/), summed over frames.
+std::string KittiStereoTable(const EvalArgs& args, vismap::Json* json) {
+  vf::RectifiedStereoEvalOptions options;
+  options.stereo.max_disparity = 128;
+  vf::RectifiedStereoEval sum;
+  int frames = 0;
+  for (int i = 0; i < args.kitti_frames; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "%06d.png", i * 5);
+    const std::string l = args.kitti + "/image_0/" + name, r = args.kitti + "/image_1/" + name;
+    if (!std::filesystem::exists(l)) break;
+    const vf::RectifiedStereoEval e = vf::EvaluateRectifiedStereo(ReadGrey(l), ReadGrey(r), options);
+    sum.left_keypoints += e.left_keypoints;
+    sum.unconstrained_matches += e.unconstrained_matches;
+    sum.unconstrained_within_1px += e.unconstrained_within_1px;
+    sum.unconstrained_outliers += e.unconstrained_outliers;
+    for (auto [total, part] : {std::pair{&sum.surf, &e.surf}, std::pair{&sum.patch, &e.patch}}) {
+      total->matches += part->matches;
+      total->checked += part->checked;
+      total->sgbm_outliers += part->sgbm_outliers;
+    }
+    ++frames;
+  }
+  if (frames == 0) throw vismap::InputError(args.kitti + "/image_0/000000.png: no KITTI frames found");
+  auto pct = [](int a, int b) { return b > 0 ? 100.0 * a / b : 0.0; };
+  std::ostringstream md;
+  char line[512];
+  md << "\n| KITTI stereo (" << frames << " frames, every 5th) | matches / frame | on the row (<= 1 px) % | outliers % |\n";
+  md << "|---|---|---|---|\n";
+  std::snprintf(line, sizeof(line), "| SURF, unconstrained (FLANN, ratio 0.8, mutual) | %.0f | %.1f | %.1f (> 2 px off the row or d < 0) |\n",
+                double(sum.unconstrained_matches) / frames, pct(sum.unconstrained_within_1px, sum.unconstrained_matches),
+                pct(sum.unconstrained_outliers, sum.unconstrained_matches));
+  md << line;
+  std::snprintf(line, sizeof(line), "| SURF, epipolar band 1.5 px | %.0f | 100 (by construction) | %.1f (vs SGBM, %d checked) |\n",
+                double(sum.surf.matches) / frames, pct(sum.surf.sgbm_outliers, sum.surf.checked), sum.surf.checked);
+  md << line;
+  std::snprintf(line, sizeof(line), "| 8x8 patch ZMSSD on FAST, epipolar band 1.5 px | %.0f | 100 (by construction) | %.1f (vs SGBM, %d checked) |\n",
+                double(sum.patch.matches) / frames, pct(sum.patch.sgbm_outliers, sum.patch.checked), sum.patch.checked);
+  md << line;
+  (*json)["kitti"] = {{"frames", frames},
+                      {"surf_keypoints_per_frame", double(sum.left_keypoints) / frames},
+                      {"unconstrained_matches", sum.unconstrained_matches},
+                      {"unconstrained_within_1px", sum.unconstrained_within_1px},
+                      {"unconstrained_outliers", sum.unconstrained_outliers},
+                      {"surf_epipolar_matches", sum.surf.matches},
+                      {"surf_epipolar_checked", sum.surf.checked},
+                      {"surf_epipolar_sgbm_outliers", sum.surf.sgbm_outliers},
+                      {"patch_epipolar_matches", sum.patch.matches},
+                      {"patch_epipolar_checked", sum.patch.checked},
+                      {"patch_epipolar_sgbm_outliers", sum.patch.sgbm_outliers}};
+  return md.str();
+}
+
 void RunFeatureEval(const EvalArgs& args) {
   cv::setNumThreads(1);
+  if (args.oxford.empty() && args.kitti.empty()) throw vismap::InputError("feature-eval: give --oxford and/or --kitti");
   struct Method {
     std::string name;
     vf::AnyDetectorConfig config;
@@ -62,7 +119,7 @@ void RunFeatureEval(const EvalArgs& args) {
   vismap::Json json = vismap::Json::object();
   md << "| set | method | keypoints img1 | repeatability % img1→2 … →6 | matching score % img1→2 … →6 |\n";
   md << "|---|---|---|---|---|\n";
-  for (const std::string& set : args.sets) {
+  for (const std::string& set : args.oxford.empty() ? std::vector<std::string>() : args.sets) {
     const std::string dir = args.oxford + "/" + set;
     std::vector<cv::Mat> images;
     for (int i = 1; i <= 6; ++i) images.push_back(ReadGrey(dir + "/img" + std::to_string(i) + ".png"));
@@ -92,6 +149,7 @@ void RunFeatureEval(const EvalArgs& args) {
       vismap::LogInfo(set + " " + m.name + ": repeatability " + rep.str() + "; matching score " + score.str());
     }
   }
+  if (!args.kitti.empty()) md << KittiStereoTable(args, &json);
   vismap::AtomicWriteFile(args.out, md.str());
   vismap::WriteJsonFile(args.out + ".json", json);
   std::printf("%s", md.str().c_str());
@@ -103,7 +161,10 @@ static vismap::app::CommandRegistrar registrar("feature-eval", [](CLI::App& app)
   auto args = std::make_shared<EvalArgs>();
   CLI::App* sub = app.add_subcommand(
       "feature-eval", "Repeatability and matching score of SURF, U-SURF and SIFT on the Oxford affine sets");
-  sub->add_option("--oxford", args->oxford, "Folder holding graf/, boat/, bikes/, leuven/")->required();
+  sub->add_option("--oxford", args->oxford, "Folder holding graf/, boat/, bikes/, leuven/");
+  sub->add_option("--kitti", args->kitti, "A rectified KITTI sequence folder (image_0/, image_1/): stereo figures");
+  sub->add_option("--kitti-frames", args->kitti_frames, "How many frames (every 5th) to evaluate")
+      ->check(CLI::Range(1, 1000));
   sub->add_option("--sets", args->sets, "Which sets (default: all four)");
   sub->add_option("--max-keypoints", args->max_keypoints, "Keep the strongest N per image (0: all)")
       ->check(CLI::Range(0, 1000000));
