@@ -1,0 +1,47 @@
+// `vismap features --dataset D --out RUN`: stage 1 (pipeline/stages/features_stage.h).
+#include <cstdio>
+
+#include "pipeline/app/commands.h"
+#include "pipeline/core/config.h"
+#include "pipeline/stages/features_stage.h"
+
+namespace {
+
+struct FeaturesArgs {
+  std::string dataset;
+  std::string out;
+  std::string config;
+  std::string segment;
+  int threads = 0;
+  bool force = false;
+};
+
+void RunFeaturesCommand(const FeaturesArgs& args) {
+  vismap::stages::FeaturesStageOptions options;
+  if (!args.config.empty()) {
+    const vismap::Json json = vismap::ReadJsonFile(args.config);
+    // A variant file may hold more than features; only its "features" object is read here.
+    const vismap::Json section = json.contains("features") ? json["features"] : json;
+    options.features = vismap::features::FeatureOptions::FromJson(section, args.config);
+  }
+  options.segment = args.segment;
+  options.threads = args.threads;
+  options.force = args.force;
+  const vismap::stages::FeaturesStageSummary s = vismap::stages::RunFeaturesStage(args.dataset, args.out, options);
+  std::printf("frames=%d computed=%d resumed=%d skipped=%d seconds=%.2f ms_per_frame=%.1f\n", s.frames, s.computed,
+              s.reused, s.skipped ? 1 : 0, s.seconds, s.mean_frame_ms);
+}
+
+}  // namespace
+
+static vismap::app::CommandRegistrar registrar("features", [](CLI::App& app) {
+  auto args = std::make_shared<FeaturesArgs>();
+  CLI::App* sub = app.add_subcommand("features", "Stage 1: SURF keypoints + descriptors and corner patches per frame");
+  sub->add_option("--dataset", args->dataset, "Dataset descriptor JSON")->required();
+  sub->add_option("--out", args->out, "Run directory (features/ is written inside)")->required();
+  sub->add_option("--config", args->config, "JSON with feature options (its \"features\" object if present)");
+  sub->add_option("--segment", args->segment, "Segment of the descriptor to use");
+  sub->add_option("--threads", args->threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 256));
+  sub->add_flag("--force", args->force, "Recompute even when the manifest matches");
+  sub->callback([args] { RunFeaturesCommand(*args); });
+});

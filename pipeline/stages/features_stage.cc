@@ -1,0 +1,213 @@
+#include "pipeline/stages/features_stage.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include <opencv2/core.hpp>
+
+#include "datasets/dataset.h"
+#include "pipeline/core/artifact.h"
+#include "pipeline/core/errors.h"
+#include "pipeline/core/hash.h"
+#include "pipeline/core/log.h"
+#include "pipeline/core/version.h"
+
+namespace vismap::stages {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr const char* kStage = "features";
+constexpr int kManifestVersion = 1;
+
+// Hash of what the result depends on besides the options: descriptor, segment, frame list.
+std::string InputsHash(const std::string& descriptor, const std::string& segment, const StereoDataset& dataset) {
+  Fnv1a64 h;
+  h.Update(ReadFileBytes(descriptor));
+  h.Update(segment);
+  for (const StereoFrameInfo& f : dataset.frames()) {
+    h.Update(f.left_path);
+    h.Update(f.right_path);
+    h.Update(&f.timestamp, sizeof(f.timestamp));
+  }
+  return h.HexDigest();
+}
+
+// True when `path` holds a readable frame file (checksum and version verified).
+bool FrameFileValid(const std::string& path) {
+  if (!fs::exists(path)) return false;
+  try {
+    ReadBinaryArtifact(path, features::kFrameFeaturesMagic, features::kFrameFeaturesVersion);
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+}  // namespace
+
+std::string FeaturesFramePath(const std::string& features_dir, int frame_index) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "frames/%06d.bin", frame_index);
+  return features_dir + "/" + name;
+}
+
+features::FrameFeatures ReadFeaturesFrame(const std::string& features_dir, int frame_index) {
+  const std::string path = FeaturesFramePath(features_dir, frame_index);
+  return features::ParseFrameFeatures(
+      ReadBinaryArtifact(path, features::kFrameFeaturesMagic, features::kFrameFeaturesVersion), path);
+}
+
+FeaturesStageSummary RunFeaturesStage(const std::string& descriptor, const std::string& run_dir,
+                                      const FeaturesStageOptions& options) {
+  std::string error;
+  if (!options.features.Check(&error)) throw InputError("features options: " + error);
+  Stopwatch total;
+  const std::unique_ptr<StereoDataset> dataset = OpenDataset(descriptor, options.segment);
+  const int n = static_cast<int>(dataset->frames().size());
+  if (n == 0) ThrowInputError(descriptor, 0, "the dataset selection has no frames");
+
+  Manifest wanted;
+  wanted.stage = kStage;
+  wanted.format_version = kManifestVersion;
+  wanted.config_hash = HashHex(options.features.ToJson().dump());
+  wanted.input_hashes["dataset"] = InputsHash(descriptor, options.segment, *dataset);
+  wanted.tool_version = ToolVersion();
+
+  const std::string final_dir = run_dir + "/features";
+  FeaturesStageSummary summary;
+  summary.frames = n;
+  if (!options.force && ManifestMatches(final_dir, wanted)) {
+    LogInfo("features: up to date in " + final_dir + " (use --force to recompute)");
+    summary.skipped = summary.completed = true;
+    return summary;
+  }
+  if (fs::exists(final_dir + "/manifest.json"))
+    LogWarning("features: " + final_dir + " was made with another configuration or input; recomputing");
+
+  // Resume from an interrupted run only when it was made with the same config and inputs.
+  const std::string partial = run_dir + "/features.partial";
+  const Json stamp = {{"config_hash", wanted.config_hash}, {"inputs", wanted.input_hashes["dataset"]}};
+  const std::string stamp_path = partial + "/resume.json";
+  bool resume = false;
+  if (fs::exists(stamp_path)) {
+    try {
+      resume = ReadJsonFile(stamp_path) == stamp;
+    } catch (const InputError&) {
+      resume = false;
+    }
+  }
+  if (!resume) {
+    fs::remove_all(partial);
+    fs::create_directories(partial + "/frames");
+    WriteJsonFile(stamp_path, stamp);
+  }
+
+  std::vector<int> todo;
+  for (int i = 0; i < n; ++i) {
+    if (resume && FrameFileValid(FeaturesFramePath(partial, i)))
+      ++summary.reused;
+    else
+      todo.push_back(i);
+  }
+  if (summary.reused > 0) LogInfo("features: resuming, " + std::to_string(summary.reused) + " frames already done");
+
+  const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = std::max(1, std::min(options.threads > 0 ? options.threads : hardware,
+                                           static_cast<int>(std::max<size_t>(1, todo.size()))));
+  const int previous_cv_threads = cv::getNumThreads();
+  cv::setNumThreads(1);  // parallel over frames, not inside OpenCV: no oversubscription
+  std::atomic<int> next{0};
+  std::atomic<int> done{0};
+  std::atomic<bool> stop{false};
+  std::mutex mutex;  // guards progress, error and timings
+  std::exception_ptr failure;
+  std::vector<double> frame_ms(n, 0.0);
+  Progress progress("features", static_cast<int64_t>(todo.size()));
+  auto worker = [&] {
+    while (!stop) {
+      const int k = next.fetch_add(1);
+      if (k >= static_cast<int>(todo.size())) return;
+      if (options.stop_after >= 0 && k >= options.stop_after) {
+        stop = true;
+        return;
+      }
+      const int i = todo[k];
+      try {
+        Stopwatch watch;
+        cv::Mat left, right;
+        dataset->LoadFrame(i, &left, &right);
+        features::FrameFeatures frame;
+        frame.frame_index = i;
+        frame.timestamp = dataset->frames()[i].timestamp;
+        frame.left = features::ComputeCameraFeatures(left, options.features);
+        frame.right = features::ComputeCameraFeatures(right, options.features);
+        WriteBinaryArtifact(FeaturesFramePath(partial, i), features::kFrameFeaturesMagic,
+                            features::kFrameFeaturesVersion, features::SerializeFrameFeatures(frame));
+        std::lock_guard<std::mutex> lock(mutex);
+        frame_ms[i] = watch.Seconds() * 1e3;
+        ++done;
+        progress.Tick();
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!failure) failure = std::current_exception();
+        stop = true;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+  for (std::thread& t : pool) t.join();
+  progress.Done();
+  cv::setNumThreads(previous_cv_threads);
+  if (failure) std::rethrow_exception(failure);  // finished frames stay in features.partial/
+
+  summary.computed = done;
+  summary.seconds = total.Seconds();
+  std::vector<double> computed_ms;
+  for (int i : todo)
+    if (frame_ms[i] > 0.0) computed_ms.push_back(frame_ms[i]);
+  double sum_ms = 0.0;
+  for (double v : computed_ms) sum_ms += v;
+  summary.mean_frame_ms = computed_ms.empty() ? 0.0 : sum_ms / computed_ms.size();
+  if (summary.reused + summary.computed < n) {
+    LogInfo("features: stopped after " + std::to_string(summary.computed) + " new frames; rerun to resume");
+    return summary;
+  }
+
+  // Counts and the manifest, then the folder replaces the previous result in one rename.
+  int64_t surf_total = 0, corner_total = 0;
+  for (int i = 0; i < n; ++i) {
+    const features::FrameFeatures f = ReadFeaturesFrame(partial, i);
+    surf_total += static_cast<int64_t>(f.left.surf.size() + f.right.surf.size());
+    corner_total += static_cast<int64_t>(f.left.corners.size() + f.right.corners.size());
+  }
+  Manifest manifest = wanted;
+  manifest.counts["frames"] = n;
+  manifest.counts["surf_keypoints"] = surf_total;
+  manifest.counts["corners"] = corner_total;
+  manifest.counts["threads"] = threads;
+  manifest.timings_s["total"] = summary.seconds;
+  manifest.timings_s["mean_frame"] = summary.mean_frame_ms / 1e3;
+  manifest.extra["config"] = options.features.ToJson();
+  manifest.extra["dataset"] = dataset->name();
+  manifest.extra["frame_file"] = "frames/NNNNNN.bin";
+  manifest.extra["frame_magic"] = features::kFrameFeaturesMagic;
+  manifest.extra["frame_version"] = features::kFrameFeaturesVersion;
+  fs::remove(stamp_path);
+  WriteManifest(partial, manifest);
+  fs::remove_all(final_dir);
+  fs::rename(partial, final_dir);
+  summary.completed = true;
+  char line[160];
+  std::snprintf(line, sizeof(line), "features: %d frames (%d computed, %d resumed) in %.1f s, %.1f ms a frame, %d threads",
+                n, summary.computed, summary.reused, summary.seconds, summary.mean_frame_ms, threads);
+  LogInfo(line);
+  return summary;
+}
+
+}  // namespace vismap::stages

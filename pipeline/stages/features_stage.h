@@ -1,0 +1,47 @@
+// Stage 1, `features` (DESIGN.md): per frame and camera, SURF keypoints + descriptors and
+// corners + patches, written to RUN/features/ as one versioned binary file per frame
+// (frames/NNNNNN.bin, pipeline/features/frame_features.h) plus manifest.json.
+//
+//   FeaturesStageSummary s = RunFeaturesStage(descriptor, run_dir, FeaturesStageOptions());
+//   FrameFeatures f = ReadFeaturesFrame(run_dir + "/features", 12);
+//
+// Frames run in parallel on `threads` workers; each frame's bytes depend only on the frame
+// and the options, so the result is the same for any thread count. Work in progress lives
+// in RUN/features.partial/ (each frame file written atomically): an interrupted run resumes
+// from the frames already there when the configuration is unchanged. The finished folder
+// replaces RUN/features/ by rename. A matching manifest skips the stage (unless `force`).
+#pragma once
+
+#include <string>
+
+#include "pipeline/features/frame_features.h"
+
+namespace vismap::stages {
+
+struct FeaturesStageOptions {
+  features::FeatureOptions features;
+  std::string segment;      // the descriptor's segment to use ("" = its default)
+  int threads = 0;          // 0: all hardware threads
+  bool force = false;       // recompute even when the manifest matches
+  int stop_after = -1;      // for tests: stop (as if interrupted) after this many new frames
+};
+
+struct FeaturesStageSummary {
+  bool skipped = false;     // up to date, nothing done
+  bool completed = false;   // false when stopped early (stop_after)
+  int frames = 0;           // frames in the dataset selection
+  int computed = 0;         // computed in this call
+  int reused = 0;           // taken from an interrupted earlier run
+  double seconds = 0.0;
+  double mean_frame_ms = 0.0;  // per computed frame (both cameras), wall time of one worker
+};
+
+FeaturesStageSummary RunFeaturesStage(const std::string& dataset_descriptor, const std::string& run_dir,
+                                      const FeaturesStageOptions& options);
+
+std::string FeaturesFramePath(const std::string& features_dir, int frame_index);
+// Reads one frame of a finished features/ folder; InputError naming the file when it is
+// missing, of another version, or corrupt.
+features::FrameFeatures ReadFeaturesFrame(const std::string& features_dir, int frame_index);
+
+}  // namespace vismap::stages
