@@ -1,5 +1,6 @@
 // Feature benchmarks on a 640x480 textured image, single thread (`make bench`):
-// SURF detect + describe (~1,000 keypoints), Harris + 8x8 patches, FLANN 1,000 x 1,000.
+// SURF detect + describe (~1,000 keypoints), Harris + 8x8 patches, 1,000 x 1,000 matching
+// (our seeded kd-forest, the FLANN library, brute force; 4 trees, 64 checks).
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
 
@@ -88,8 +89,10 @@ void Matching(benchmark::State& state, vf::MatcherType type) {
   state.counters["train"] = b.descriptors.rows;
   state.counters["matches"] = static_cast<double>(n);
 }
+void BM_MatchKdForest(benchmark::State& state) { Matching(state, vf::MatcherType::kKdForest); }
 void BM_MatchFlann(benchmark::State& state) { Matching(state, vf::MatcherType::kFlann); }
 void BM_MatchBruteForce(benchmark::State& state) { Matching(state, vf::MatcherType::kBruteForce); }
+BENCHMARK(BM_MatchKdForest)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MatchFlann)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MatchBruteForce)->Unit(benchmark::kMillisecond);
 

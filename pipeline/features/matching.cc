@@ -6,6 +6,7 @@
 #include <flann/flann.hpp>
 
 #include "pipeline/core/errors.h"
+#include "pipeline/features/kd_forest.h"
 
 namespace vismap::features {
 namespace {
@@ -56,6 +57,39 @@ cv::Mat SelectRows(const cv::Mat& m, const std::vector<int>& rows) {
   cv::Mat out(static_cast<int>(rows.size()), m.cols, CV_32F);
   for (size_t i = 0; i < rows.size(); ++i) m.row(rows[i]).copyTo(out.row(static_cast<int>(i)));
   return out;
+}
+
+// Exact: every query-train distance of the same group once, giving both the query's two
+// nearest (forward) and each train row's nearest query (backward, for the mutual check).
+void BruteForceBoth(const cv::Mat& query, const cv::Mat& train, const std::vector<int8_t>* q_lap,
+                    const std::vector<int8_t>* t_lap, const MatchOptions& options, std::vector<TwoNearest>* forward,
+                    std::vector<TwoNearest>* backward) {
+  forward->assign(query.rows, TwoNearest());
+  backward->assign(train.rows, TwoNearest());
+  const bool use = options.laplacian && q_lap && t_lap;
+  const auto q_groups = Groups(query.rows, q_lap, use);
+  const auto t_groups = Groups(train.rows, t_lap, use);
+  for (size_t g = 0; g < q_groups.size(); ++g)
+    for (int qi : q_groups[g]) {
+      const float* q = query.ptr<float>(qi);
+      TwoNearest& f = (*forward)[qi];
+      for (int ti : t_groups[g]) {
+        const float d = SquaredL2(q, train.ptr<float>(ti), train.cols);
+        if (d < f.d1) {
+          f.d2 = f.d1;
+          f.d1 = d;
+          f.index = ti;
+        } else if (d < f.d2) {
+          f.d2 = d;
+        }
+        TwoNearest& b = (*backward)[ti];
+        if (d < b.d1) {
+          b.d1 = d;
+          b.index = qi;
+        }
+      }
+    }
+  for (TwoNearest& f : *forward) f.d1 = std::sqrt(f.d1), f.d2 = std::sqrt(f.d2);
 }
 
 // For every row of `query`, its two nearest rows of `train` of the same group.
@@ -127,6 +161,8 @@ DescriptorIndex::DescriptorIndex(const cv::Mat& descriptors, const MatchOptions&
   if (options_.matcher == MatcherType::kFlann && data_.rows > 0)
     flann_ = std::make_unique<Flann>(flann::Matrix<float>(data_.ptr<float>(), data_.rows, data_.cols),
                                      options_.flann_trees);
+  if (options_.matcher == MatcherType::kKdForest && options_.flann_checks > 0 && data_.rows > 0)
+    forest_ = std::make_unique<KdForest>(data_, options_.flann_trees, options_.seed);
 }
 
 DescriptorIndex::~DescriptorIndex() = default;
@@ -135,6 +171,14 @@ std::vector<Neighbor> DescriptorIndex::Knn(const float* query, int k) const {
   std::vector<Neighbor> out;
   k = std::min(k, data_.rows);
   if (k <= 0) return out;
+  if (forest_) {
+    std::vector<uint32_t> stamp;
+    uint32_t stamp_id = 0;
+    std::vector<KdForestNeighbor> nn;
+    forest_->Knn(query, k, options_.flann_checks, &nn, &stamp, &stamp_id);
+    for (const KdForestNeighbor& n : nn) out.push_back({n.index, std::sqrt(n.squared_distance)});
+    return out;
+  }
   if (flann_) {
     std::vector<size_t> indices(k);
     std::vector<float> dists(k);
@@ -168,6 +212,16 @@ std::vector<std::vector<Neighbor>> DescriptorIndex::KnnBatch(const cv::Mat& quer
   k = std::min(k, data_.rows);
   if (k <= 0 || queries.rows == 0) return out;
   VISMAP_CHECK(queries.cols == data_.cols, "query length " << queries.cols << " != " << data_.cols);
+  if (forest_) {
+    std::vector<uint32_t> stamp;  // scratch shared by the batch
+    uint32_t stamp_id = 0;
+    std::vector<KdForestNeighbor> nn;
+    for (int i = 0; i < queries.rows; ++i) {
+      forest_->Knn(queries.ptr<float>(i), k, options_.flann_checks, &nn, &stamp, &stamp_id);
+      for (const KdForestNeighbor& n : nn) out[i].push_back({n.index, std::sqrt(n.squared_distance)});
+    }
+    return out;
+  }
   if (!flann_) {
     for (int i = 0; i < queries.rows; ++i) out[i] = Knn(queries.ptr<float>(i), k);
     return out;
@@ -203,9 +257,13 @@ std::vector<DescriptorMatch> MatchDescriptors(const cv::Mat& query, const cv::Ma
                      std::to_string(train.cols) + ")");
   VISMAP_CHECK(!query_laplacian || static_cast<int>(query_laplacian->size()) == query.rows, "query Laplacian size");
   VISMAP_CHECK(!train_laplacian || static_cast<int>(train_laplacian->size()) == train.rows, "train Laplacian size");
-  const std::vector<TwoNearest> forward = NearestTwo(query, train, query_laplacian, train_laplacian, options);
-  std::vector<TwoNearest> backward;
-  if (options.mutual) backward = NearestTwo(train, query, train_laplacian, query_laplacian, options);
+  std::vector<TwoNearest> forward, backward;
+  if (options.matcher == MatcherType::kBruteForce) {
+    BruteForceBoth(query, train, query_laplacian, train_laplacian, options, &forward, &backward);
+  } else {
+    forward = NearestTwo(query, train, query_laplacian, train_laplacian, options);
+    if (options.mutual) backward = NearestTwo(train, query, train_laplacian, query_laplacian, options);
+  }
   for (int q = 0; q < query.rows; ++q) {
     const TwoNearest& f = forward[q];
     if (f.index < 0 || f.d1 > options.max_distance) continue;

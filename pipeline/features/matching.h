@@ -1,20 +1,21 @@
-// Descriptor matching (thesis §3.2.2): nearest neighbours in Euclidean distance, by FLANN's
-// randomized kd-trees (Muja & Lowe 2009; `checks` leaves visited) or by exact brute force
-// (the reference), with Lowe's ratio test (IJCV 2004), an optional mutual (cross) check and
+// Descriptor matching (thesis §3.2.2): nearest neighbours in Euclidean distance, by
+// randomized kd-trees (Silpa-Anan & Hartley 2008 / Muja & Lowe 2009; `checks` points
+// compared) — our seeded implementation (kd_forest.h, the default) or the FLANN library —
+// or by exact brute force (the reference), with Lowe's ratio test (IJCV 2004), an optional mutual (cross) check and
 // SURF's Laplacian-sign pre-filter (Bay et al. 2008, §4.3: only keypoints of the same sign
 // are compared).
 //
 // API note:
-//   MatchOptions opt;                      // FLANN, ratio 0.8, mutual, Laplacian on
+//   MatchOptions opt;                      // kd-forest, ratio 0.8, mutual, Laplacian on
 //   std::vector<DescriptorMatch> m = MatchDescriptors(desc_a, desc_b, opt, &lap_a, &lap_b);
 //     // desc_*: CV_32F, one row per keypoint; lap_*: +1/-1 per row or nullptr (no pre-filter).
-//   Output ordered by query index: deterministic for kBruteForce; for kFlann see below.
+//   Output ordered by query index.
 //   DescriptorIndex: build once over a set, query many times (e.g. map points).
 //
-// Determinism: Debian's FLANN 1.9 shuffles points while building its trees with
-// std::random_device (flann/algorithms/kdtree_index.h), so approximate FLANN results can
-// differ from run to run when `checks` is small. kBruteForce is exact and deterministic;
-// FLANN with checks <= 0 searches exhaustively (exact, deterministic, slower).
+// Determinism: kKdForest (seeded) and kBruteForce give the same matches on every run.
+// Debian's FLANN 1.9 shuffles points while building its trees with std::random_device
+// (flann/algorithms/kdtree_index.h), so approximate kFlann results can differ from run to
+// run; kFlann with checks <= 0 searches exhaustively (exact, deterministic, slower).
 #pragma once
 
 #include <cstdint>
@@ -26,12 +27,15 @@
 
 namespace vismap::features {
 
-enum class MatcherType { kFlann, kBruteForce };
+class KdForest;
+
+enum class MatcherType { kKdForest, kFlann, kBruteForce };
 
 struct MatchOptions {
-  MatcherType matcher = MatcherType::kFlann;
-  int flann_trees = 4;         // randomized kd-trees
-  int flann_checks = 64;       // leaves visited per query; <= 0: exhaustive (exact)
+  MatcherType matcher = MatcherType::kKdForest;
+  int flann_trees = 4;         // randomized kd-trees (kKdForest and kFlann)
+  int flann_checks = 64;       // points compared per query; <= 0: exhaustive (exact)
+  uint32_t seed = 0;           // kKdForest: seed of the trees
   double ratio = 0.8;          // Lowe's ratio d1 / d2 must be below this; >= 1 disables
   double max_distance = 1e30;  // absolute bound on d1
   bool mutual = true;          // keep a -> b only if b's nearest neighbour in a is a
@@ -72,6 +76,7 @@ class DescriptorIndex {
   cv::Mat data_;
   MatchOptions options_;
   std::unique_ptr<Flann> flann_;
+  std::unique_ptr<KdForest> forest_;
 };
 
 std::vector<DescriptorMatch> MatchDescriptors(const cv::Mat& query, const cv::Mat& train,

@@ -45,14 +45,15 @@ TEST(Matching, BruteForceAndFlannRecoverAKnownPermutation) {
   const cv::Mat a = RandomDescriptors(500, 64, 1);
   const std::vector<int> perm = Permutation(500, 2);
   const cv::Mat b = PermutedNoisyCopy(a, perm, 0.02f, 3);
-  for (MatcherType type : {MatcherType::kBruteForce, MatcherType::kFlann}) {
+  for (MatcherType type : {MatcherType::kBruteForce, MatcherType::kKdForest, MatcherType::kFlann}) {
     MatchOptions opt;
     opt.matcher = type;
     const std::vector<DescriptorMatch> m = MatchDescriptors(a, b, opt);
     int correct = 0;
     for (const DescriptorMatch& x : m) correct += perm[x.query] == x.train;
     // Random 64-d unit vectors are far apart (distance ~1.4) next to noise 0.16: exact
-    // matching recovers all; FLANN with 64 checks measured >= 98 %.
+    // matching recovers all; the kd-trees with 64 checks find >= 96 % (approximate search:
+    // a missed true neighbour drops the match through the ratio or mutual check).
     if (type == MatcherType::kBruteForce) {
       EXPECT_EQ(correct, 500);
       EXPECT_EQ(m.size(), 500u);
@@ -61,6 +62,29 @@ TEST(Matching, BruteForceAndFlannRecoverAKnownPermutation) {
       EXPECT_EQ(correct, static_cast<int>(m.size()));  // mutual + ratio: no wrong match survives
     }
   }
+}
+
+TEST(Matching, KdForestIsDeterministicAndExactWithEnoughChecks) {
+  const cv::Mat a = RandomDescriptors(300, 64, 5);
+  const cv::Mat b = RandomDescriptors(400, 64, 6);
+  MatchOptions opt;
+  opt.ratio = 1.0;
+  opt.mutual = false;
+  const std::vector<DescriptorMatch> first = MatchDescriptors(a, b, opt);
+  const std::vector<DescriptorMatch> second = MatchDescriptors(a, b, opt);
+  ASSERT_EQ(first.size(), second.size());
+  for (size_t i = 0; i < first.size(); ++i) {
+    EXPECT_EQ(first[i].train, second[i].train);
+    EXPECT_EQ(first[i].distance, second[i].distance);
+  }
+  // With as many checks as points the search compares everything: the exact neighbours.
+  opt.flann_checks = 400;
+  MatchOptions exact = opt;
+  exact.matcher = MatcherType::kBruteForce;
+  const std::vector<DescriptorMatch> full = MatchDescriptors(a, b, opt);
+  const std::vector<DescriptorMatch> reference = MatchDescriptors(a, b, exact);
+  ASSERT_EQ(full.size(), reference.size());
+  for (size_t i = 0; i < full.size(); ++i) EXPECT_EQ(full[i].train, reference[i].train) << i;
 }
 
 TEST(Matching, RatioMutualAndLaplacianFilters) {
