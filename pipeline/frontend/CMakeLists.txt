@@ -1,1 +1,13 @@
-# Filled by its module's issue.
+# The PTAM-style front-end (thesis Ch. 4-5): map, localization, map building, local BA.
+# It knows nothing about files; pipeline/stages/track_stage does the I/O.
+set(VISMAP_FRONTEND_DEPS vismap_core Ceres::ceres ${OpenCV_LIBS})
+if(TARGET vismap_features)
+  list(APPEND VISMAP_FRONTEND_DEPS vismap_features)
+endif()
+vismap_add_library(vismap_frontend
+  SOURCES map.cc triangulation.cc
+  DEPS ${VISMAP_FRONTEND_DEPS})
+
+vismap_add_test(frontend_test
+  SOURCES map_test.cc triangulation_test.cc
+  DEPS vismap_frontend TIMEOUT 120)

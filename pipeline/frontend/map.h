@@ -1,0 +1,125 @@
+// The map of the thesis (§4.1, Eq. 4.1-4.4): keyframes, each a stereo pair whose right pose
+// follows from the left one through the fixed stereo extrinsic, and map points with a 3-D
+// position, a SURF descriptor, a patch and their observations (keyframe, camera, pixel).
+// Ordered containers and typed ids throughout, so iteration order (and hence every result)
+// is deterministic.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "pipeline/core/camera.h"
+#include "pipeline/core/geometry.h"
+
+namespace vismap::frontend {
+
+// A strongly typed integer id: a KeyframeId cannot be passed where a MapPointId is expected.
+template <typename Tag>
+struct TypedId {
+  int64_t value = -1;
+  constexpr TypedId() = default;
+  constexpr explicit TypedId(int64_t v) : value(v) {}
+  bool valid() const { return value >= 0; }
+  friend bool operator<(TypedId a, TypedId b) { return a.value < b.value; }
+  friend bool operator==(TypedId a, TypedId b) { return a.value == b.value; }
+  friend bool operator!=(TypedId a, TypedId b) { return a.value != b.value; }
+};
+using KeyframeId = TypedId<struct KeyframeTag>;
+using MapPointId = TypedId<struct MapPointTag>;
+
+enum class CameraSide : uint8_t { kLeft = 0, kRight = 1 };
+const char* CameraSideName(CameraSide side);
+
+// The calibrated stereo rig. Pixels handed to the map are measured (distorted) pixels of
+// these cameras; right_from_left is never optimized.
+struct StereoRig {
+  PinholeCamera left;
+  PinholeCamera right;
+  Rigid3d right_from_left;
+  const PinholeCamera& camera(CameraSide side) const { return side == CameraSide::kLeft ? left : right; }
+  double baseline() const { return right_from_left.translation.norm(); }
+};
+
+struct Observation {
+  KeyframeId keyframe;
+  CameraSide camera = CameraSide::kLeft;
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  // measured pixel in that camera's image
+};
+
+// Keypoints and descriptors of one image of a keyframe (descriptor rows, `descriptor_size`
+// floats each; empty when the variant uses patches only).
+struct ImageFeatures {
+  std::vector<Eigen::Vector2d> keypoints;
+  std::vector<float> descriptors;
+  int descriptor_size = 0;
+};
+
+struct Keyframe {
+  KeyframeId id;
+  int frame_index = -1;  // index of the dataset frame it was made from
+  double timestamp = 0.0;
+  Rigid3d world_from_left;
+  ImageFeatures features[2];  // [kLeft], [kRight]
+};
+
+struct MapPoint {
+  MapPointId id;
+  Eigen::Vector3d position_in_world = Eigen::Vector3d::Zero();
+  std::vector<float> descriptor;  // SURF descriptor of the source keypoint (may be empty)
+  std::vector<uint8_t> patch;     // the 8x8 patch around the source keypoint (may be empty)
+  KeyframeId source_keyframe;
+  std::vector<Observation> observations;  // sorted by (keyframe, camera)
+};
+
+class Map {
+ public:
+  explicit Map(StereoRig rig);
+
+  const StereoRig& rig() const { return rig_; }
+
+  // Assigns the next id and stores the keyframe; returns the id.
+  KeyframeId AddKeyframe(Keyframe keyframe);
+  // Assigns the next id and stores the point with its observations (each must name an
+  // existing keyframe, at most one per keyframe and camera).
+  MapPointId AddPoint(MapPoint point);
+  // Adds an observation; false if that (keyframe, camera) already observes the point.
+  bool AddObservation(MapPointId point, const Observation& observation);
+  // Removes the observation of `point` in (keyframe, camera); false if there was none.
+  bool RemoveObservation(MapPointId point, KeyframeId keyframe, CameraSide camera);
+  void RemovePoint(MapPointId point);
+
+  bool HasKeyframe(KeyframeId id) const { return keyframes_.count(id) > 0; }
+  bool HasPoint(MapPointId id) const { return points_.count(id) > 0; }
+  const Keyframe& keyframe(KeyframeId id) const;
+  Keyframe& mutable_keyframe(KeyframeId id);
+  const MapPoint& point(MapPointId id) const;
+  MapPoint& mutable_point(MapPointId id);
+  const std::map<KeyframeId, Keyframe>& keyframes() const { return keyframes_; }
+  const std::map<MapPointId, MapPoint>& points() const { return points_; }
+
+  // Points observed (in either camera) by a keyframe, in id order.
+  const std::set<MapPointId>& PointsObservedBy(KeyframeId keyframe) const;
+  // The last n keyframes by id (oldest first).
+  std::vector<KeyframeId> LastKeyframes(int n) const;
+
+  Rigid3d WorldFromCamera(KeyframeId keyframe, CameraSide camera) const;
+  Rigid3d CameraFromWorld(KeyframeId keyframe, CameraSide camera) const;
+
+  int64_t num_observations() const { return num_observations_; }
+
+ private:
+  StereoRig rig_;
+  std::map<KeyframeId, Keyframe> keyframes_;
+  std::map<MapPointId, MapPoint> points_;
+  std::map<KeyframeId, std::set<MapPointId>> points_by_keyframe_;
+  int64_t next_keyframe_ = 0;
+  int64_t next_point_ = 0;
+  int64_t num_observations_ = 0;
+};
+
+}  // namespace vismap::frontend

@@ -1,0 +1,74 @@
+#include "pipeline/frontend/map.h"
+
+#include <gtest/gtest.h>
+
+#include "pipeline/frontend/test_scene.h"
+
+namespace vismap::frontend {
+namespace {
+
+TEST(Map, KeyframeIdsAreSequentialAndRightPoseFollowsExtrinsic) {
+  Map map(testing::MakeRig());
+  Keyframe kf;
+  kf.world_from_left = Rigid3d(So3Exp(Eigen::Vector3d(0.0, 0.3, 0.0)), Eigen::Vector3d(1.0, 0.0, 2.0));
+  const KeyframeId a = map.AddKeyframe(kf);
+  const KeyframeId b = map.AddKeyframe(kf);
+  EXPECT_EQ(a.value, 0);
+  EXPECT_EQ(b.value, 1);
+  // A point in the left camera frame maps to the right camera frame through right_from_left.
+  const Eigen::Vector3d p_in_left(0.5, -0.2, 4.0);
+  const Eigen::Vector3d p_in_world = map.WorldFromCamera(a, CameraSide::kLeft) * p_in_left;
+  const Eigen::Vector3d p_in_right = map.CameraFromWorld(a, CameraSide::kRight) * p_in_world;
+  EXPECT_LT((p_in_right - (p_in_left + Eigen::Vector3d(-0.12, 0.0, 0.0))).norm(), 1e-12);
+}
+
+TEST(Map, ObservationsStaySortedUniqueAndIndexed) {
+  Map map(testing::MakeRig());
+  const KeyframeId k0 = map.AddKeyframe(Keyframe());
+  const KeyframeId k1 = map.AddKeyframe(Keyframe());
+  MapPoint p;
+  p.observations = {{k1, CameraSide::kRight, {1, 2}}, {k0, CameraSide::kLeft, {3, 4}}};
+  const MapPointId id = map.AddPoint(p);
+  EXPECT_EQ(map.num_observations(), 2);
+  EXPECT_FALSE(map.AddObservation(id, {k1, CameraSide::kRight, {5, 6}}));
+  EXPECT_TRUE(map.AddObservation(id, {k1, CameraSide::kLeft, {5, 6}}));
+  const auto& obs = map.point(id).observations;
+  ASSERT_EQ(obs.size(), 3u);
+  EXPECT_EQ(obs[0].keyframe, k0);
+  EXPECT_EQ(obs[1].camera, CameraSide::kLeft);
+  EXPECT_EQ(obs[2].camera, CameraSide::kRight);
+  EXPECT_EQ(map.PointsObservedBy(k1).count(id), 1u);
+
+  // The index forgets a keyframe only when both of its cameras stopped observing the point.
+  EXPECT_TRUE(map.RemoveObservation(id, k1, CameraSide::kLeft));
+  EXPECT_EQ(map.PointsObservedBy(k1).count(id), 1u);
+  EXPECT_TRUE(map.RemoveObservation(id, k1, CameraSide::kRight));
+  EXPECT_EQ(map.PointsObservedBy(k1).count(id), 0u);
+  EXPECT_FALSE(map.RemoveObservation(id, k1, CameraSide::kRight));
+  EXPECT_EQ(map.num_observations(), 1);
+
+  map.RemovePoint(id);
+  EXPECT_FALSE(map.HasPoint(id));
+  EXPECT_EQ(map.num_observations(), 0);
+  EXPECT_TRUE(map.PointsObservedBy(k0).empty());
+}
+
+TEST(Map, LastKeyframesOldestFirst) {
+  Map map(testing::MakeRig());
+  for (int i = 0; i < 5; ++i) map.AddKeyframe(Keyframe());
+  const std::vector<KeyframeId> last = map.LastKeyframes(3);
+  ASSERT_EQ(last.size(), 3u);
+  EXPECT_EQ(last[0].value, 2);
+  EXPECT_EQ(last[2].value, 4);
+  EXPECT_EQ(map.LastKeyframes(10).size(), 5u);
+}
+
+TEST(Map, ObservationOfUnknownKeyframeIsAnInvariantViolation) {
+  Map map(testing::MakeRig());
+  MapPoint p;
+  p.observations = {{KeyframeId(7), CameraSide::kLeft, {0, 0}}};
+  EXPECT_THROW(map.AddPoint(p), std::logic_error);
+}
+
+}  // namespace
+}  // namespace vismap::frontend
