@@ -1,0 +1,46 @@
+// The exploration / navigation decision of §5.3 (Fig. 5.3): when the convex hull of the map
+// points found in the current image covers less than 40 % of it and enough keypoints lie
+// outside the hull, the robot explores and the frame becomes a keyframe; otherwise it
+// navigates in mapped space and a keyframe is added only after a distance (about 0.40 m,
+// §4.1) from the nearest keyframe.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace vismap::frontend {
+
+// Andrew's monotone chain; counter-clockwise in image coordinates, no repeated last vertex.
+std::vector<Eigen::Vector2d> ConvexHull(std::vector<Eigen::Vector2d> points);
+double PolygonArea(const std::vector<Eigen::Vector2d>& polygon);
+// Inside or on the boundary of a convex polygon from ConvexHull.
+bool InsideConvexPolygon(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vector2d& p);
+
+struct KeyframePolicyOptions {
+  double max_hull_fraction = 0.40;     // exploration when the found points cover less
+  int min_keypoints_outside = 100;     // ... and at least this many keypoints lie outside
+  double navigation_distance_m = 0.40; // otherwise a keyframe after this distance
+  // Exploration still needs this much motion, so a robot standing still in front of a
+  // sparsely mapped view does not add a keyframe per frame (our addition; the thesis is silent).
+  double min_exploration_distance_m = 0.10;
+  bool Check(std::string* error) const;
+};
+
+enum class RobotState { kExploration, kNavigation };
+
+struct KeyframeDecision {
+  bool add = false;
+  RobotState state = RobotState::kNavigation;
+  double hull_fraction = 0.0;
+  int keypoints_outside = 0;
+};
+
+// found_pixels: the map points found in the current image; keypoints: all its keypoints;
+// distance_m: from the current camera centre to the nearest keyframe's.
+KeyframeDecision DecideKeyframe(const std::vector<Eigen::Vector2d>& found_pixels,
+                                const std::vector<Eigen::Vector2d>& keypoints, int width, int height,
+                                double distance_m, const KeyframePolicyOptions& options);
+
+}  // namespace vismap::frontend
