@@ -49,7 +49,10 @@ Scene MakeScene(const PinholeCamera& cam, const Rigid3d& cam_from_world, int n, 
     const bool outlier = u(*rng) < outlier_fraction;
     Eigen::Vector2d measured = px + Eigen::Vector2d(noise(*rng), noise(*rng));
     // Outliers: a wrong association 15-60 px away (what a bad ZMSSD match looks like).
-    if (outlier) measured += (15.0 + 45.0 * u(*rng)) * Eigen::Vector2d(std::cos(7.0 * u(*rng)), std::sin(7.0 * u(*rng)));
+    if (outlier) {
+      const double angle = 2.0 * M_PI * u(*rng);
+      measured += (15.0 + 45.0 * u(*rng)) * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+    }
     s.matches.push_back({world_from_cam * p_cam, measured});
     s.is_outlier.push_back(outlier);
   }

@@ -1,0 +1,66 @@
+// Local bundle adjustment (thesis §5.3, "Map Optimization"; robust BA of §3.3.3) with Ceres.
+//
+// Window: the last n = 10 keyframes and every map point they observe are free; every other
+// keyframe observing one of those points enters the problem fixed. Cost: reprojection error
+// in ideal (undistorted) pixels of both cameras of each keyframe, the right camera through
+// the fixed stereo extrinsic, under Tukey's loss (Eq. 3.26) with k = 4.6851 sigma and sigma
+// from Eq. 3.27 over the window's residuals. Afterwards observations beyond k are removed,
+// and points left with fewer than two observations are removed.
+//
+// Pose parametrization: the thesis uses three Euler angles + translation. Euler angles have
+// a singularity (gimbal lock at +-90 deg pitch) and a metric that depends on the attitude, so
+// the same rotation error costs different steps in different directions. We store each
+// keyframe's left_from_world as a unit quaternion with Ceres's EigenQuaternionManifold: a
+// 3-parameter tangent update R <- Exp(delta) R at every iteration, minimal, singularity-free
+// and isotropic, plus the 3-vector translation. Points are 3 Euclidean coordinates as in the
+// thesis.
+#pragma once
+
+#include <set>
+#include <string>
+
+#include "pipeline/core/robust.h"
+#include "pipeline/frontend/map.h"
+
+namespace vismap::frontend {
+
+struct LocalBaOptions {
+  int window_keyframes = 10;  // n of §5.3
+  int max_iterations = 15;    // Levenberg-Marquardt iterations per robust round
+  // Rounds of (sigma from Eq. 3.27 -> Tukey scale -> solve); the second round uses the sigma
+  // of the refined residuals.
+  int robust_rounds = 2;
+  double tukey_c = kTukeyC;
+  double min_sigma_px = 0.5;  // floor on sigma, as in pose refinement
+  bool remove_outliers = true;
+  int min_observations = 2;  // points with fewer after outlier removal are deleted
+  bool Check(std::string* error) const;
+};
+
+// What is free and what is fixed in one run (STYLE.md: per-call configuration).
+struct LocalBaConfig {
+  std::set<KeyframeId> free_keyframes;
+  std::set<KeyframeId> fixed_keyframes;
+  std::set<MapPointId> points;
+};
+
+// The window of §5.3 for the map's last `window_keyframes` keyframes. When the window holds
+// every keyframe, the oldest is fixed (it defines the world frame, §5.2).
+LocalBaConfig SelectLocalWindow(const Map& map, int window_keyframes);
+
+struct LocalBaSummary {
+  bool success = false;
+  int free_keyframes = 0, fixed_keyframes = 0, points = 0, observations = 0;
+  int iterations = 0;
+  double initial_rms_px = 0.0;  // inlier RMS before and after (residuals <= final k)
+  double final_rms_px = 0.0;
+  double sigma_px = 0.0;        // the last robust round's sigma
+  double tukey_k_px = 0.0;
+  int observations_removed = 0;
+  int points_removed = 0;
+  double seconds = 0.0;
+};
+
+LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const LocalBaOptions& options, Map* map);
+
+}  // namespace vismap::frontend

@@ -1,0 +1,156 @@
+#include "pipeline/frontend/local_ba.h"
+
+#include <random>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "pipeline/frontend/test_scene.h"
+
+namespace vismap::frontend {
+namespace {
+
+struct BaScene {
+  Map map{testing::MakeRig(true)};
+  std::vector<Rigid3d> true_world_from_left;
+  std::map<MapPointId, Eigen::Vector3d> true_points;
+  std::set<std::tuple<int64_t, int64_t, int>> outliers;  // (point, keyframe, camera)
+};
+
+// 14 keyframes 0.4 m apart in a corridor, 0.5 px noise, 5 % gross outliers (10-40 px).
+// Keyframes from `first_perturbed` on start 5 cm / 1 deg off, every point 5 cm off.
+void MakeBaScene(BaScene* s, int first_perturbed, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  s->true_world_from_left = testing::PathPoses(14, 0.4, 0.02);
+  std::vector<KeyframeId> kfs;
+  for (size_t i = 0; i < s->true_world_from_left.size(); ++i) {
+    Keyframe kf;
+    kf.frame_index = static_cast<int>(i);
+    kf.world_from_left = s->true_world_from_left[i];
+    if (static_cast<int>(i) >= first_perturbed) {
+      kf.world_from_left = kf.world_from_left * Rigid3d::Exp(testing::RandomTwist(&rng, 0.03, 0.01));
+    }
+    kfs.push_back(s->map.AddKeyframe(kf));
+  }
+  const StereoRig& rig = s->map.rig();
+  for (const Eigen::Vector3d& p_world : testing::CorridorPoints(&rng, 2500, 0.0, 20.0)) {
+    MapPoint mp;
+    std::vector<bool> bad;
+    for (size_t i = 0; i < kfs.size(); ++i) {
+      const Eigen::Vector3d in_left = s->true_world_from_left[i].Inverse() * p_world;
+      for (CameraSide side : {CameraSide::kLeft, CameraSide::kRight}) {
+        const Eigen::Vector3d in_cam = side == CameraSide::kLeft ? in_left : rig.right_from_left * in_left;
+        if (in_cam.z() < 0.5 || in_cam.z() > 15.0) continue;
+        const Eigen::Vector2d px = rig.camera(side).Project(in_cam);
+        if (!rig.camera(side).InImage(px, 2.0)) continue;
+        Eigen::Vector2d measured = px + Eigen::Vector2d(noise(rng), noise(rng));
+        const bool outlier = u(rng) < 0.05;
+        if (outlier) {
+          const double angle = 2.0 * M_PI * u(rng);
+          measured += (10.0 + 30.0 * u(rng)) * Eigen::Vector2d(std::cos(angle), std::sin(angle));
+        }
+        mp.observations.push_back({kfs[i], side, measured});
+        bad.push_back(outlier);
+      }
+    }
+    if (mp.observations.size() < 4) continue;
+    mp.position_in_world = p_world + 0.05 * Eigen::Vector3d(noise(rng), noise(rng), noise(rng)) / 0.5;
+    const MapPointId id = s->map.AddPoint(mp);
+    s->true_points[id] = p_world;
+    for (size_t k = 0; k < bad.size(); ++k) {
+      if (bad[k]) {
+        s->outliers.insert({id.value, mp.observations[k].keyframe.value, static_cast<int>(mp.observations[k].camera)});
+      }
+    }
+  }
+}
+
+double PoseError(const Rigid3d& a, const Rigid3d& b) { return (a.translation - b.translation).norm(); }
+
+TEST(LocalBa, WindowHasLastKeyframesFreeAndTheirCoObserversFixed) {
+  Map map(testing::MakeRig());
+  std::vector<KeyframeId> k;
+  for (int i = 0; i < 5; ++i) k.push_back(map.AddKeyframe(Keyframe()));
+  MapPoint a, b, c;
+  a.observations = {{k[0], CameraSide::kLeft, {0, 0}}, {k[3], CameraSide::kLeft, {0, 0}}};  // links k0 to the window
+  b.observations = {{k[1], CameraSide::kLeft, {0, 0}}, {k[2], CameraSide::kRight, {0, 0}}};  // outside the window
+  c.observations = {{k[3], CameraSide::kLeft, {0, 0}}, {k[4], CameraSide::kRight, {0, 0}}};
+  const MapPointId ia = map.AddPoint(a), ib = map.AddPoint(b), ic = map.AddPoint(c);
+  const LocalBaConfig w = SelectLocalWindow(map, 2);
+  EXPECT_EQ(w.free_keyframes, (std::set<KeyframeId>{k[3], k[4]}));
+  EXPECT_EQ(w.fixed_keyframes, (std::set<KeyframeId>{k[0]}));
+  EXPECT_EQ(w.points, (std::set<MapPointId>{ia, ic}));
+  EXPECT_EQ(w.points.count(ib), 0u);
+  // A window covering the whole map fixes its oldest keyframe (the world origin).
+  const LocalBaConfig all = SelectLocalWindow(map, 10);
+  EXPECT_EQ(all.fixed_keyframes, (std::set<KeyframeId>{k[0]}));
+  EXPECT_EQ(all.free_keyframes.size(), 4u);
+}
+
+TEST(LocalBa, RecoversPerturbedWindowAndRemovesOutliers) {
+  BaScene s;
+  MakeBaScene(&s, /*first_perturbed=*/4, 41);
+  const LocalBaConfig config = SelectLocalWindow(s.map, 10);
+  ASSERT_EQ(config.free_keyframes.size(), 10u);
+  ASSERT_FALSE(config.fixed_keyframes.empty());
+  std::map<KeyframeId, Rigid3d> fixed_before;
+  for (KeyframeId id : config.fixed_keyframes) fixed_before[id] = s.map.keyframe(id).world_from_left;
+  double error_before = 0.0;
+  for (KeyframeId id : config.free_keyframes) {
+    error_before += PoseError(s.map.keyframe(id).world_from_left, s.true_world_from_left[id.value]);
+  }
+
+  const LocalBaSummary summary = RunLocalBundleAdjustment(config, LocalBaOptions(), &s.map);
+  ASSERT_TRUE(summary.success);
+  EXPECT_GT(summary.observations, 10000);
+  double error_after = 0.0, worst_rotation_deg = 0.0;
+  for (KeyframeId id : config.free_keyframes) {
+    const Rigid3d& estimate = s.map.keyframe(id).world_from_left;
+    error_after += PoseError(estimate, s.true_world_from_left[id.value]);
+    worst_rotation_deg = std::max(worst_rotation_deg, RotationAngle((estimate.rotation.inverse() *
+        s.true_world_from_left[id.value].rotation).toRotationMatrix()) * 180.0 / M_PI);
+  }
+  EXPECT_GT(error_before / 10.0, 0.02);
+  EXPECT_LT(error_after / 10.0, 0.002);  // measured 0.5 mm from 58 mm; bound 4x that
+  EXPECT_LT(worst_rotation_deg, 0.03);  // measured 0.009 deg
+  for (const auto& [id, before] : fixed_before) {
+    EXPECT_EQ(s.map.keyframe(id).world_from_left.translation, before.translation);  // fixed means fixed
+  }
+  // Sigma recovers the 0.5 px noise (x 1.18 for a 2-D norm's median, x 1.4826 in Eq. 3.27).
+  EXPECT_GT(summary.sigma_px, 0.6);
+  EXPECT_LT(summary.sigma_px, 1.1);
+  EXPECT_LT(summary.final_rms_px, summary.initial_rms_px);
+
+  // Outlier removal: every remaining observation of a window point that we made an outlier is
+  // gone; at most 1 % of the good ones went with them.
+  int outliers_in_window = 0, outliers_kept = 0, good_removed_bound = 0;
+  for (MapPointId id : config.points) {
+    if (!s.map.HasPoint(id)) continue;
+    for (const Observation& o : s.map.point(id).observations) {
+      if (s.outliers.count({id.value, o.keyframe.value, static_cast<int>(o.camera)})) ++outliers_kept;
+    }
+  }
+  for (const auto& t : s.outliers) outliers_in_window += config.points.count(MapPointId(std::get<0>(t)));
+  good_removed_bound = summary.observations_removed - (outliers_in_window - outliers_kept);
+  EXPECT_GT(outliers_in_window, 300);
+  EXPECT_EQ(outliers_kept, 0);
+  EXPECT_LT(good_removed_bound, summary.observations / 100);
+}
+
+TEST(LocalBa, IsDeterministic) {
+  BaScene a, b;
+  MakeBaScene(&a, 4, 42);
+  MakeBaScene(&b, 4, 42);
+  RunLocalBundleAdjustment(SelectLocalWindow(a.map, 10), LocalBaOptions(), &a.map);
+  RunLocalBundleAdjustment(SelectLocalWindow(b.map, 10), LocalBaOptions(), &b.map);
+  for (const auto& [id, kf] : a.map.keyframes()) {
+    EXPECT_EQ(kf.world_from_left.translation, b.map.keyframe(id).world_from_left.translation);
+    EXPECT_EQ(kf.world_from_left.rotation.coeffs(), b.map.keyframe(id).world_from_left.rotation.coeffs());
+  }
+  ASSERT_EQ(a.map.points().size(), b.map.points().size());
+}
+
+}  // namespace
+}  // namespace vismap::frontend
