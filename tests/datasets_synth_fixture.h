@@ -1,6 +1,7 @@
 // The short `tiny` dataset the synthetic-generator tests share: written once per test binary.
 #pragma once
 
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <utility>
@@ -35,6 +36,10 @@ struct Fixture {
     summary = WriteSynthDataset(config, dir);
     dataset = OpenDataset(dir + "/dataset.json");
     world = ReadJsonFile(dir + "/world.json");
+  }
+  ~Fixture() {
+    std::error_code ec;
+    std::filesystem::remove_all(std::filesystem::path(dir).parent_path(), ec);
   }
 };
 inline const Fixture& Written() {

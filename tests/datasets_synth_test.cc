@@ -84,6 +84,7 @@ TEST(Synth, SameSeedSameBytesDifferentSeedDifferentWorld) {
     differing_c += cv::norm(image_a, image_c, cv::NORM_L1) / image_a.total() > 5.0;
   }
   EXPECT_EQ(differing_c, 4);
+  fs::remove_all(base);
 }
 
 }  // namespace
