@@ -9,8 +9,7 @@
 
 namespace vismap {
 
-std::unique_ptr<StereoDataset> OpenDataset(const std::string& descriptor_path,
-                                           const std::string& segment) {
+std::unique_ptr<StereoDataset> OpenDataset(const std::string& descriptor_path, const std::string& segment) {
   const Json json = ReadJsonFile(descriptor_path);
   JsonFields fields(json, descriptor_path);
   if (!fields.Has("reader")) fields.Fail("reader", "missing (required): \"rawseeds\" or \"kitti\"");
@@ -63,8 +62,8 @@ void VerifyImages(const CommonOptions& options, LoadedDataset* dataset) {
   for (const StereoFrameInfo& frame : dataset->frames_) {
     cv::Mat left, right;
     try {
-      LoadStereoPair(frame, dataset->calibration_.left.width, dataset->calibration_.left.height,
-                     &left, &right);
+      LoadStereoPair(frame, dataset->calibration_.left.width, dataset->calibration_.left.height, &left,
+                     &right);
     } catch (const InputError&) {
       if (!options.skip_unreadable) throw;
       ++dataset->report_.skipped;

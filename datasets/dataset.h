@@ -5,10 +5,9 @@
 
 #include <map>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "pipeline/core/camera.h"
 #include "pipeline/core/geometry.h"
@@ -16,7 +15,7 @@
 namespace vismap {
 
 struct StereoCalibration {
-  PinholeCamera left;   // with the dataset's distortion (the pipeline undistorts)
+  PinholeCamera left;  // with the dataset's distortion (the pipeline undistorts)
   PinholeCamera right;
   Rigid3d right_from_left;  // stereo extrinsic: point_in_right = right_from_left * point_in_left
   Rigid3d robot_from_left;  // left optical frame in the robot frame (x forward, y left, z up)
@@ -24,8 +23,8 @@ struct StereoCalibration {
 };
 
 struct StereoFrameInfo {
-  int index = 0;            // position in the selected sequence, 0-based
-  double timestamp = 0.0;   // seconds
+  int index = 0;           // position in the selected sequence, 0-based
+  double timestamp = 0.0;  // seconds
   std::string left_path;
   std::string right_path;
 };

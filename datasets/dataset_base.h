@@ -43,18 +43,16 @@ class LoadedDataset : public StereoDataset {
 
 // Options every reader shares, read from the top level of the descriptor.
 struct CommonOptions {
-  bool verify_images = false;   // open and size-check every selected image at open time
-  bool skip_unreadable = false; // with verify_images: drop unreadable pairs (counted) instead of failing
+  bool verify_images = false;    // open and size-check every selected image at open time
+  bool skip_unreadable = false;  // with verify_images: drop unreadable pairs (counted) instead of failing
 };
 
 // Opens every selected pair when options.verify_images; drops (and counts) or throws.
 void VerifyImages(const CommonOptions& options, LoadedDataset* dataset);
 
 std::unique_ptr<StereoDataset> OpenKitti(const Json& descriptor_json, JsonFields* fields,
-                                         const std::string& descriptor_path,
-                                         const std::string& segment);
+                                         const std::string& descriptor_path, const std::string& segment);
 std::unique_ptr<StereoDataset> OpenRawseeds(const Json& descriptor_json, JsonFields* fields,
-                                            const std::string& descriptor_path,
-                                            const std::string& segment);
+                                            const std::string& descriptor_path, const std::string& segment);
 
 }  // namespace vismap::datasets

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -15,15 +14,14 @@ namespace fs = std::filesystem;
 namespace {
 const char kDataPlaceholder[] = "${VISMAP_DATA}";
 
-std::vector<double> RequireVector(JsonFields* fields, const char* key, size_t min_size,
-                                  size_t max_size) {
+std::vector<double> RequireVector(JsonFields* fields, const char* key, size_t min_size, size_t max_size) {
   if (!fields->Has(key)) fields->Fail(key, "missing (required)");
   std::vector<double> v;
   fields->Read(key, &v);
   if (v.size() < min_size || v.size() > max_size) {
     fields->Fail(key, "expected " + std::to_string(min_size) +
-                          (min_size == max_size ? "" : "-" + std::to_string(max_size)) +
-                          " numbers, got " + std::to_string(v.size()));
+                          (min_size == max_size ? "" : "-" + std::to_string(max_size)) + " numbers, got " +
+                          std::to_string(v.size()));
   }
   for (double x : v)
     if (!std::isfinite(x)) fields->Fail(key, "must be finite");
@@ -34,8 +32,7 @@ PinholeCamera ReadCamera(JsonFields* fields, const std::string& side, int width,
   PinholeCamera camera;
   camera.width = width;
   camera.height = height;
-  const std::string fc = "fc_" + side, cc = "cc_" + side, kc = "kc_" + side,
-                    alpha = "alpha_c_" + side;
+  const std::string fc = "fc_" + side, cc = "cc_" + side, kc = "kc_" + side, alpha = "alpha_c_" + side;
   const std::vector<double> f = RequireVector(fields, fc.c_str(), 2, 2);
   const std::vector<double> c = RequireVector(fields, cc.c_str(), 2, 2);
   const std::vector<double> k = RequireVector(fields, kc.c_str(), 4, 5);
@@ -72,8 +69,9 @@ std::string ResolvePath(const std::string& value, const std::string& descriptor_
     const std::string root = DataRoot(descriptor_path);
     if (root.empty()) {
       ThrowInputError(descriptor_path, 0,
-                      "key '" + key + "' uses ${VISMAP_DATA} but VISMAP_DATA is not set and no "
-                      "shared/datasets folder lies above the descriptor");
+                      "key '" + key +
+                          "' uses ${VISMAP_DATA} but VISMAP_DATA is not set and no "
+                          "shared/datasets folder lies above the descriptor");
     }
     return root + value.substr(sizeof(kDataPlaceholder) - 1);
   }
@@ -166,8 +164,9 @@ Rigid3d ReadRigid(JsonFields fields) {
 
 Json WriteRigid(const Rigid3d& transform) {
   const Eigen::Quaterniond& q = transform.rotation;
-  return Json{{"translation", {transform.translation.x(), transform.translation.y(), transform.translation.z()}},
-              {"quaternion_xyzw", {q.x(), q.y(), q.z(), q.w()}}};
+  return Json{
+      {"translation", {transform.translation.x(), transform.translation.y(), transform.translation.z()}},
+      {"quaternion_xyzw", {q.x(), q.y(), q.z(), q.w()}}};
 }
 
 StereoCalibration ReadBouguetCalibration(JsonFields fields) {
@@ -175,7 +174,8 @@ StereoCalibration ReadBouguetCalibration(JsonFields fields) {
   std::vector<int> size;
   if (!fields.Has("image_size")) fields.Fail("image_size", "missing (required): [width, height]");
   fields.Read("image_size", &size);
-  if (size.size() != 2 || size[0] <= 0 || size[1] <= 0) fields.Fail("image_size", "expected [width, height] > 0");
+  if (size.size() != 2 || size[0] <= 0 || size[1] <= 0)
+    fields.Fail("image_size", "expected [width, height] > 0");
   calibration.left = ReadCamera(&fields, "left", size[0], size[1]);
   calibration.right = ReadCamera(&fields, "right", size[0], size[1]);
   const std::vector<double> om = RequireVector(&fields, "om", 3, 3);
@@ -184,8 +184,8 @@ StereoCalibration ReadBouguetCalibration(JsonFields fields) {
   fields.ReadChoice("T_unit", {"mm", "m"}, &unit);
   const double scale = unit == "mm" ? 1e-3 : 1.0;
   // Bouguet: X_right = R(om) X_left + T, i.e. right_from_left.
-  calibration.right_from_left = Rigid3d(So3Exp(Eigen::Vector3d(om[0], om[1], om[2])),
-                                        scale * Eigen::Vector3d(t[0], t[1], t[2]));
+  calibration.right_from_left =
+      Rigid3d(So3Exp(Eigen::Vector3d(om[0], om[1], om[2])), scale * Eigen::Vector3d(t[0], t[1], t[2]));
   if (fields.Has("robot_from_left")) {
     calibration.robot_from_left = ReadRigid(fields.Object("robot_from_left"));
   } else {
@@ -234,8 +234,8 @@ cv::Mat LoadGreyImage(const std::string& path) {
   return image;
 }
 
-void LoadStereoPair(const StereoFrameInfo& frame, int expected_width, int expected_height,
-                    cv::Mat* left, cv::Mat* right) {
+void LoadStereoPair(const StereoFrameInfo& frame, int expected_width, int expected_height, cv::Mat* left,
+                    cv::Mat* right) {
   *left = LoadGreyImage(frame.left_path);
   *right = LoadGreyImage(frame.right_path);
   if (left->size() != right->size()) {

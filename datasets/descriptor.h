@@ -18,8 +18,7 @@ std::string DataRoot(const std::string& descriptor_path);
 
 // Resolves a descriptor path: "${VISMAP_DATA}/..." against DataRoot(), an absolute path as
 // is, anything else relative to the folder holding the descriptor.
-std::string ResolvePath(const std::string& value, const std::string& descriptor_path,
-                        const std::string& key);
+std::string ResolvePath(const std::string& value, const std::string& descriptor_path, const std::string& key);
 
 // A frame selection: a time window [t_start, t_end] in the dataset's seconds, or an inclusive
 // 0-based frame range of the paired sequence (either or both).
@@ -29,7 +28,9 @@ struct FrameSelection {
   int first_frame = 0;
   int last_frame = -1;  // -1: to the end
   int step = 1;         // keep every step-th frame
-  bool IsAll() const { return t_start <= -1e299 && t_end >= 1e299 && first_frame == 0 && last_frame < 0 && step == 1; }
+  bool IsAll() const {
+    return t_start <= -1e299 && t_end >= 1e299 && first_frame == 0 && last_frame < 0 && step == 1;
+  }
 };
 FrameSelection ReadSelection(JsonFields fields);
 
@@ -58,7 +59,7 @@ Eigen::Matrix3d RobotFromOpticalRotation();
 // Loads one image as 8-bit grey; InputError naming the file when unreadable or empty.
 cv::Mat LoadGreyImage(const std::string& path);
 // Loads both and checks they have the same size (and the calibrated size, if non-zero).
-void LoadStereoPair(const StereoFrameInfo& frame, int expected_width, int expected_height,
-                    cv::Mat* left, cv::Mat* right);
+void LoadStereoPair(const StereoFrameInfo& frame, int expected_width, int expected_height, cv::Mat* left,
+                    cv::Mat* right);
 
 }  // namespace vismap::datasets

@@ -6,9 +6,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
-
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 
 #include "datasets/dataset_base.h"
 #include "datasets/descriptor.h"
@@ -64,8 +63,7 @@ std::vector<std::string> PngNames(const std::string& dir) {
 }  // namespace
 
 std::unique_ptr<StereoDataset> OpenKitti(const Json& descriptor_json, JsonFields* fields,
-                                         const std::string& descriptor_path,
-                                         const std::string& segment) {
+                                         const std::string& descriptor_path, const std::string& segment) {
   auto dataset = std::make_unique<LoadedDataset>();
   dataset->descriptor_path_ = descriptor_path;
   std::string root, times = "auto", ground_truth = "auto", comment;
@@ -83,7 +81,8 @@ std::unique_ptr<StereoDataset> OpenKitti(const Json& descriptor_json, JsonFields
   if (!(rate_hz > 0)) fields->Fail("rate_hz", "must be positive");
   root = ResolvePath(root, descriptor_path, "root");
   std::error_code ec;
-  if (!fs::is_directory(root, ec)) ThrowInputError(root, 0, "sequence folder missing (descriptor " + descriptor_path + ")");
+  if (!fs::is_directory(root, ec))
+    ThrowInputError(root, 0, "sequence folder missing (descriptor " + descriptor_path + ")");
 
   // Calibration: rectified pinholes; baseline b = -P1(0,3) / P1(0,0).
   const std::string calib_path = root + "/calib.txt";
@@ -92,7 +91,8 @@ std::unique_ptr<StereoDataset> OpenKitti(const Json& descriptor_json, JsonFields
     if (!matrices.count(need)) ThrowInputError(calib_path, 0, std::string("missing ") + need);
   const auto& p0 = matrices.at("P0");
   const auto& p1 = matrices.at("P1");
-  if (!(p0(0, 0) > 0) || !(p0(1, 1) > 0)) ThrowInputError(calib_path, 0, "P0 has a non-positive focal length");
+  if (!(p0(0, 0) > 0) || !(p0(1, 1) > 0))
+    ThrowInputError(calib_path, 0, "P0 has a non-positive focal length");
   const double baseline = -(p1(0, 3) - p0(0, 3)) / p1(0, 0);
   if (!(baseline > 0)) ThrowInputError(calib_path, 0, "P1 does not lie to the right of P0 (baseline <= 0)");
 
@@ -111,7 +111,8 @@ std::unique_ptr<StereoDataset> OpenKitti(const Json& descriptor_json, JsonFields
   calibration.right.cy = p1(1, 2);
   calibration.right_from_left = Rigid3d(Eigen::Matrix3d::Identity(), Eigen::Vector3d(-baseline, 0, 0));
   calibration.robot_from_left = Rigid3d(RobotFromOpticalRotation(), Eigen::Vector3d::Zero());
-  if (fields->Has("robot_from_left")) calibration.robot_from_left = ReadRigid(fields->Object("robot_from_left"));
+  if (fields->Has("robot_from_left"))
+    calibration.robot_from_left = ReadRigid(fields->Object("robot_from_left"));
   calibration.rectified = true;
 
   // Pair by file name; count the unmatched.
@@ -138,7 +139,9 @@ std::unique_ptr<StereoDataset> OpenKitti(const Json& descriptor_json, JsonFields
 
   // Times: times.txt (one per image_0 frame, by the frame number in the name) or index / rate.
   std::vector<double> frame_times;
-  const std::string times_path = times == "auto" ? root + "/times.txt" : times.empty() ? "" : ResolvePath(times, descriptor_path, "times");
+  const std::string times_path = times == "auto" ? root + "/times.txt"
+                                 : times.empty() ? ""
+                                                 : ResolvePath(times, descriptor_path, "times");
   const bool have_times = !times_path.empty() && (times != "auto" || fs::exists(times_path, ec));
   if (have_times) {
     TextTableOptions options;
@@ -163,7 +166,8 @@ std::unique_ptr<StereoDataset> OpenKitti(const Json& descriptor_json, JsonFields
     StereoFrameInfo frame;
     if (have_times) {
       if (number >= static_cast<long>(frame_times.size()))
-        ThrowInputError(times_path, 0, "has " + std::to_string(frame_times.size()) + " lines, frame " + name + " has none");
+        ThrowInputError(times_path, 0,
+                        "has " + std::to_string(frame_times.size()) + " lines, frame " + name + " has none");
       frame.timestamp = frame_times[number];
     } else {
       frame.timestamp = static_cast<double>(number) / rate_hz;
@@ -175,14 +179,19 @@ std::unique_ptr<StereoDataset> OpenKitti(const Json& descriptor_json, JsonFields
   }
 
   // Ground truth: one pose per frame of the sequence.
-  const std::string gt_path = ground_truth == "auto" ? root + "/poses.txt" : ground_truth.empty() ? "" : ResolvePath(ground_truth, descriptor_path, "ground_truth");
+  const std::string gt_path = ground_truth == "auto" ? root + "/poses.txt"
+                              : ground_truth.empty()
+                                  ? ""
+                                  : ResolvePath(ground_truth, descriptor_path, "ground_truth");
   if (!gt_path.empty() && (ground_truth != "auto" || fs::exists(gt_path, ec))) {
     TextTableOptions options;
     options.columns = {12};
     options.allow_header = false;
     const TextTable poses = ReadTextTable(gt_path, options);
     if (poses.rows.size() < all.size())
-      ThrowInputError(gt_path, 0, "has " + std::to_string(poses.rows.size()) + " poses for " + std::to_string(all.size()) + " frames");
+      ThrowInputError(gt_path, 0,
+                      "has " + std::to_string(poses.rows.size()) + " poses for " +
+                          std::to_string(all.size()) + " frames");
     dataset->ground_truth_path_ = gt_path;
     dataset->ground_truth_format_ = "kitti";
   }

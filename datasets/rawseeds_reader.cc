@@ -60,8 +60,8 @@ std::string ExistingVariant(const std::string& base) {
 
 // The images of one camera, from the -LISTS files or from the folder.
 std::vector<TimedImage> ListCamera(const std::string& root, const std::string& prefix,
-                                   const std::string& camera, const std::string& dir,
-                                   const std::string& ext, const std::string& mode) {
+                                   const std::string& camera, const std::string& dir, const std::string& ext,
+                                   const std::string& mode) {
   std::error_code ec;
   const std::string folder = root + "/" + dir;
   if (!fs::is_directory(folder, ec)) ThrowInputError(folder, 0, "camera folder missing");
@@ -82,7 +82,8 @@ std::vector<TimedImage> ListCamera(const std::string& root, const std::string& p
       const std::string name = fs::path(line).filename().string();
       TimedImage image;
       if (!ParseImageName(name, camera, ext, &image.timestamp))
-        ThrowInputError(lst, line_number, "not a " + camera + "_<sec>.<usec>" + ext + " name: '" + line + "'");
+        ThrowInputError(lst, line_number,
+                        "not a " + camera + "_<sec>.<usec>" + ext + " name: '" + line + "'");
       image.path = folder + "/" + name;
       image.source = lst;
       image.line = line_number;
@@ -127,7 +128,8 @@ std::vector<OdometrySample> ReadOdometry(const std::string& path, bool mirror_y)
   for (size_t r = 0; r < table.rows.size(); ++r) {
     const auto& row = table.rows[r];
     if (r > 0 && !(row[0] > samples.back().timestamp))
-      ThrowInputError(path, table.line_numbers[r], row[0] == samples.back().timestamp ? "duplicate timestamp" : "timestamps not sorted");
+      ThrowInputError(path, table.line_numbers[r],
+                      row[0] == samples.back().timestamp ? "duplicate timestamp" : "timestamps not sorted");
     OdometrySample s;
     s.timestamp = row[0];
     s.x = row[4];
@@ -145,15 +147,16 @@ void CheckGroundTruth(const std::string& path) {
   const TextTable table = ReadTextTable(path, options);
   for (size_t r = 1; r < table.rows.size(); ++r) {
     if (!(table.rows[r][0] > table.rows[r - 1][0]))
-      ThrowInputError(path, table.line_numbers[r], table.rows[r][0] == table.rows[r - 1][0] ? "duplicate timestamp" : "timestamps not sorted");
+      ThrowInputError(
+          path, table.line_numbers[r],
+          table.rows[r][0] == table.rows[r - 1][0] ? "duplicate timestamp" : "timestamps not sorted");
   }
 }
 
 }  // namespace
 
 std::unique_ptr<StereoDataset> OpenRawseeds(const Json& descriptor_json, JsonFields* fields,
-                                            const std::string& descriptor_path,
-                                            const std::string& segment) {
+                                            const std::string& descriptor_path, const std::string& segment) {
   auto dataset = std::make_unique<LoadedDataset>();
   dataset->descriptor_path_ = descriptor_path;
   std::string root, prefix, comment, left_camera = "SVS_L", right_camera = "SVS_R";
@@ -180,9 +183,11 @@ std::unique_ptr<StereoDataset> OpenRawseeds(const Json& descriptor_json, JsonFie
   fields->Read("skip_unreadable", &common.skip_unreadable);
   root = ResolvePath(root, descriptor_path, "root");
   std::error_code ec;
-  if (!fs::is_directory(root, ec)) ThrowInputError(root, 0, "session folder missing (descriptor " + descriptor_path + ")");
+  if (!fs::is_directory(root, ec))
+    ThrowInputError(root, 0, "session folder missing (descriptor " + descriptor_path + ")");
 
-  if (!fields->Has("calibration")) fields->Fail("calibration", "missing (required): the Bouguet stereo calibration");
+  if (!fields->Has("calibration"))
+    fields->Fail("calibration", "missing (required): the Bouguet stereo calibration");
   dataset->calibration_ = ReadBouguetCalibration(fields->Object("calibration"));
 
   // Pair left and right by timestamp within the tolerance; count the unpaired.
@@ -216,7 +221,9 @@ std::unique_ptr<StereoDataset> OpenRawseeds(const Json& descriptor_json, JsonFie
   report.unpaired_right += static_cast<int>(right.size() - j);
   report.paired = static_cast<int>(all.size());
   if (all.empty())
-    ThrowInputError(root, 0, "no left and right images pair within pair_tolerance_s = " + std::to_string(tolerance) + " s");
+    ThrowInputError(
+        root, 0,
+        "no left and right images pair within pair_tolerance_s = " + std::to_string(tolerance) + " s");
   if (report.unpaired_left + report.unpaired_right > 0) {
     LogInfo(root + ": " + std::to_string(report.unpaired_left) + " left and " +
             std::to_string(report.unpaired_right) + " right images have no partner within " +
@@ -231,8 +238,10 @@ std::unique_ptr<StereoDataset> OpenRawseeds(const Json& descriptor_json, JsonFie
     odometry.Read("path", &path);
     odometry.Read("mirror_y", &mirror_y);
     odometry.Finish();
-    if (path == "auto") path = ExistingVariant(root + "/" + prefix + "-ODOMETRY_XYT.csv");
-    else if (!path.empty()) path = ResolvePath(path, descriptor_path, "odometry.path");
+    if (path == "auto")
+      path = ExistingVariant(root + "/" + prefix + "-ODOMETRY_XYT.csv");
+    else if (!path.empty())
+      path = ResolvePath(path, descriptor_path, "odometry.path");
     if (!path.empty()) dataset->odometry_ = ReadOdometry(path, mirror_y);
   }
   // Ground truth: "auto" = -GT-extended (whole run), else -GROUNDTRUTH.
@@ -248,7 +257,8 @@ std::unique_ptr<StereoDataset> OpenRawseeds(const Json& descriptor_json, JsonFie
       if (path.empty()) path = ExistingVariant(root + "/" + prefix + "-GROUNDTRUTH.csv");
     } else if (!path.empty()) {
       path = ResolvePath(path, descriptor_path, "ground_truth.path");
-      if (!fs::exists(path, ec)) ThrowInputError(path, 0, "ground truth file missing (descriptor " + descriptor_path + ")");
+      if (!fs::exists(path, ec))
+        ThrowInputError(path, 0, "ground truth file missing (descriptor " + descriptor_path + ")");
     }
     if (!path.empty()) {
       if (format == "rawseeds") CheckGroundTruth(path);
@@ -260,8 +270,10 @@ std::unique_ptr<StereoDataset> OpenRawseeds(const Json& descriptor_json, JsonFie
     fields->Object("extra_files");
     if (descriptor_json.contains("extra_files")) {
       for (const auto& [key, value] : descriptor_json.at("extra_files").items()) {
-        if (!value.is_string()) throw InputError(descriptor_path + ": key 'extra_files." + key + "': expected a string");
-        dataset->extra_files_[key] = ResolvePath(value.get<std::string>(), descriptor_path, "extra_files." + key);
+        if (!value.is_string())
+          throw InputError(descriptor_path + ": key 'extra_files." + key + "': expected a string");
+        dataset->extra_files_[key] =
+            ResolvePath(value.get<std::string>(), descriptor_path, "extra_files." + key);
       }
     }
   }

@@ -1,8 +1,8 @@
 // The KITTI reader on the real 51-frame slice of sequence 01, through the committed descriptor.
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
-
-#include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "datasets/dataset.h"
@@ -86,13 +86,22 @@ TEST(KittiReader, BadInputNamesFileAndLine) {
   const std::string pose = "1 0 0 0 0 1 0 0 0 0 1 0\n";
   EXPECT_EQ(KittiError("kitti_ok", p0 + p1, "0.0\n0.1\n", pose + pose), "opened 2 frames");
   EXPECT_NE(KittiError("kitti_no_p1", p0, "", "").find("calib.txt: missing P1"), std::string::npos);
-  EXPECT_NE(KittiError("kitti_bad_calib", p0 + "P1: 100 0 x\n", "", "").find("calib.txt:2: not a number in P1"), std::string::npos)
+  EXPECT_NE(
+      KittiError("kitti_bad_calib", p0 + "P1: 100 0 x\n", "", "").find("calib.txt:2: not a number in P1"),
+      std::string::npos)
       << KittiError("kitti_bad_calib", p0 + "P1: 100 0 x\n", "", "");
-  EXPECT_NE(KittiError("kitti_times", p0 + p1, "0.1\n0.0\n", "").find("times.txt:2: timestamps not strictly increasing"), std::string::npos);
-  EXPECT_NE(KittiError("kitti_nan", p0 + p1, "", pose + "1 0 0 nan 0 1 0 0 0 0 1 0\n").find("poses.txt:2: column 4 is not finite"), std::string::npos)
+  EXPECT_NE(KittiError("kitti_times", p0 + p1, "0.1\n0.0\n", "")
+                .find("times.txt:2: timestamps not strictly increasing"),
+            std::string::npos);
+  EXPECT_NE(KittiError("kitti_nan", p0 + p1, "", pose + "1 0 0 nan 0 1 0 0 0 0 1 0\n")
+                .find("poses.txt:2: column 4 is not finite"),
+            std::string::npos)
       << KittiError("kitti_nan", p0 + p1, "", pose + "1 0 0 nan 0 1 0 0 0 0 1 0\n");
-  EXPECT_NE(KittiError("kitti_short", p0 + p1, "", pose).find("poses.txt: has 1 poses for 2 frames"), std::string::npos);
-  EXPECT_NE(KittiError("kitti_flipped", p0 + "P1: 100 0 10 50 0 100 5 0 0 0 1 0\n", "", "").find("baseline <= 0"), std::string::npos);
+  EXPECT_NE(KittiError("kitti_short", p0 + p1, "", pose).find("poses.txt: has 1 poses for 2 frames"),
+            std::string::npos);
+  EXPECT_NE(
+      KittiError("kitti_flipped", p0 + "P1: 100 0 10 50 0 100 5 0 0 0 1 0\n", "", "").find("baseline <= 0"),
+      std::string::npos);
 }
 
 }  // namespace

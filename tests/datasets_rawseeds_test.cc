@@ -1,11 +1,10 @@
 // The Rawseeds reader on small hand-made sessions: pairing, lists, selection, .csv.bz2, and
 // every bad input of issue 3 giving one line that names the file (and line).
 #include <bzlib.h>
+#include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
-
-#include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "datasets/dataset.h"
@@ -24,7 +23,8 @@ void WriteBz2(const std::string& path, const std::string& text) {
   std::vector<char> out(text.size() * 2 + 1024);
   unsigned int size = static_cast<unsigned int>(out.size());
   ASSERT_EQ(BZ2_bzBuffToBuffCompress(out.data(), &size, const_cast<char*>(text.data()),
-                                     static_cast<unsigned int>(text.size()), 9, 0, 0), BZ_OK);
+                                     static_cast<unsigned int>(text.size()), 9, 0, 0),
+            BZ_OK);
   std::ofstream(path, std::ios::binary).write(out.data(), size);
 }
 
@@ -61,10 +61,13 @@ struct Session {
     WriteBz2(dir + "/S-ODOMETRY_XYT.csv.bz2",
              "1235603336.000000,1,0,0,0.0,0.0,0.0\n1235603336.200000,2,10,10,0.1,0.0,0.01\n"
              "1235603336.400000,3,20,20,0.2,0.001,0.02\n");
-    WriteText(dir + "/S-GT-extended.csv", "1235603336.000000, 0.0, 0.0, 0.0\n1235603336.300000, 0.15, 0.0, 0.01\n");
+    WriteText(dir + "/S-GT-extended.csv",
+              "1235603336.000000, 0.0, 0.0, 0.0\n1235603336.300000, 0.15, 0.0, 0.01\n");
     descriptor = dir + "/dataset.json";
-    WriteText(descriptor, std::string("{\"name\": \"s\", \"reader\": \"rawseeds\", \"root\": \".\", \"prefix\": \"S\",\n") +
-                              extra + kCalibration + "}\n");
+    WriteText(
+        descriptor,
+        std::string("{\"name\": \"s\", \"reader\": \"rawseeds\", \"root\": \".\", \"prefix\": \"S\",\n") +
+            extra + kCalibration + "}\n");
   }
 };
 
@@ -108,7 +111,8 @@ TEST(RawseedsReader, PairsByTimestampAndCountsUnpaired) {
 
 TEST(RawseedsReader, TighterToleranceLeavesNothingPaired) {
   Session s("rawseeds_tolerance", "\"pair_tolerance_s\": 0.0005,\n");
-  EXPECT_NE(ErrorOf(s.descriptor).find("no left and right images pair"), std::string::npos) << ErrorOf(s.descriptor);
+  EXPECT_NE(ErrorOf(s.descriptor).find("no left and right images pair"), std::string::npos)
+      << ErrorOf(s.descriptor);
 }
 
 TEST(RawseedsReader, SegmentsSelectTimeWindowAndFrameRange) {
@@ -133,29 +137,35 @@ TEST(RawseedsReader, ListsFilesAreUsedWhenPresent) {
   EXPECT_EQ(dataset->frames().size(), 2u);
   // Unsorted list: error naming the list and its line.
   WriteText(s.dir + "/S-LISTS/S-SVS_L.lst", s.left_names[1] + "\n" + s.left_names[0] + "\n");
-  EXPECT_NE(ErrorOf(s.descriptor).find("S-SVS_L.lst:2: timestamps not sorted"), std::string::npos) << ErrorOf(s.descriptor);
+  EXPECT_NE(ErrorOf(s.descriptor).find("S-SVS_L.lst:2: timestamps not sorted"), std::string::npos)
+      << ErrorOf(s.descriptor);
   WriteText(s.dir + "/S-LISTS/S-SVS_L.lst", s.left_names[1] + "\n" + s.left_names[1] + "\n");
-  EXPECT_NE(ErrorOf(s.descriptor).find("S-SVS_L.lst:2: duplicate timestamp"), std::string::npos) << ErrorOf(s.descriptor);
+  EXPECT_NE(ErrorOf(s.descriptor).find("S-SVS_L.lst:2: duplicate timestamp"), std::string::npos)
+      << ErrorOf(s.descriptor);
 }
 
 TEST(RawseedsReader, BadInputNamesFileAndLine) {
   {
     Session s("rawseeds_bad_folder");
     fs::remove_all(s.dir + "/SVS_R");
-    EXPECT_NE(ErrorOf(s.descriptor).find("SVS_R: camera folder missing"), std::string::npos) << ErrorOf(s.descriptor);
+    EXPECT_NE(ErrorOf(s.descriptor).find("SVS_R: camera folder missing"), std::string::npos)
+        << ErrorOf(s.descriptor);
   }
   {
     Session s("rawseeds_bad_odometry");
     fs::remove(s.dir + "/S-ODOMETRY_XYT.csv.bz2");
     WriteText(s.dir + "/S-ODOMETRY_XYT.csv", "1235603336.0,1,0,0,0,0,0\n1235603336.2,2,0,0,nan,0,0\n");
-    EXPECT_NE(ErrorOf(s.descriptor).find("S-ODOMETRY_XYT.csv:2: column 5 is not finite"), std::string::npos) << ErrorOf(s.descriptor);
+    EXPECT_NE(ErrorOf(s.descriptor).find("S-ODOMETRY_XYT.csv:2: column 5 is not finite"), std::string::npos)
+        << ErrorOf(s.descriptor);
     WriteText(s.dir + "/S-ODOMETRY_XYT.csv", "1235603336.2,1,0,0,0,0,0\n1235603336.0,2,0,0,0,0,0\n");
-    EXPECT_NE(ErrorOf(s.descriptor).find("S-ODOMETRY_XYT.csv:2: timestamps not sorted"), std::string::npos) << ErrorOf(s.descriptor);
+    EXPECT_NE(ErrorOf(s.descriptor).find("S-ODOMETRY_XYT.csv:2: timestamps not sorted"), std::string::npos)
+        << ErrorOf(s.descriptor);
   }
   {
     Session s("rawseeds_bad_gt");
     WriteText(s.dir + "/S-GT-extended.csv", "1.0, 0, 0, 0\n1.0, 0, 0, 0\n");
-    EXPECT_NE(ErrorOf(s.descriptor).find("S-GT-extended.csv:2: duplicate timestamp"), std::string::npos) << ErrorOf(s.descriptor);
+    EXPECT_NE(ErrorOf(s.descriptor).find("S-GT-extended.csv:2: duplicate timestamp"), std::string::npos)
+        << ErrorOf(s.descriptor);
   }
   {
     Session s("rawseeds_bad_calib");
@@ -163,25 +173,31 @@ TEST(RawseedsReader, BadInputNamesFileAndLine) {
     std::getline(std::ifstream(s.descriptor), text, '\0');
     text.replace(text.find("\"kc_right\""), std::string("\"kc_right\"").size(), "\"kc_rightX\"");
     WriteText(s.descriptor, text);
-    EXPECT_NE(ErrorOf(s.descriptor).find("key 'calibration.kc_right': missing"), std::string::npos) << ErrorOf(s.descriptor);
+    EXPECT_NE(ErrorOf(s.descriptor).find("key 'calibration.kc_right': missing"), std::string::npos)
+        << ErrorOf(s.descriptor);
   }
   {
     Session s("rawseeds_unknown_key", "\"pair_tolerance\": 0.01,\n");
-    EXPECT_NE(ErrorOf(s.descriptor).find("key 'pair_tolerance': unknown key"), std::string::npos) << ErrorOf(s.descriptor);
+    EXPECT_NE(ErrorOf(s.descriptor).find("key 'pair_tolerance': unknown key"), std::string::npos)
+        << ErrorOf(s.descriptor);
   }
   {
     Session s("rawseeds_bad_image");
     const auto dataset = OpenDataset(s.descriptor);
     // Truncate the left image of frame 2 to half its bytes.
     const std::string path = dataset->frames()[2].left_path;
-    const std::string bytes = [&] { std::ifstream in(path, std::ios::binary); return std::string(std::istreambuf_iterator<char>(in), {}); }();
+    const std::string bytes = [&] {
+      std::ifstream in(path, std::ios::binary);
+      return std::string(std::istreambuf_iterator<char>(in), {});
+    }();
     WriteText(path, bytes.substr(0, bytes.size() / 2));
     cv::Mat left, right;
     try {
       dataset->LoadFrame(2, &left, &right);
       ADD_FAILURE() << "truncated image loaded";
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(path + ": unreadable or truncated image"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(path + ": unreadable or truncated image"), std::string::npos)
+          << e.what();
     }
     // A right image of another size.
     cv::imwrite(dataset->frames()[1].right_path, cv::Mat(20, 32, CV_8UC1, cv::Scalar(0)));
@@ -189,7 +205,9 @@ TEST(RawseedsReader, BadInputNamesFileAndLine) {
       dataset->LoadFrame(1, &left, &right);
       ADD_FAILURE() << "size mismatch accepted";
     } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find(dataset->frames()[1].right_path + ": size 32x20 differs"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(dataset->frames()[1].right_path + ": size 32x20 differs"),
+                std::string::npos)
+          << e.what();
     }
   }
 }
@@ -198,7 +216,8 @@ TEST(RawseedsReader, VerifyImagesSkipsAndCountsOnlyWhenAllowed) {
   Session strict("rawseeds_verify", "\"verify_images\": true,\n");
   Session lenient("rawseeds_verify_skip", "\"verify_images\": true, \"skip_unreadable\": true,\n");
   for (const Session* s : {&strict, &lenient}) WriteText(s->dir + "/SVS_L/" + s->left_names[2], "not a png");
-  EXPECT_NE(ErrorOf(strict.descriptor).find(strict.left_names[2] + ": unreadable or truncated image"), std::string::npos);
+  EXPECT_NE(ErrorOf(strict.descriptor).find(strict.left_names[2] + ": unreadable or truncated image"),
+            std::string::npos);
   const auto dataset = OpenDataset(lenient.descriptor);
   EXPECT_EQ(dataset->frames().size(), 4u);
   EXPECT_EQ(dataset->report().skipped, 1);
@@ -215,7 +234,8 @@ namespace {
 TEST(RawseedsReader, BicoccaDescriptorParsesUpToTheMissingImages) {
   VISMAP_REAL_DATA(root, "rawseeds/Bicocca_2009-02-25b/Bicocca_2009-02-25b-GT-extended.csv");
   setenv("VISMAP_DATA", ::vismap::testing::RealDataRoot().c_str(), 1);
-  const std::string descriptor = std::string(VISMAP_SOURCE_DIR) + "/datasets/descriptors/bicocca_2009-02-25b.json";
+  const std::string descriptor =
+      std::string(VISMAP_SOURCE_DIR) + "/datasets/descriptors/bicocca_2009-02-25b.json";
   if (fs::is_directory(fs::path(root).parent_path() / "SVS_L")) GTEST_SKIP() << "images present";
   EXPECT_NE(ErrorOf(descriptor, "thesis_segment").find("SVS_L: camera folder missing"), std::string::npos)
       << ErrorOf(descriptor, "thesis_segment");

@@ -54,7 +54,8 @@ inline std::vector<std::pair<double, Rigid3d>> ReadTum(const std::string& path) 
   const TextTable table = ReadTextTable(path, options);
   std::vector<std::pair<double, Rigid3d>> poses;
   for (const auto& r : table.rows)
-    poses.push_back({r[0], Rigid3d(Eigen::Quaterniond(r[7], r[4], r[5], r[6]), Eigen::Vector3d(r[1], r[2], r[3]))});
+    poses.push_back(
+        {r[0], Rigid3d(Eigen::Quaterniond(r[7], r[4], r[5], r[6]), Eigen::Vector3d(r[1], r[2], r[3]))});
   return poses;
 }
 

@@ -3,9 +3,9 @@
 // and the written calibration, land where the images show them, in both cameras, and stereo
 // triangulation recovers them. A wrong focal length, a flipped baseline or a half-pixel shift
 // of the principal point must break the same check.
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "tests/datasets_synth_fixture.h"
@@ -48,10 +48,12 @@ Rigid3d CamFromWorld(const Rigid3d& world_from_left, const StereoCalibration& c,
 // seeded 1.4 px off its projection so that cornerSubPix has to find the corner itself.
 std::vector<Observation> DetectCorners(const Fixture& f) {
   std::vector<Eigen::Vector3d> corners;
-  for (const auto& p : f.world["marker_corners_in_world"]) corners.emplace_back(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+  for (const auto& p : f.world["marker_corners_in_world"])
+    corners.emplace_back(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
   std::vector<Wall2d> walls;
   for (const auto& w : ReadJsonFile(f.dir + "/floorplan.json")["walls"])
-    walls.push_back({{w["x0"].get<double>(), w["y0"].get<double>()}, {w["x1"].get<double>(), w["y1"].get<double>()}});
+    walls.push_back(
+        {{w["x0"].get<double>(), w["y0"].get<double>()}, {w["x1"].get<double>(), w["y1"].get<double>()}});
   const auto poses = ReadTum(f.dataset->extra_files().at("camera_poses_tum"));
   const StereoCalibration& c = f.dataset->calibration();
   std::vector<Observation> observations;
@@ -79,10 +81,12 @@ std::vector<Observation> DetectCorners(const Fixture& f) {
           if (!camera.InImage(pixels[k], 15.0)) usable = false;
         }
         if (!usable) continue;
-        spacing = std::min({(pixels[0] - pixels[1]).norm(), (pixels[0] - pixels[2]).norm(), (pixels[3] - pixels[1]).norm(), (pixels[3] - pixels[2]).norm()});
+        spacing = std::min({(pixels[0] - pixels[1]).norm(), (pixels[0] - pixels[2]).norm(),
+                            (pixels[3] - pixels[1]).norm(), (pixels[3] - pixels[2]).norm()});
         if (spacing < 12.0) continue;
         for (int k = 0; k < 4; ++k) {
-          std::vector<cv::Point2f> guess = {cv::Point2f(static_cast<float>(pixels[k].x() + 1.0), static_cast<float>(pixels[k].y() - 1.0))};
+          std::vector<cv::Point2f> guess = {
+              cv::Point2f(static_cast<float>(pixels[k].x() + 1.0), static_cast<float>(pixels[k].y() - 1.0))};
           cv::cornerSubPix(images[side], guess, cv::Size(5, 5), cv::Size(-1, -1),
                            cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
           Observation o;
@@ -157,8 +161,10 @@ TEST(SynthGeometry, WrongCalibrationFlippedBaselineOrHalfPixelFail) {
   half_pixel.right.cx += 0.5;
   StereoCalibration distortion = good;
   distortion.left.kc = distortion.right.kc = {0, 0, 0, 0, 0};
-  for (const auto& [name, calibration] : {std::pair<const char*, StereoCalibration>{"focal +1%", focal}, {"flipped baseline", flipped},
-                                          {"half-pixel cx", half_pixel}, {"no distortion", distortion}}) {
+  for (const auto& [name, calibration] : {std::pair<const char*, StereoCalibration>{"focal +1%", focal},
+                                          {"flipped baseline", flipped},
+                                          {"half-pixel cx", half_pixel},
+                                          {"no distortion", distortion}}) {
     const ErrorStats s = ReprojectionErrors(observations, calibration);
     ASSERT_GE(s.n, 80);
     std::printf("%s: RMS %.3f px, max %.3f px\n", name, s.rms, s.max);
@@ -189,7 +195,8 @@ double WorstTriangulationError(const StereoCalibration& c, int* pairs) {
       size_t pose = 0;
       while (poses[pose].first < t - 1e-4) ++pose;
       const Eigen::Vector3d truth = poses[pose].second.Inverse() * l.point_in_world;
-      const Eigen::Vector2d nl = c.left.PixelToNormalized(l.detected), nr = c.right.PixelToNormalized(r.detected);
+      const Eigen::Vector2d nl = c.left.PixelToNormalized(l.detected),
+                            nr = c.right.PixelToNormalized(r.detected);
       const Eigen::Vector3d p = Triangulate(Eigen::Vector3d(nl.x(), nl.y(), 1), left_from_right.translation,
                                             left_from_right.rotation * Eigen::Vector3d(nr.x(), nr.y(), 1));
       // Relative error: z^2 / (f b) per pixel of disparity; the 0.25 px per image of the check

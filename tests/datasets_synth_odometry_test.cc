@@ -1,9 +1,9 @@
 // The synthetic wheel odometry against ground truth: exact without errors, and off by what
 // the error model predicts with them (a scale bias per wheel turns the heading by
 // ds (e_r - e_l) / W per metre; random walk and white noise add a spread we bound at 4 sigma).
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "datasets/synth/synth.h"
 #include "tests/datasets_synth_fixture.h"
@@ -12,7 +12,8 @@ namespace vismap::synth {
 namespace {
 
 struct Drift {
-  double max_position_error = 0, final_heading_error = 0, predicted_heading = 0, heading_sigma = 0, length = 0;
+  double max_position_error = 0, final_heading_error = 0, predicted_heading = 0, heading_sigma = 0,
+         length = 0;
 };
 
 // Integrates the model's odometry and compares it with the trajectory, sample by sample.
@@ -39,7 +40,8 @@ Drift Compare(const Trajectory& trajectory, const OdometryErrorModel& model, uin
   }
   d.final_heading_error = theta_unwrapped - (previous.theta - start.theta);
   const double white = model.noise_per_sqrt_m * std::sqrt(2 * d.length) / model.wheel_base_m;
-  const double walk = model.scale_walk_per_sqrt_m * std::sqrt(2.0 * std::pow(d.length, 3) / 3) / model.wheel_base_m;
+  const double walk =
+      model.scale_walk_per_sqrt_m * std::sqrt(2.0 * std::pow(d.length, 3) / 3) / model.wheel_base_m;
   d.heading_sigma = std::hypot(white, walk);
   return d;
 }
@@ -48,7 +50,8 @@ TEST(SynthOdometry, ExactWithoutErrorsOverTheWholeIcgRun) {
   const Trajectory trajectory(PresetConfig("icg").motion, 11);
   ASSERT_GT(trajectory.length(), 260.0);
   const Drift d = Compare(trajectory, OdometryErrorModel().Scaled(0.0), 1);
-  std::printf("icg %.1f m, exact model: max position error %.4f m, heading %.5f rad\n", d.length, d.max_position_error, d.final_heading_error);
+  std::printf("icg %.1f m, exact model: max position error %.4f m, heading %.5f rad\n", d.length,
+              d.max_position_error, d.final_heading_error);
   EXPECT_LT(d.max_position_error, 0.005);
   EXPECT_LT(std::abs(d.final_heading_error), 1e-3);
 }
@@ -58,7 +61,8 @@ TEST(SynthOdometry, ScaleBiasesTurnTheHeadingAsPredicted) {
   OdometryErrorModel model;
   model.noise_per_sqrt_m = model.scale_walk_per_sqrt_m = 0.0;
   const Drift d = Compare(trajectory, model, 1);
-  std::printf("biases only: heading error %.4f rad, predicted %.4f rad\n", d.final_heading_error, d.predicted_heading);
+  std::printf("biases only: heading error %.4f rad, predicted %.4f rad\n", d.final_heading_error,
+              d.predicted_heading);
   EXPECT_GT(std::abs(d.predicted_heading), 0.3);  // the drift is real: 0.002 rad/m over 270 m
   EXPECT_NEAR(d.final_heading_error, d.predicted_heading, 0.01 * std::abs(d.predicted_heading) + 1e-3);
 }
@@ -68,7 +72,8 @@ TEST(SynthOdometry, FullModelStaysWithinItsPredictedSpread) {
   for (uint64_t seed : {1, 2, 3}) {
     const Drift d = Compare(trajectory, OdometryErrorModel(), seed);
     std::printf("seed %d: heading error %.4f rad, predicted %.4f +- %.4f rad, max position error %.2f m\n",
-                static_cast<int>(seed), d.final_heading_error, d.predicted_heading, d.heading_sigma, d.max_position_error);
+                static_cast<int>(seed), d.final_heading_error, d.predicted_heading, d.heading_sigma,
+                d.max_position_error);
     EXPECT_NEAR(d.final_heading_error, d.predicted_heading, 4 * d.heading_sigma);
     // A heading error h over the run moves positions by at most about h * L; the bias part
     // grows linearly, so half of it on average.
@@ -94,8 +99,11 @@ TEST(SynthOdometry, WrittenOdometryMatchesGroundTruthFile) {
     turn += std::abs(WrapAngle(gt.rows[i][3] - gt.rows[i - 1][3]));
   }
   const OdometryErrorModel m = f.config.odometry.Scaled(f.config.odometry_noise_scale);
-  const double heading = length * std::abs(m.scale_right - m.scale_left) / m.wheel_base_m + turn * (m.scale_right + m.scale_left) / 2;
-  const double sigma = std::hypot(m.noise_per_sqrt_m * std::sqrt(2 * length), m.scale_walk_per_sqrt_m * std::sqrt(2 * std::pow(length, 3) / 3)) / m.wheel_base_m;
+  const double heading = length * std::abs(m.scale_right - m.scale_left) / m.wheel_base_m +
+                         turn * (m.scale_right + m.scale_left) / 2;
+  const double sigma = std::hypot(m.noise_per_sqrt_m * std::sqrt(2 * length),
+                                  m.scale_walk_per_sqrt_m * std::sqrt(2 * std::pow(length, 3) / 3)) /
+                       m.wheel_base_m;
   const double bound = length * ((m.scale_right + m.scale_left) / 2 + heading + 4 * sigma);
   for (const auto& row : gt.rows) {
     const OdometrySample o = InterpolateOdometry(odometry, row[0]);
@@ -105,7 +113,8 @@ TEST(SynthOdometry, WrittenOdometryMatchesGroundTruthFile) {
     ++compared;
   }
   ASSERT_GT(compared, 50);
-  std::printf("written odometry vs -GT-extended: %d samples over %.1f m, worst %.3f m, model bound %.3f m\n", compared, length, worst, bound);
+  std::printf("written odometry vs -GT-extended: %d samples over %.1f m, worst %.3f m, model bound %.3f m\n",
+              compared, length, worst, bound);
   EXPECT_LT(worst, bound);
   EXPECT_GT(worst, 1e-4);  // the errors are there
 }

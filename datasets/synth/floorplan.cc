@@ -1,7 +1,6 @@
 #include "datasets/synth/floorplan.h"
 
 #include <cmath>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -87,8 +86,10 @@ void FloorPlan::ExtractWalls() {
           current_side = side;
         }
         walls_[current].to = cell_origin + (i + 1) * cell_;
-        if (axis == 0) vertical_edge_wall_[static_cast<size_t>(i) * (nx_ + 1) + line] = current;
-        else horizontal_edge_wall_[static_cast<size_t>(line) * nx_ + i] = current;
+        if (axis == 0)
+          vertical_edge_wall_[static_cast<size_t>(i) * (nx_ + 1) + line] = current;
+        else
+          horizontal_edge_wall_[static_cast<size_t>(line) * nx_ + i] = current;
       }
     }
   }
@@ -129,8 +130,12 @@ Json FloorPlan::ToJson() const {
   Json walls = Json::array();
   for (const WallSegment& w : walls_) {
     const Eigen::Vector2d a = w.Start(), b = w.End();
-    walls.push_back({{"x0", a.x()}, {"y0", a.y()}, {"x1", b.x()}, {"y1", b.y()},
-                     {"normal", {w.Normal().x(), w.Normal().y()}}, {"texture", w.texture}});
+    walls.push_back({{"x0", a.x()},
+                     {"y0", a.y()},
+                     {"x1", b.x()},
+                     {"y1", b.y()},
+                     {"normal", {w.Normal().x(), w.Normal().y()}},
+                     {"texture", w.texture}});
   }
   return Json{{"frame", "building (x, y in metres, z up); walls run from floor to ceiling"},
               {"cell_m", cell_},
@@ -151,9 +156,11 @@ void FloorPlan::WritePng(const std::string& path, const std::vector<Eigen::Vecto
     for (int ix = 0; ix < nx_; ++ix)
       if (FreeCell(ix, iy)) {
         const Eigen::Vector2d a = origin_ + cell_ * Eigen::Vector2d(ix, iy);
-        cv::rectangle(image, to_px(a), to_px(a + Eigen::Vector2d(cell_, cell_)), cv::Scalar(255, 255, 255), cv::FILLED);
+        cv::rectangle(image, to_px(a), to_px(a + Eigen::Vector2d(cell_, cell_)), cv::Scalar(255, 255, 255),
+                      cv::FILLED);
       }
-  for (const WallSegment& w : walls_) cv::line(image, to_px(w.Start()), to_px(w.End()), cv::Scalar(0, 0, 0), 2);
+  for (const WallSegment& w : walls_)
+    cv::line(image, to_px(w.Start()), to_px(w.End()), cv::Scalar(0, 0, 0), 2);
   for (size_t i = 1; i < trajectory.size(); ++i)
     cv::line(image, to_px(trajectory[i - 1]), to_px(trajectory[i]), cv::Scalar(0, 0, 255), 1, cv::LINE_AA);
   if (!cv::imwrite(path, image)) ThrowInputError(path, 0, "cannot write the floor plan image");

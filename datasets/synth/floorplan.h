@@ -4,10 +4,9 @@
 // algorithm", 1987).
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "pipeline/core/config.h"
 

@@ -6,7 +6,8 @@ namespace vismap::synth {
 namespace {
 
 // Corridors of width w around each segment of a polyline through `points` (closed or not).
-void AddCorridors(const std::vector<Eigen::Vector2d>& points, bool closed, double w, std::vector<Rect>* rects) {
+void AddCorridors(const std::vector<Eigen::Vector2d>& points, bool closed, double w,
+                  std::vector<Rect>* rects) {
   const size_t n = points.size();
   for (size_t i = 0; i + (closed ? 0 : 1) < n; ++i) {
     const Eigen::Vector2d a = points[i], b = points[(i + 1) % n];
@@ -64,15 +65,16 @@ SynthConfig Bicocca() {
   c.camera_height_m = 0.745;
   // Wide hallway -> long weak corridor east -> north corridor ending in a white wall -> long
   // corridor west -> back south into the hallway (thesis §6.2, Fig. 6.3): about 190 m.
-  c.motion.waypoints = {{2, 2}, {11, 2}, {11, 9}, {4, 9}, {4, 5}, {63, 5}, {63, 25}, {9, 25}, {9, 7}, {2, 7}, {2, 3}};
+  c.motion.waypoints = {{2, 2},   {11, 2}, {11, 9}, {4, 9}, {4, 5}, {63, 5},
+                        {63, 25}, {9, 25}, {9, 7},  {2, 7}, {2, 3}};
   c.motion.closed = false;
   c.motion.corner_radius = 0.9;
   c.motion.bump_every_m = 20.0;
-  c.free_space = {{0, 0, 14, 12},     // the wide hallway
-                  {14, 4, 64, 6},     // C1, east, weakly textured
-                  {62, 4, 64, 30},    // C2, north, ends 5 m past the turn in a white wall
-                  {8, 24, 64, 26},    // C3, west
-                  {8, 12, 10, 26}};   // C4, south into the hallway
+  c.free_space = {{0, 0, 14, 12},    // the wide hallway
+                  {14, 4, 64, 6},    // C1, east, weakly textured
+                  {62, 4, 64, 30},   // C2, north, ends 5 m past the turn in a white wall
+                  {8, 24, 64, 26},   // C3, west
+                  {8, 12, 10, 26}};  // C4, south into the hallway
   c.zones = {{{14.5, 3, 61.5, 7}, WallStyle::kWeak},
              {{60, 22.5, 66, 31}, WallStyle::kWhite},
              {{20, 23, 40, 27}, WallStyle::kBrick}};
@@ -100,16 +102,34 @@ Json SynthConfig::ToJson() const {
   Json free = Json::array();
   for (const Rect& r : free_space) free.push_back({r.x0, r.y0, r.x1, r.y1});
   Json zone_list = Json::array();
-  for (const StyleZone& z : zones) zone_list.push_back({{"area", {z.area.x0, z.area.y0, z.area.x1, z.area.y1}}, {"style", WallStyleName(z.style)}});
-  return Json{{"preset", preset}, {"seed", seed},
-              {"camera", {{"rate_hz", rate_hz}, {"baseline_m", baseline_m}, {"left_y_m", left_y_m},
-                          {"height_m", camera_height_m}, {"width", width}, {"height", height},
-                          {"noise_sigma", noise_sigma}, {"motion_blur", motion_blur}, {"exposure_s", exposure_s},
-                          {"exposure_change", exposure_change}, {"exposure_amplitude", exposure_amplitude},
-                          {"max_frames", max_frames}, {"dropped_frames", dropped_frames}, {"dropped_right", dropped_right}}},
-              {"building", {{"free_space_rects", free}, {"style_zones", zone_list}, {"wall_height_m", wall_height_m},
-                            {"wall_texel_m", wall_texel_m}, {"floor_texel_m", floor_texel_m},
-                            {"ceiling_texel_m", ceiling_texel_m}, {"cell_m", cell_m}}},
+  for (const StyleZone& z : zones)
+    zone_list.push_back(
+        {{"area", {z.area.x0, z.area.y0, z.area.x1, z.area.y1}}, {"style", WallStyleName(z.style)}});
+  return Json{{"preset", preset},
+              {"seed", seed},
+              {"camera",
+               {{"rate_hz", rate_hz},
+                {"baseline_m", baseline_m},
+                {"left_y_m", left_y_m},
+                {"height_m", camera_height_m},
+                {"width", width},
+                {"height", height},
+                {"noise_sigma", noise_sigma},
+                {"motion_blur", motion_blur},
+                {"exposure_s", exposure_s},
+                {"exposure_change", exposure_change},
+                {"exposure_amplitude", exposure_amplitude},
+                {"max_frames", max_frames},
+                {"dropped_frames", dropped_frames},
+                {"dropped_right", dropped_right}}},
+              {"building",
+               {{"free_space_rects", free},
+                {"style_zones", zone_list},
+                {"wall_height_m", wall_height_m},
+                {"wall_texel_m", wall_texel_m},
+                {"floor_texel_m", floor_texel_m},
+                {"ceiling_texel_m", ceiling_texel_m},
+                {"cell_m", cell_m}}},
               {"motion", motion.ToJson()},
               {"odometry", odometry.Scaled(odometry_noise_scale).ToJson()},
               {"odometry_noise_scale", odometry_noise_scale},

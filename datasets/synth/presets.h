@@ -23,17 +23,17 @@ struct SynthConfig {
   // Camera rig and images.
   double rate_hz = 15.0;
   double baseline_m = 0.18;
-  double left_y_m = 0.09;     // the left camera's y in the robot frame
+  double left_y_m = 0.09;  // the left camera's y in the robot frame
   double camera_height_m = 0.745;
   int width = 640, height = 480;
-  double noise_sigma = 1.5;   // grey levels
+  double noise_sigma = 1.5;  // grey levels
   bool motion_blur = true;
   double exposure_s = 0.008;  // for motion blur
   bool exposure_change = true;
   double exposure_amplitude = 0.08;  // relative gain change
-  int max_frames = 0;         // 0 = the whole path
-  int dropped_frames = 0;     // frames missing in both cameras
-  int dropped_right = 0;      // frames missing only in the right camera
+  int max_frames = 0;                // 0 = the whole path
+  int dropped_frames = 0;            // frames missing in both cameras
+  int dropped_right = 0;             // frames missing only in the right camera
   // Building.
   std::vector<Rect> free_space;
   std::vector<StyleZone> zones;  // first match wins; default rich

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 namespace vismap::synth {
@@ -158,7 +157,8 @@ cv::Mat Render(const World& world, const CameraRays& rays, const Rigid3d& world_
           const double dn = std::abs(w.axis == 0 ? d.x() : d.y());
           const double along_px = best.s * sigma * d.squaredNorm() / std::max(dn, 1e-9);
           const double footprint = std::max(z_per_px, 0.5 * along_px);
-          value += wall_weight * world.wall_textures[w.texture].Sample(w.U(best.along), wall_h - std::clamp(z, 0.0, wall_h), footprint);
+          value += wall_weight * world.wall_textures[w.texture].Sample(
+                                     w.U(best.along), wall_h - std::clamp(z, 0.0, wall_h), footprint);
         }
         if (below > 0) value += below * plane_value(true);
         if (above > 0) value += above * plane_value(false);

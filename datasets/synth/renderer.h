@@ -7,9 +7,8 @@
 // calibration is what the images obey.
 #pragma once
 
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "datasets/synth/floorplan.h"
 #include "datasets/synth/texture.h"
@@ -45,10 +44,10 @@ class CameraRays {
 };
 
 struct RenderOptions {
-  double gain = 1.0;          // exposure: multiplies the texture
-  double noise_sigma = 1.5;   // sensor noise [grey levels]
-  double blur_px = 0.0;       // horizontal motion blur length [px]; < 1.5 = none
-  uint64_t noise_seed = 0;    // per frame and camera
+  double gain = 1.0;         // exposure: multiplies the texture
+  double noise_sigma = 1.5;  // sensor noise [grey levels]
+  double blur_px = 0.0;      // horizontal motion blur length [px]; < 1.5 = none
+  uint64_t noise_seed = 0;   // per frame and camera
 };
 
 // Renders the view of a camera at world_from_cam (optical frame) as 8-bit grey.

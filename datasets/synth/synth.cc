@@ -4,9 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <thread>
-
 #include <opencv2/imgcodecs.hpp>
+#include <thread>
 
 #include "datasets/descriptor.h"
 #include "pipeline/core/artifact.h"
@@ -39,8 +38,8 @@ StereoCalibration MakeCalibration(const SynthConfig& c) {
   const Eigen::Matrix3d rotation = So3Exp(Eigen::Vector3d(0.001, 0.006, -0.005));
   // The right camera centre sits baseline metres along the left camera's x axis.
   calibration.right_from_left = Rigid3d(rotation, -rotation * Eigen::Vector3d(c.baseline_m, 0, 0));
-  calibration.robot_from_left = Rigid3d(datasets::RobotFromOpticalRotation(),
-                                        Eigen::Vector3d(-0.020, c.left_y_m, c.camera_height_m));
+  calibration.robot_from_left =
+      Rigid3d(datasets::RobotFromOpticalRotation(), Eigen::Vector3d(-0.020, c.left_y_m, c.camera_height_m));
   calibration.rectified = false;
   return calibration;
 }
@@ -90,7 +89,8 @@ Scene BuildScene(const SynthConfig& config) {
     Rng wall_rng(rng.Next());
     world.wall_textures.push_back(MakeWallTexture(request, config.wall_texel_m, &wall_rng, &world.markers));
   }
-  const double width = world.plan.max_x() - world.plan.min_x(), depth = world.plan.max_y() - world.plan.min_y();
+  const double width = world.plan.max_x() - world.plan.min_x(),
+               depth = world.plan.max_y() - world.plan.min_y();
   Rng floor_rng(rng.Next()), ceiling_rng(rng.Next());
   TexturePyramid floor = MakeFloorTexture(width, depth, config.floor_texel_m, &floor_rng);
   TexturePyramid ceiling = MakeCeilingTexture(width, depth, config.ceiling_texel_m, &ceiling_rng);
@@ -100,8 +100,10 @@ Scene BuildScene(const SynthConfig& config) {
     for (auto* t : {&floor, &ceiling}) {
       cv::Mat level0 = t->level0().clone();
       const double texel = t->texel();
-      const cv::Rect r(static_cast<int>((z.area.x0 - world.plan.min_x()) / texel), static_cast<int>((z.area.y0 - world.plan.min_y()) / texel),
-                       static_cast<int>((z.area.x1 - z.area.x0) / texel), static_cast<int>((z.area.y1 - z.area.y0) / texel));
+      const cv::Rect r(static_cast<int>((z.area.x0 - world.plan.min_x()) / texel),
+                       static_cast<int>((z.area.y0 - world.plan.min_y()) / texel),
+                       static_cast<int>((z.area.x1 - z.area.x0) / texel),
+                       static_cast<int>((z.area.y1 - z.area.y0) / texel));
       const cv::Rect clipped = r & cv::Rect(0, 0, level0.cols, level0.rows);
       if (clipped.area() > 0) level0(clipped).setTo(t == &floor ? 150 : 225);
       *t = TexturePyramid(level0, texel);
@@ -127,8 +129,12 @@ RenderOptions FrameRenderOptions(const Scene& scene, int k, bool right_camera) {
   const double t = FrameTimeUs(config, k) * 1e-6;
   RenderOptions options;
   options.noise_sigma = config.noise_sigma;
-  options.gain = config.exposure_change ? 1.0 + config.exposure_amplitude * std::sin(2 * 3.14159265358979 * t / 23.0) : 1.0;
-  options.blur_px = config.motion_blur ? std::abs(scene.trajectory->YawRate(t)) * config.exposure_s * scene.calibration.left.fx : 0.0;
+  options.gain = config.exposure_change
+                     ? 1.0 + config.exposure_amplitude * std::sin(2 * 3.14159265358979 * t / 23.0)
+                     : 1.0;
+  options.blur_px = config.motion_blur ? std::abs(scene.trajectory->YawRate(t)) * config.exposure_s *
+                                             scene.calibration.left.fx
+                                       : 0.0;
   options.noise_seed = Mix64(config.seed ^ (static_cast<uint64_t>(k) << 20) ^ (right_camera ? 0xB1 : 0xA1));
   return options;
 }
@@ -158,7 +164,8 @@ SynthSummary WriteSynthDataset(const SynthConfig& config, const std::string& out
   std::string left_csv, right_csv, left_lst, right_lst, tum;
   char line[256];
   Progress progress("synth " + config.preset, frame_count);
-  const std::vector<int> png_params = {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY};
+  const std::vector<int> png_params = {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY,
+                                       cv::IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY};
   for (int k = 0; k < frame_count; ++k) {
     progress.Tick();
     if (drop[k] == 1) continue;
@@ -172,7 +179,8 @@ SynthSummary WriteSynthDataset(const SynthConfig& config, const std::string& out
     Stopwatch render_clock;
     // Left and right on the two cores; every pixel depends only on its inputs (deterministic).
     std::thread right_thread([&] {
-      if (drop[k] != 2) right = Render(*scene.world, right_rays, world_from_right, FrameRenderOptions(scene, k, true));
+      if (drop[k] != 2)
+        right = Render(*scene.world, right_rays, world_from_right, FrameRenderOptions(scene, k, true));
     });
     left = Render(*scene.world, left_rays, world_from_left, FrameRenderOptions(scene, k, false));
     right_thread.join();
@@ -181,7 +189,8 @@ SynthSummary WriteSynthDataset(const SynthConfig& config, const std::string& out
     std::thread write_right([&] {
       if (!right.empty()) cv::imwrite(root + "/SVS_R/" + right_name, right, png_params);
     });
-    if (!cv::imwrite(root + "/SVS_L/" + left_name, left, png_params)) ThrowInputError(root + "/SVS_L/" + left_name, 0, "cannot write image");
+    if (!cv::imwrite(root + "/SVS_L/" + left_name, left, png_params))
+      ThrowInputError(root + "/SVS_L/" + left_name, 0, "cannot write image");
     write_right.join();
     summary.write_seconds += write_clock.Seconds();
     left_csv += stamp + "\n";
@@ -192,8 +201,8 @@ SynthSummary WriteSynthDataset(const SynthConfig& config, const std::string& out
     }
     const Eigen::Quaterniond& q = world_from_left.rotation;
     std::snprintf(line, sizeof(line), "%s %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", stamp.c_str(),
-                  world_from_left.translation.x(), world_from_left.translation.y(), world_from_left.translation.z(),
-                  q.x(), q.y(), q.z(), q.w());
+                  world_from_left.translation.x(), world_from_left.translation.y(),
+                  world_from_left.translation.z(), q.x(), q.y(), q.z(), q.w());
     tum += line;
     ++summary.frames;
   }
@@ -203,21 +212,26 @@ SynthSummary WriteSynthDataset(const SynthConfig& config, const std::string& out
   WriteText(root + "/" + prefix + "-LISTS/" + prefix + "-SVS_R.csv", right_csv);
   WriteText(root + "/" + prefix + "-LISTS/" + prefix + "-SVS_L.lst", left_lst);
   WriteText(root + "/" + prefix + "-LISTS/" + prefix + "-SVS_R.lst", right_lst);
-  WriteText(root + "/" + prefix + "-CAMERA_POSES.tum",
-            "# timestamp tx ty tz qx qy qz qw: world_from_left (SVS_L optical frame), building frame, z up\n" + tum);
+  WriteText(
+      root + "/" + prefix + "-CAMERA_POSES.tum",
+      "# timestamp tx ty tz qx qy qz qw: world_from_left (SVS_L optical frame), building frame, z up\n" +
+          tum);
 
   // Ground truth: -GT-extended at 5 Hz (t, x, y, theta), -GROUNDTRUTH at 48 Hz with covariance.
   const double t_end = (frame_count - 1) / config.rate_hz;
   std::string gt_extended, gt;
   for (int64_t us = 13000; us * 1e-6 <= t_end; us += 200000) {
     const PlanarPose p = trajectory.Planar(us * 1e-6);
-    std::snprintf(line, sizeof(line), "%s, %.6f, %.6f, %.6f\n", Stamp(config.t0_us + us).c_str(), p.x, p.y, WrapAngle(p.theta));
+    std::snprintf(line, sizeof(line), "%s, %.6f, %.6f, %.6f\n", Stamp(config.t0_us + us).c_str(), p.x, p.y,
+                  WrapAngle(p.theta));
     gt_extended += line;
   }
   for (int64_t k = 0; std::llround(k * 1e6 / 48.0) * 1e-6 <= t_end; ++k) {
     const int64_t us = std::llround(k * 1e6 / 48.0);
     const PlanarPose p = trajectory.Planar(us * 1e-6);
-    std::snprintf(line, sizeof(line), "%s,%.6f,%.6f,%.6f,0.000001,0.000000,0.000000,0.000000,0.000001,0.000000,0.000000,0.000000,0.000001\n",
+    std::snprintf(line, sizeof(line),
+                  "%s,%.6f,%.6f,%.6f,0.000001,0.000000,0.000000,0.000000,0.000001,0.000000,0.000000,0.000000,"
+                  "0.000001\n",
                   Stamp(config.t0_us + us).c_str(), p.x, p.y, WrapAngle(p.theta));
     gt += line;
   }
@@ -229,8 +243,9 @@ SynthSummary WriteSynthDataset(const SynthConfig& config, const std::string& out
   for (const OdometryRow& r : SimulateOdometry(trajectory, model, 0.0, Mix64(config.seed * 131ULL + 7))) {
     if (r.t > t_end + 0.5) break;
     const int64_t us = std::llround(r.t * 1e6);
-    std::snprintf(line, sizeof(line), "%s,%" PRId64 ",%" PRId64 ",%" PRId64 ",%.6f,%.6f,%.6f\n", Stamp(config.t0_us + us).c_str(),
-                  r.counter, r.ticks_right, r.ticks_left, r.x, r.y, r.theta);
+    std::snprintf(line, sizeof(line), "%s,%" PRId64 ",%" PRId64 ",%" PRId64 ",%.6f,%.6f,%.6f\n",
+                  Stamp(config.t0_us + us).c_str(), r.counter, r.ticks_right, r.ticks_left, r.x, r.y,
+                  r.theta);
     odometry += line;
   }
   WriteText(root + "/" + prefix + "-ODOMETRY_XYT.csv", odometry);
@@ -250,23 +265,27 @@ SynthSummary WriteSynthDataset(const SynthConfig& config, const std::string& out
   }
   world["marker_corners_in_world"] = markers;
   world["frames_of_reference"] =
-      "building: x, y horizontal, z up, floor at z = 0; robot: x forward, y left, z up; ground truth is the robot "
-      "origin (x, y, theta); odometry frame = the robot at the first odometry sample; camera poses are world_from_left";
+      "building: x, y horizontal, z up, floor at z = 0; robot: x forward, y left, z up; ground truth is the "
+      "robot "
+      "origin (x, y, theta); odometry frame = the robot at the first odometry sample; camera poses are "
+      "world_from_left";
   WriteJsonFile(root + "/world.json", world);
   Json descriptor = {{"name", prefix},
                      {"reader", "rawseeds"},
-                     {"comment", "written by vismap synth --preset " + config.preset + " --seed " + std::to_string(config.seed)},
+                     {"comment", "written by vismap synth --preset " + config.preset + " --seed " +
+                                     std::to_string(config.seed)},
                      {"root", "."},
                      {"prefix", prefix},
                      {"image_list", "lists"},
                      {"pair_tolerance_s", 0.001},
                      {"odometry", {{"path", prefix + "-ODOMETRY_XYT.csv"}, {"mirror_y", false}}},
                      {"ground_truth", {{"path", prefix + "-GT-extended.csv"}, {"format", "rawseeds"}}},
-                     {"extra_files", {{"camera_poses_tum", prefix + "-CAMERA_POSES.tum"},
-                                      {"groundtruth_48hz", prefix + "-GROUNDTRUTH.csv"},
-                                      {"floorplan", "floorplan.json"},
-                                      {"floorplan_png", "floorplan.png"},
-                                      {"world", "world.json"}}},
+                     {"extra_files",
+                      {{"camera_poses_tum", prefix + "-CAMERA_POSES.tum"},
+                       {"groundtruth_48hz", prefix + "-GROUNDTRUTH.csv"},
+                       {"floorplan", "floorplan.json"},
+                       {"floorplan_png", "floorplan.png"},
+                       {"world", "world.json"}}},
                      {"calibration", datasets::WriteBouguetCalibration(scene.calibration)}};
   WriteJsonFile(root + "/dataset.json", descriptor);
   summary.write_seconds += write_clock.Seconds();

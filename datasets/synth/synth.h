@@ -29,11 +29,11 @@ int64_t FrameTimeUs(const SynthConfig& config, int k);
 RenderOptions FrameRenderOptions(const Scene& scene, int k, bool right_camera);
 
 struct SynthSummary {
-  int frames = 0;              // rendered stereo frames
-  double render_seconds = 0;   // rendering only
-  double write_seconds = 0;    // PNG and text output
+  int frames = 0;             // rendered stereo frames
+  double render_seconds = 0;  // rendering only
+  double write_seconds = 0;   // PNG and text output
   double total_seconds = 0;
-  int64_t bytes = 0;           // on disk
+  int64_t bytes = 0;  // on disk
   double path_length_m = 0;
   std::string descriptor_path;
 };

@@ -1,8 +1,8 @@
 // Rendering speed of the synthetic generator (README "Datasets"): one camera image, and a
 // stereo pair with the two cameras on two threads as `vismap synth` renders them.
-#include <thread>
-
 #include <benchmark/benchmark.h>
+
+#include <thread>
 
 #include "datasets/synth/synth.h"
 
@@ -40,7 +40,8 @@ void BM_RenderStereoPairTwoThreads640x480(benchmark::State& state) {
     const double t = (k++ % 280) / 7.5;
     const Rigid3d world_from_left = WorldFromLeft(scene, t);
     cv::Mat right;
-    std::thread worker([&] { right = Render(*scene.world, right_rays, world_from_left * left_from_right, options); });
+    std::thread worker(
+        [&] { right = Render(*scene.world, right_rays, world_from_left * left_from_right, options); });
     cv::Mat left = Render(*scene.world, left_rays, world_from_left, options);
     worker.join();
     benchmark::DoNotOptimize(left);

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-
 #include <opencv2/imgproc.hpp>
 
 #include "pipeline/core/errors.h"
@@ -48,10 +47,14 @@ TexturePyramid::TexturePyramid(const cv::Mat& level0, double texel) : texel_(tex
 
 const char* WallStyleName(WallStyle style) {
   switch (style) {
-    case WallStyle::kRich: return "rich";
-    case WallStyle::kBrick: return "brick";
-    case WallStyle::kWeak: return "weak";
-    case WallStyle::kWhite: return "white";
+    case WallStyle::kRich:
+      return "rich";
+    case WallStyle::kBrick:
+      return "brick";
+    case WallStyle::kWeak:
+      return "weak";
+    case WallStyle::kWhite:
+      return "white";
   }
   return "?";
 }
@@ -107,7 +110,8 @@ void DrawPoster(cv::Mat roi, double texel, Rng* rng) {
     const int n = rng->Int(15, 60);
     for (int i = 0; i < n; ++i) {
       const int r = std::max(2, static_cast<int>(rng->Uniform(0.01, 0.09) / texel));
-      cv::circle(roi, cv::Point(rng->Int(0, w - 1), rng->Int(0, h - 1)), r, cv::Scalar(Grey(rng, 0, 255)), cv::FILLED, cv::LINE_AA);
+      cv::circle(roi, cv::Point(rng->Int(0, w - 1), rng->Int(0, h - 1)), r, cv::Scalar(Grey(rng, 0, 255)),
+                 cv::FILLED, cv::LINE_AA);
     }
   } else if (kind == 1) {  // Mondrian rectangles: corners
     roi.setTo(Grey(rng, 100, 200));
@@ -116,14 +120,17 @@ void DrawPoster(cv::Mat roi, double texel, Rng* rng) {
       const int x = rng->Int(0, w - 1), y = rng->Int(0, h - 1);
       const int rw = rng->Int(w / 12 + 1, w / 3 + 2), rh = rng->Int(h / 12 + 1, h / 3 + 2);
       cv::rectangle(roi, cv::Rect(x, y, rw, rh), cv::Scalar(Grey(rng, 0, 255)), cv::FILLED);
-      if (rng->Uniform() < 0.5) cv::rectangle(roi, cv::Rect(x, y, rw, rh), cv::Scalar(10), std::max(1, static_cast<int>(0.006 / texel)));
+      if (rng->Uniform() < 0.5)
+        cv::rectangle(roi, cv::Rect(x, y, rw, rh), cv::Scalar(10),
+                      std::max(1, static_cast<int>(0.006 / texel)));
     }
   } else if (kind == 2) {  // text
     roi.setTo(Grey(rng, 215, 245));
     const double line_h = rng->Uniform(0.03, 0.08) / texel;
     for (double y = line_h * 1.5; y < h - line_h * 0.5; y += line_h * rng->Uniform(1.3, 2.0)) {
       const double scale = line_h / 22.0;
-      cv::putText(roi, RandomWord(rng, rng->Int(3, 12)), cv::Point(static_cast<int>(0.03 / texel), static_cast<int>(y)),
+      cv::putText(roi, RandomWord(rng, rng->Int(3, 12)),
+                  cv::Point(static_cast<int>(0.03 / texel), static_cast<int>(y)),
                   rng->Int(0, 1) ? cv::FONT_HERSHEY_SIMPLEX : cv::FONT_HERSHEY_DUPLEX, scale,
                   cv::Scalar(Grey(rng, 0, 60)), std::max(1, static_cast<int>(scale * 2)), cv::LINE_AA);
     }
@@ -148,7 +155,8 @@ void DrawPoster(cv::Mat roi, double texel, Rng* rng) {
       cv::fillConvexPoly(roi, poly, cv::Scalar(Grey(rng, 0, 255)), cv::LINE_AA);
     }
   }
-  cv::rectangle(roi, cv::Rect(0, 0, w, h), cv::Scalar(Grey(rng, 0, 40)), std::max(1, static_cast<int>(0.012 / texel)));
+  cv::rectangle(roi, cv::Rect(0, 0, w, h), cv::Scalar(Grey(rng, 0, 40)),
+                std::max(1, static_cast<int>(0.012 / texel)));
 }
 
 void DrawDoor(cv::Mat wall, int x, double texel, Rng* rng) {
@@ -157,21 +165,26 @@ void DrawDoor(cv::Mat wall, int x, double texel, Rng* rng) {
   const int frame = static_cast<int>(0.05 / texel);
   const cv::Rect door(x, h - dh, dw, dh);
   const bool dark = rng->Uniform() < 0.5;
-  cv::rectangle(wall, cv::Rect(x - frame, h - dh - frame, dw + 2 * frame, dh + frame), cv::Scalar(dark ? 230 : 40), cv::FILLED);
+  cv::rectangle(wall, cv::Rect(x - frame, h - dh - frame, dw + 2 * frame, dh + frame),
+                cv::Scalar(dark ? 230 : 40), cv::FILLED);
   cv::rectangle(wall, door, cv::Scalar(dark ? Grey(rng, 50, 100) : Grey(rng, 150, 200)), cv::FILLED);
   if (rng->Uniform() < 0.5) {  // a window in the door
-    cv::rectangle(wall, cv::Rect(x + dw / 4, h - dh + dh / 8, dw / 2, dh / 4), cv::Scalar(Grey(rng, 20, 60)), cv::FILLED);
+    cv::rectangle(wall, cv::Rect(x + dw / 4, h - dh + dh / 8, dw / 2, dh / 4), cv::Scalar(Grey(rng, 20, 60)),
+                  cv::FILLED);
   }
-  cv::rectangle(wall, cv::Rect(x + dw - static_cast<int>(0.12 / texel), h - static_cast<int>(1.05 / texel),
-                               static_cast<int>(0.08 / texel), static_cast<int>(0.03 / texel)),
+  cv::rectangle(wall,
+                cv::Rect(x + dw - static_cast<int>(0.12 / texel), h - static_cast<int>(1.05 / texel),
+                         static_cast<int>(0.08 / texel), static_cast<int>(0.03 / texel)),
                 cv::Scalar(dark ? 240 : 20), cv::FILLED);
   // Room sign beside the door.
-  const cv::Rect sign(x + dw + 2 * frame, h - static_cast<int>(1.7 / texel), static_cast<int>(0.25 / texel), static_cast<int>(0.12 / texel));
+  const cv::Rect sign(x + dw + 2 * frame, h - static_cast<int>(1.7 / texel), static_cast<int>(0.25 / texel),
+                      static_cast<int>(0.12 / texel));
   if (sign.x + sign.width < wall.cols) {
     cv::rectangle(wall, sign, cv::Scalar(240), cv::FILLED);
     cv::rectangle(wall, sign, cv::Scalar(20), 2);
     cv::putText(wall, RandomWord(rng, 3), cv::Point(sign.x + sign.width / 8, sign.y + sign.height * 3 / 4),
-                cv::FONT_HERSHEY_SIMPLEX, sign.height / 40.0, cv::Scalar(10), std::max(1, sign.height / 12), cv::LINE_AA);
+                cv::FONT_HERSHEY_SIMPLEX, sign.height / 40.0, cv::Scalar(10), std::max(1, sign.height / 12),
+                cv::LINE_AA);
   }
 }
 
@@ -184,7 +197,8 @@ void DrawBrick(cv::Mat roi, double texel, Rng* rng) {
     const double offset = (row % 2) * brick_w / 2;
     for (double x = -offset; x < roi.cols * texel; x += brick_w) {
       const cv::Rect r(static_cast<int>(x / texel), static_cast<int>(y / texel),
-                       static_cast<int>((brick_w - mortar) / texel), static_cast<int>((brick_h - mortar) / texel));
+                       static_cast<int>((brick_w - mortar) / texel),
+                       static_cast<int>((brick_h - mortar) / texel));
       cv::rectangle(roi, r, cv::Scalar(Grey(rng, 40, 140)), cv::FILLED);
     }
   }
@@ -194,12 +208,14 @@ void DrawBrick(cv::Mat roi, double texel, Rng* rng) {
 // corners are at texel boundaries, so their texture coordinates are exact.
 void DrawMarker(cv::Mat wall, int x, int y, int square, int wall_index, double texel,
                 std::vector<MarkerCorner>* markers) {
-  cv::rectangle(wall, cv::Rect(x - square / 2, y - square / 2, 4 * square, 4 * square), cv::Scalar(255), cv::FILLED);
+  cv::rectangle(wall, cv::Rect(x - square / 2, y - square / 2, 4 * square, 4 * square), cv::Scalar(255),
+                cv::FILLED);
   for (int j = 0; j < 3; ++j)
     for (int i = 0; i < 3; ++i)
       wall(cv::Rect(x + i * square, y + j * square, square, square)).setTo((i + j) % 2 ? 240 : 15);
   for (int j = 1; j <= 2; ++j)
-    for (int i = 1; i <= 2; ++i) markers->push_back({wall_index, (x + i * square) * texel, (y + j * square) * texel});
+    for (int i = 1; i <= 2; ++i)
+      markers->push_back({wall_index, (x + i * square) * texel, (y + j * square) * texel});
 }
 
 // Splatter of small dots over a stretch of paint: corners and small blobs everywhere.
@@ -210,8 +226,10 @@ void DrawSpeckles(cv::Mat roi, double texel, double per_square_metre, Rng* rng) 
     const cv::Point c(rng->Int(0, roi.cols - 1), rng->Int(0, roi.rows - 1));
     const int r = std::max(1, static_cast<int>(rng->Uniform(0.004, 0.02) / texel));
     const int value = rng->Uniform() < 0.5 ? rng->Int(20, 100) : rng->Int(200, 255);
-    if (rng->Uniform() < 0.5) cv::circle(roi, c, r, cv::Scalar(value), cv::FILLED, cv::LINE_AA);
-    else cv::rectangle(roi, cv::Rect(c.x, c.y, 2 * r, r + rng->Int(0, 2 * r)), cv::Scalar(value), cv::FILLED);
+    if (rng->Uniform() < 0.5)
+      cv::circle(roi, c, r, cv::Scalar(value), cv::FILLED, cv::LINE_AA);
+    else
+      cv::rectangle(roi, cv::Rect(c.x, c.y, 2 * r, r + rng->Int(0, 2 * r)), cv::Scalar(value), cv::FILLED);
   }
 }
 
@@ -223,7 +241,8 @@ TexturePyramid MakeWallTexture(const WallTextureRequest& request, double texel, 
   const int h = static_cast<int>(std::lround(request.height / texel));
   auto style_at = [&](double u) {
     if (request.style_per_half_metre.empty()) return WallStyle::kRich;
-    const size_t i = std::min(request.style_per_half_metre.size() - 1, static_cast<size_t>(std::max(0.0, u / 0.5)));
+    const size_t i =
+        std::min(request.style_per_half_metre.size() - 1, static_cast<size_t>(std::max(0.0, u / 0.5)));
     return request.style_per_half_metre[i];
   };
   // Paint: per-style contrast of low-frequency, mid-frequency and fine noise.
@@ -234,18 +253,24 @@ TexturePyramid MakeWallTexture(const WallTextureRequest& request, double texel, 
   const double base = rng->Uniform(165, 205);
   for (int x = 0; x < w; ++x) {
     const WallStyle style = style_at(x * texel);
-    const double low_amp = style == WallStyle::kRich ? 25 : style == WallStyle::kWeak ? 5 : style == WallStyle::kBrick ? 10 : 0.0;
+    const double low_amp = style == WallStyle::kRich    ? 25
+                           : style == WallStyle::kWeak  ? 5
+                           : style == WallStyle::kBrick ? 10
+                                                        : 0.0;
     const double mid_amp = style == WallStyle::kRich ? 30 : style == WallStyle::kBrick ? 8 : 0.0;
     const double fine_amp = style == WallStyle::kRich ? 10 : style == WallStyle::kWhite ? 1.0 : 2.5;
     const double level = style == WallStyle::kWhite ? 236 : base;
     for (int y = 0; y < h; ++y) {
-      const double value = level + low_amp * low.at<float>(y, x) + mid_amp * mid.at<float>(y, x) + fine_amp * fine.at<float>(y, x);
+      const double value = level + low_amp * low.at<float>(y, x) + mid_amp * mid.at<float>(y, x) +
+                           fine_amp * fine.at<float>(y, x);
       paint.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(value);
     }
   }
   // Speckles on the rich stretches.
   for (double u = 0; u < request.length; u += 0.5)
-    if (style_at(u) == WallStyle::kRich) DrawSpeckles(Clip(paint, cv::Rect(static_cast<int>(u / texel), 0, static_cast<int>(0.5 / texel), h)), texel, 40.0, rng);
+    if (style_at(u) == WallStyle::kRich)
+      DrawSpeckles(Clip(paint, cv::Rect(static_cast<int>(u / texel), 0, static_cast<int>(0.5 / texel), h)),
+                   texel, 40.0, rng);
   // Items along the wall: brick stretches, posters, doors, signs, markers.
   double next_door = rng->Uniform(1.0, 4.0);
   double next_marker = request.markers ? rng->Uniform(0.3, 1.5) : 1e300;
@@ -267,8 +292,10 @@ TexturePyramid MakeWallTexture(const WallTextureRequest& request, double texel, 
       const int y = static_cast<int>(std::lround(rng->Uniform(1.5, 2.0) / texel));  // from the top
       DrawMarker(paint, x + square, y, square, request.wall_index, texel, markers);
       // A unique label under the board, so that boards differ beyond their corners.
-      cv::putText(paint, RandomWord(rng, 4), cv::Point(x + square / 2, y + 4 * square + static_cast<int>(0.05 / texel)),
-                  cv::FONT_HERSHEY_SIMPLEX, 0.05 / texel / 22.0, cv::Scalar(15), std::max(1, static_cast<int>(0.006 / texel)), cv::LINE_AA);
+      cv::putText(paint, RandomWord(rng, 4),
+                  cv::Point(x + square / 2, y + 4 * square + static_cast<int>(0.05 / texel)),
+                  cv::FONT_HERSHEY_SIMPLEX, 0.05 / texel / 22.0, cv::Scalar(15),
+                  std::max(1, static_cast<int>(0.006 / texel)), cv::LINE_AA);
       next_marker = u + rng->Uniform(1.2, 2.5);
       u += 0.65;
       continue;
@@ -282,7 +309,8 @@ TexturePyramid MakeWallTexture(const WallTextureRequest& request, double texel, 
     }
     if (style == WallStyle::kWeak) {  // an occasional small sign or extinguisher box
       if (rng->Uniform() < 0.15) {
-        const int sw = static_cast<int>(rng->Uniform(0.15, 0.35) / texel), sh = static_cast<int>(rng->Uniform(0.1, 0.3) / texel);
+        const int sw = static_cast<int>(rng->Uniform(0.15, 0.35) / texel),
+                  sh = static_cast<int>(rng->Uniform(0.1, 0.3) / texel);
         const int y = static_cast<int>(rng->Uniform(0.9, 1.6) / texel);
         DrawPoster(Clip(paint, cv::Rect(x, y, sw, sh)), texel, rng);
       }
@@ -293,17 +321,23 @@ TexturePyramid MakeWallTexture(const WallTextureRequest& request, double texel, 
     const double pw = std::min(request.length - u - 0.05, rng->Uniform(0.25, 1.1));
     const double ph = rng->Uniform(0.35, 1.3);
     const double top = rng->Uniform(0.35, std::max(0.36, request.height - 0.3 - ph - 0.4));
-    if (pw > 0.1) DrawPoster(Clip(paint, cv::Rect(x, static_cast<int>(top / texel), static_cast<int>(pw / texel), static_cast<int>(ph / texel))), texel, rng);
+    if (pw > 0.1)
+      DrawPoster(Clip(paint, cv::Rect(x, static_cast<int>(top / texel), static_cast<int>(pw / texel),
+                                      static_cast<int>(ph / texel))),
+                 texel, rng);
     if (rng->Uniform() < 0.7) {  // a second, lower item under it
       const double ph2 = rng->Uniform(0.2, 0.5), pw2 = std::min(pw, rng->Uniform(0.2, 0.6));
       const double top2 = top + ph + rng->Uniform(0.1, 0.3);
       if (top2 + ph2 < request.height - 0.15 && pw2 > 0.1)
-        DrawPoster(Clip(paint, cv::Rect(x, static_cast<int>(top2 / texel), static_cast<int>(pw2 / texel), static_cast<int>(ph2 / texel))), texel, rng);
+        DrawPoster(Clip(paint, cv::Rect(x, static_cast<int>(top2 / texel), static_cast<int>(pw2 / texel),
+                                        static_cast<int>(ph2 / texel))),
+                   texel, rng);
     }
     u += pw + rng->Uniform(0.05, 0.35);
   }
   // Baseboard: a dark band along the floor.
-  paint(cv::Rect(0, h - static_cast<int>(0.08 / texel), w, static_cast<int>(0.08 / texel))).setTo(rng->Int(40, 80));
+  paint(cv::Rect(0, h - static_cast<int>(0.08 / texel), w, static_cast<int>(0.08 / texel)))
+      .setTo(rng->Int(40, 80));
   return TexturePyramid(paint, texel);
 }
 
@@ -317,8 +351,10 @@ TexturePyramid MakeFloorTexture(double width, double depth, double texel, Rng* r
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
       const double px = x * texel, py = y * texel;
-      const int64_t tx = static_cast<int64_t>(std::floor(px / tile)), ty = static_cast<int64_t>(std::floor(py / tile));
-      const double shade = 95 + 60 * ((Mix64(tile_seed ^ (tx * 73856093) ^ (ty * 19349663)) >> 40) / 16777216.0);
+      const int64_t tx = static_cast<int64_t>(std::floor(px / tile)),
+                    ty = static_cast<int64_t>(std::floor(py / tile));
+      const double shade =
+          95 + 60 * ((Mix64(tile_seed ^ (tx * 73856093) ^ (ty * 19349663)) >> 40) / 16777216.0);
       const bool grout = px - tx * tile < texel * 1.01 || py - ty * tile < texel * 1.01;
       const double value = (grout ? 45 : shade) + 12 * low.at<float>(y, x) + 10 * fine.at<float>(y, x);
       floor.at<uint8_t>(y, x) = cv::saturate_cast<uint8_t>(value);

@@ -4,15 +4,14 @@
 // (Williams, "Pyramidal parametrics", SIGGRAPH 1983) so corners do not flicker.
 #pragma once
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <opencv2/core.hpp>
 
 namespace vismap::synth {
 
@@ -67,10 +66,10 @@ struct MarkerCorner {
 };
 
 struct WallTextureRequest {
-  double length = 0.0;              // [m]
-  double height = 2.8;              // [m]
+  double length = 0.0;                          // [m]
+  double height = 2.8;                          // [m]
   std::vector<WallStyle> style_per_half_metre;  // style of each 0.5 m stretch along u
-  bool markers = false;             // place checkerboard markers (recorded in *markers)
+  bool markers = false;                         // place checkerboard markers (recorded in *markers)
   int wall_index = 0;
 };
 

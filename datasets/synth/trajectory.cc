@@ -22,7 +22,8 @@ Eigen::Vector2d Along(const Piece& p, double s, double* heading) {
   if (std::abs(p.curvature) < 1e-12)
     return p.start + s * Eigen::Vector2d(std::cos(p.heading), std::sin(p.heading));
   const double r = 1.0 / p.curvature;
-  return p.start + r * Eigen::Vector2d(std::sin(*heading) - std::sin(p.heading), -std::cos(*heading) + std::cos(p.heading));
+  return p.start + r * Eigen::Vector2d(std::sin(*heading) - std::sin(p.heading),
+                                       -std::cos(*heading) + std::cos(p.heading));
 }
 
 std::vector<Piece> BuildPieces(const MotionOptions& o) {
@@ -78,16 +79,26 @@ std::vector<Piece> BuildPieces(const MotionOptions& o) {
 Json MotionOptions::ToJson() const {
   Json w = Json::array();
   for (const auto& p : waypoints) w.push_back({p.x(), p.y()});
-  return Json{{"waypoints", w}, {"closed", closed}, {"laps", laps}, {"overlap_m", overlap_m},
-              {"corner_radius_m", corner_radius}, {"speed_mps", speed}, {"speed_variation", speed_variation},
-              {"jerk_amplitude_m", jerk_amplitude}, {"jerks_per_100m", jerks_per_100m},
-              {"bump_every_m", bump_every_m}, {"bump_pitch_deg", bump_pitch_deg},
-              {"bump_height_m", bump_height_m}, {"vibration_deg", vibration_deg}};
+  return Json{{"waypoints", w},
+              {"closed", closed},
+              {"laps", laps},
+              {"overlap_m", overlap_m},
+              {"corner_radius_m", corner_radius},
+              {"speed_mps", speed},
+              {"speed_variation", speed_variation},
+              {"jerk_amplitude_m", jerk_amplitude},
+              {"jerks_per_100m", jerks_per_100m},
+              {"bump_every_m", bump_every_m},
+              {"bump_pitch_deg", bump_pitch_deg},
+              {"bump_height_m", bump_height_m},
+              {"vibration_deg", vibration_deg}};
 }
 
 Trajectory::Trajectory(const MotionOptions& o, uint64_t seed)
-    : bump_pitch_(o.bump_pitch_deg * kPi / 180), bump_height_(o.bump_height_m),
-      vibration_(o.vibration_deg * kPi / 180), seed_(seed) {
+    : bump_pitch_(o.bump_pitch_deg * kPi / 180),
+      bump_height_(o.bump_height_m),
+      vibration_(o.vibration_deg * kPi / 180),
+      seed_(seed) {
   const std::vector<Piece> pieces = BuildPieces(o);
   std::vector<double> piece_end;
   for (const Piece& p : pieces) piece_end.push_back((piece_end.empty() ? 0.0 : piece_end.back()) + p.length);
@@ -95,7 +106,9 @@ Trajectory::Trajectory(const MotionOptions& o, uint64_t seed)
   Rng rng(seed);
   const double phase = rng.Uniform(0, 2 * kPi);
   // Jerks: short lateral oscillations at random places.
-  struct Jerk { double s0, length, frequency, amplitude; };
+  struct Jerk {
+    double s0, length, frequency, amplitude;
+  };
   std::vector<Jerk> jerks;
   const int jerk_count = static_cast<int>(std::lround(o.jerks_per_100m * length_ / 100.0));
   for (int i = 0; i < jerk_count; ++i)
@@ -148,7 +161,8 @@ Trajectory::Trajectory(const MotionOptions& o, uint64_t seed)
     theta_[i] = h;
     previous = h;
   }
-  for (double sb = rng.Uniform(3.0, o.bump_every_m); sb < length_; sb += o.bump_every_m * rng.Uniform(0.5, 1.5)) {
+  for (double sb = rng.Uniform(3.0, o.bump_every_m); sb < length_;
+       sb += o.bump_every_m * rng.Uniform(0.5, 1.5)) {
     const auto it = std::lower_bound(s_of_t.begin(), s_of_t.end(), sb);
     bump_times_.push_back((it - s_of_t.begin()) * kDt);
   }
@@ -169,7 +183,8 @@ double Trajectory::YawRate(double t) const {
 Rigid3d Trajectory::WorldFromRobot(double t) const {
   const PlanarPose p = Planar(t);
   double pitch = vibration_ * (std::sin(2 * kPi * 3.1 * t + (seed_ % 7)) + 0.5 * std::sin(2 * kPi * 7.3 * t));
-  double roll = vibration_ * (std::sin(2 * kPi * 2.3 * t + (seed_ % 5)) + 0.5 * std::sin(2 * kPi * 5.9 * t + 1));
+  double roll =
+      vibration_ * (std::sin(2 * kPi * 2.3 * t + (seed_ % 5)) + 0.5 * std::sin(2 * kPi * 5.9 * t + 1));
   double z = 0.0;
   for (double tb : bump_times_) {
     const double d = t - tb;
@@ -179,10 +194,10 @@ Rigid3d Trajectory::WorldFromRobot(double t) const {
     roll += 0.3 * bump_pitch_ * envelope;
     z += bump_height_ * std::exp(-d / 0.25) * std::sin(2 * kPi * 2.0 * d);
   }
-  const Eigen::Matrix3d rotation = (Eigen::AngleAxisd(p.theta, Eigen::Vector3d::UnitZ()) *
-                                    Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-                                    Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-                                       .toRotationMatrix();
+  const Eigen::Matrix3d rotation =
+      (Eigen::AngleAxisd(p.theta, Eigen::Vector3d::UnitZ()) *
+       Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
   return Rigid3d(rotation, Eigen::Vector3d(p.x, p.y, z));
 }
 
@@ -196,11 +211,16 @@ std::vector<Eigen::Vector2d> Trajectory::Polyline(double step_s) const {
 }
 
 Json OdometryErrorModel::ToJson() const {
-  return Json{{"rate_hz", rate_hz}, {"wheel_base_m", wheel_base_m}, {"scale_right", scale_right},
-              {"scale_left", scale_left}, {"scale_walk_per_sqrt_m", scale_walk_per_sqrt_m},
-              {"noise_per_sqrt_m", noise_per_sqrt_m}, {"tick_m", tick_m},
-              {"model", "per step: true increment -> wheel distances d_r, d_l; d *= 1 + scale (+ random walk); "
-                        "d += noise * sqrt(|d|) * N(0,1); integrated as a differential drive"}};
+  return Json{{"rate_hz", rate_hz},
+              {"wheel_base_m", wheel_base_m},
+              {"scale_right", scale_right},
+              {"scale_left", scale_left},
+              {"scale_walk_per_sqrt_m", scale_walk_per_sqrt_m},
+              {"noise_per_sqrt_m", noise_per_sqrt_m},
+              {"tick_m", tick_m},
+              {"model",
+               "per step: true increment -> wheel distances d_r, d_l; d *= 1 + scale (+ random walk); "
+               "d += noise * sqrt(|d|) * N(0,1); integrated as a differential drive"}};
 }
 
 OdometryErrorModel OdometryErrorModel::Scaled(double f) const {
@@ -243,7 +263,8 @@ std::vector<OdometryRow> SimulateOdometry(const Trajectory& trajectory, const Od
       d_left += m.noise_per_sqrt_m * std::sqrt(std::abs(d_left)) * rng.Gaussian();
       distance_right += d_right;
       distance_left += d_left;
-      const double ds_measured = (d_right + d_left) / 2, dtheta_measured = (d_right - d_left) / m.wheel_base_m;
+      const double ds_measured = (d_right + d_left) / 2,
+                   dtheta_measured = (d_right - d_left) / m.wheel_base_m;
       const double mid = row.theta + dtheta_measured / 2;
       const double half_m = dtheta_measured / 2;
       const double chord_m = std::abs(half_m) > 1e-9 ? ds_measured * std::sin(half_m) / half_m : ds_measured;

@@ -4,9 +4,8 @@
 // pitch, roll and height (the "ridges" of thesis §6.2). Plus the wheel odometry error model.
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "datasets/dataset.h"
 #include "datasets/synth/texture.h"
@@ -17,18 +16,18 @@ namespace vismap::synth {
 
 struct MotionOptions {
   std::vector<Eigen::Vector2d> waypoints;
-  bool closed = false;        // a loop through the waypoints
-  int laps = 1;               // loops: how often it is driven
-  double overlap_m = 0.0;     // loops: drive this much past the start at the end
-  double corner_radius = 1.0; // fillet radius [m]
-  double speed = 0.5;         // [m/s]
+  bool closed = false;            // a loop through the waypoints
+  int laps = 1;                   // loops: how often it is driven
+  double overlap_m = 0.0;         // loops: drive this much past the start at the end
+  double corner_radius = 1.0;     // fillet radius [m]
+  double speed = 0.5;             // [m/s]
   double speed_variation = 0.08;  // relative amplitude of the slow speed change
   double jerk_amplitude = 0.0;    // lateral jerk amplitude [m]; 0 = smooth
   double jerks_per_100m = 0.0;
-  double bump_every_m = 15.0;     // mean distance between ridges
+  double bump_every_m = 15.0;  // mean distance between ridges
   double bump_pitch_deg = 1.2;
   double bump_height_m = 0.006;
-  double vibration_deg = 0.08;    // continuous small pitch/roll vibration
+  double vibration_deg = 0.08;  // continuous small pitch/roll vibration
 
   Json ToJson() const;
 };
@@ -63,11 +62,11 @@ class Trajectory {
 struct OdometryErrorModel {
   double rate_hz = 25.0;
   double wheel_base_m = 0.5;
-  double scale_right = 0.004;       // relative scale error of the right wheel
-  double scale_left = 0.003;        // of the left wheel (their difference turns the heading)
+  double scale_right = 0.004;              // relative scale error of the right wheel
+  double scale_left = 0.003;               // of the left wheel (their difference turns the heading)
   double scale_walk_per_sqrt_m = 0.00002;  // random walk of each scale error [1/sqrt(m)]
-  double noise_per_sqrt_m = 0.001;  // white noise of each wheel's distance [m/sqrt(m)]
-  double tick_m = 0.0001;           // metres per encoder tick
+  double noise_per_sqrt_m = 0.001;         // white noise of each wheel's distance [m/sqrt(m)]
+  double tick_m = 0.0001;                  // metres per encoder tick
 
   Json ToJson() const;
   OdometryErrorModel Scaled(double factor) const;  // all errors times factor

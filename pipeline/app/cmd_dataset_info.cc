@@ -35,9 +35,12 @@ void RunDatasetInfo(const DatasetInfoArgs& args) {
                        {"times_path", dataset->ground_truth_times_path()},
                        {"rate_hz", dataset->ground_truth_rate_hz()}};
   j["extra_files"] = dataset->extra_files();
-  j["report"] = {{"left_images", report.left_images},   {"right_images", report.right_images},
-                 {"paired", report.paired},             {"unpaired_left", report.unpaired_left},
-                 {"unpaired_right", report.unpaired_right}, {"skipped", report.skipped}};
+  j["report"] = {{"left_images", report.left_images},
+                 {"right_images", report.right_images},
+                 {"paired", report.paired},
+                 {"unpaired_left", report.unpaired_left},
+                 {"unpaired_right", report.unpaired_right},
+                 {"skipped", report.skipped}};
   if (args.load_first && !frames.empty()) {
     cv::Mat left, right;
     dataset->LoadFrame(0, &left, &right);
@@ -52,7 +55,8 @@ static vismap::app::CommandRegistrar registrar("dataset-info", [](CLI::App& app)
   auto args = std::make_shared<DatasetInfoArgs>();
   auto* sub = app.add_subcommand("dataset-info", "Open a dataset descriptor and print what it holds (JSON)");
   sub->add_option("descriptor", args->descriptor, "Dataset descriptor JSON")->required();
-  sub->add_option("--segment", args->segment, "A named entry of the descriptor's \"segments\" (default: its \"segment\")");
+  sub->add_option("--segment", args->segment,
+                  "A named entry of the descriptor's \"segments\" (default: its \"segment\")");
   sub->add_flag("--load-first", args->load_first, "Also load the first stereo pair");
   sub->callback([args] { RunDatasetInfo(*args); });
 });

@@ -59,7 +59,8 @@ void RunSynth(const SynthArgs& a) {
 static vismap::app::CommandRegistrar registrar("synth", [](CLI::App& app) {
   auto a = std::make_shared<SynthArgs>();
   auto* sub = app.add_subcommand("synth", "Render a synthetic stereo dataset in the Rawseeds layout");
-  sub->add_option("--preset", a->preset, "tiny | icg | bicocca")->check(CLI::IsMember({"tiny", "icg", "bicocca"}));
+  sub->add_option("--preset", a->preset, "tiny | icg | bicocca")
+      ->check(CLI::IsMember({"tiny", "icg", "bicocca"}));
   sub->add_option("--seed", a->seed, "Random seed (world, path, noise)");
   sub->add_option("--out", a->out, "Output folder (replaced atomically)")->required();
   sub->add_option("--max-frames", a->max_frames, "Stop after this many frames (0 = the whole path)");
