@@ -71,7 +71,7 @@ inline float NoiseSample(uint64_t seed, uint64_t index) {
 }  // namespace
 
 cv::Mat Render(const World& world, const CameraRays& rays, const Rigid3d& world_from_cam,
-               const RenderOptions& options) {
+               const RenderOptions& options, RenderScratch* scratch) {
   const PinholeCamera& camera = rays.camera();
   const int width = camera.width, height = camera.height;
   const Eigen::Matrix3d world_from_cam_r = world_from_cam.rotation.toRotationMatrix();
@@ -91,7 +91,12 @@ cv::Mat Render(const World& world, const CameraRays& rays, const Rigid3d& world_
 
   // Pass 1: each pixel's ray in V as (xn, yn, 1); the xn range for the wall fan.
   const size_t n = static_cast<size_t>(width) * height;
-  std::vector<float> xs(n), ys(n);
+  RenderScratch local;
+  RenderScratch& buffers = scratch ? *scratch : local;
+  std::vector<float>& xs = buffers.xs;
+  std::vector<float>& ys = buffers.ys;
+  xs.resize(n);
+  ys.resize(n);
   float x_min = 1e30f, x_max = -1e30f;
   const float* nx = rays.nx().data();
   const float* ny = rays.ny().data();
@@ -116,7 +121,8 @@ cv::Mat Render(const World& world, const CameraRays& rays, const Rigid3d& world_
   const double floor_u0 = world.plan.min_x(), floor_v0 = world.plan.min_y();
   const auto& walls = world.plan.walls();
   const float* pixel_angle = rays.pixel_angle().data();
-  cv::Mat image(height, width, CV_32F);
+  cv::Mat& image = buffers.image;
+  image.create(height, width, CV_32F);
   for (int row = 0; row < height; ++row) {
     float* out = image.ptr<float>(row);
     for (int col = 0; col < width; ++col) {

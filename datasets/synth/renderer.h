@@ -50,8 +50,14 @@ struct RenderOptions {
   uint64_t noise_seed = 0;   // per frame and camera
 };
 
+// Buffers a caller may keep between frames (one per thread) to save allocations.
+struct RenderScratch {
+  std::vector<float> xs, ys;
+  cv::Mat image;
+};
+
 // Renders the view of a camera at world_from_cam (optical frame) as 8-bit grey.
 cv::Mat Render(const World& world, const CameraRays& rays, const Rigid3d& world_from_cam,
-               const RenderOptions& options);
+               const RenderOptions& options, RenderScratch* scratch = nullptr);
 
 }  // namespace vismap::synth

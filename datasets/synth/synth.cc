@@ -161,6 +161,7 @@ SynthSummary WriteSynthDataset(const SynthConfig& config, const std::string& out
 
   const CameraRays left_rays(scene.calibration.left), right_rays(scene.calibration.right);
   const Rigid3d left_from_right = scene.calibration.right_from_left.Inverse();
+  RenderScratch left_scratch, right_scratch;
   std::string left_csv, right_csv, left_lst, right_lst, tum;
   char line[256];
   Progress progress("synth " + config.preset, frame_count);
@@ -180,9 +181,11 @@ SynthSummary WriteSynthDataset(const SynthConfig& config, const std::string& out
     // Left and right on the two cores; every pixel depends only on its inputs (deterministic).
     std::thread right_thread([&] {
       if (drop[k] != 2)
-        right = Render(*scene.world, right_rays, world_from_right, FrameRenderOptions(scene, k, true));
+        right = Render(*scene.world, right_rays, world_from_right, FrameRenderOptions(scene, k, true),
+                       &right_scratch);
     });
-    left = Render(*scene.world, left_rays, world_from_left, FrameRenderOptions(scene, k, false));
+    left =
+        Render(*scene.world, left_rays, world_from_left, FrameRenderOptions(scene, k, false), &left_scratch);
     right_thread.join();
     summary.render_seconds += render_clock.Seconds();
     Stopwatch write_clock;

@@ -21,10 +21,11 @@ void BM_RenderOneCamera640x480(benchmark::State& state) {
   const Scene& scene = TinyScene();
   const CameraRays rays(scene.calibration.left);
   RenderOptions options;
+  RenderScratch scratch;
   int k = 0;
   for (auto _ : state) {
     const double t = (k++ % 280) / 7.5;
-    benchmark::DoNotOptimize(Render(*scene.world, rays, WorldFromLeft(scene, t), options));
+    benchmark::DoNotOptimize(Render(*scene.world, rays, WorldFromLeft(scene, t), options, &scratch));
   }
   state.SetItemsProcessed(state.iterations());
 }
@@ -35,14 +36,16 @@ void BM_RenderStereoPairTwoThreads640x480(benchmark::State& state) {
   const CameraRays left_rays(scene.calibration.left), right_rays(scene.calibration.right);
   const Rigid3d left_from_right = scene.calibration.right_from_left.Inverse();
   RenderOptions options;
+  RenderScratch left_scratch, right_scratch;
   int k = 0;
   for (auto _ : state) {
     const double t = (k++ % 280) / 7.5;
     const Rigid3d world_from_left = WorldFromLeft(scene, t);
     cv::Mat right;
-    std::thread worker(
-        [&] { right = Render(*scene.world, right_rays, world_from_left * left_from_right, options); });
-    cv::Mat left = Render(*scene.world, left_rays, world_from_left, options);
+    std::thread worker([&] {
+      right = Render(*scene.world, right_rays, world_from_left * left_from_right, options, &right_scratch);
+    });
+    cv::Mat left = Render(*scene.world, left_rays, world_from_left, options, &left_scratch);
     worker.join();
     benchmark::DoNotOptimize(left);
   }
