@@ -76,7 +76,7 @@ std::string KittiStereoTable(const EvalArgs& args, vismap::Json* json) {
   char line[512];
   md << "\n| KITTI stereo (" << frames << " frames, every 5th) | matches / frame | on the row (<= 1 px) % | outliers % |\n";
   md << "|---|---|---|---|\n";
-  std::snprintf(line, sizeof(line), "| SURF, unconstrained (FLANN, ratio 0.8, mutual) | %.0f | %.1f | %.1f (> 2 px off the row or d < 0) |\n",
+  std::snprintf(line, sizeof(line), "| SURF, unconstrained (kd-forest, ratio 0.8, mutual, Laplacian) | %.0f | %.1f | %.1f (> 2 px off the row or d < 0) |\n",
                 double(sum.unconstrained_matches) / frames, pct(sum.unconstrained_within_1px, sum.unconstrained_matches),
                 pct(sum.unconstrained_outliers, sum.unconstrained_matches));
   md << line;

@@ -72,6 +72,30 @@ TEST(MatchStereo, RectifiedDescriptorAndPatchMatchesHaveTheTrueDisparity) {
   }
 }
 
+TEST(UndistortPixels, RecoversTheIdealProjection) {
+  PinholeCamera cam;
+  cam.width = 640;
+  cam.height = 480;
+  cam.fx = cam.fy = 400;
+  cam.cx = 320;
+  cam.cy = 240;
+  cam.kc = {-0.3, 0.1, 0.001, -0.002, 0.0};
+  std::vector<cv::Point2f> distorted;
+  std::vector<Eigen::Vector2d> ideal;
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.5, -0.3, 2.0), Eigen::Vector3d(-1.0, 0.6, 3.0)}) {
+    const Eigen::Vector2d d = cam.Project(p);
+    distorted.emplace_back(d.x(), d.y());
+    ideal.push_back(cam.ProjectIdeal(p));
+  }
+  const std::vector<cv::Point2f> u = UndistortPixels(distorted, cam);
+  ASSERT_EQ(u.size(), 2u);
+  for (size_t i = 0; i < u.size(); ++i) {
+    EXPECT_GT(std::hypot(distorted[i].x - ideal[i].x(), distorted[i].y - ideal[i].y()), 2.0);  // distortion matters (3 and 8 px)
+    EXPECT_NEAR(u[i].x, ideal[i].x(), 1e-3);
+    EXPECT_NEAR(u[i].y, ideal[i].y(), 1e-3);
+  }
+}
+
 TEST(MatchStereo, EmptyAndInconsistentInput) {
   StereoSide a, b;
   EXPECT_TRUE(MatchStereo(a, b, StereoGeometry::Rectified(), StereoMatchOptions()).empty());
