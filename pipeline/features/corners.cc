@@ -58,9 +58,45 @@ std::vector<Candidate> FastCandidates(const cv::Mat& image, const CornerOptions&
   return out;
 }
 
+// Harris & Stephens (1988): R = det(M) - k trace(M)^2, M the block x block sum of the
+// structure tensor of central-difference gradients. Written here because OpenCV's
+// cornerHarris (Sobel in float) was several times slower on the benchmark image.
+cv::Mat HarrisResponse(const cv::Mat& image, int block, double k) {
+  const int w = image.cols, h = image.rows;
+  cv::Mat xx(h, w, CV_32F, cv::Scalar(0)), yy(h, w, CV_32F, cv::Scalar(0)), xy(h, w, CV_32F, cv::Scalar(0));
+  for (int y = 1; y + 1 < h; ++y) {
+    const uint8_t* up = image.ptr<uint8_t>(y - 1);
+    const uint8_t* row = image.ptr<uint8_t>(y);
+    const uint8_t* down = image.ptr<uint8_t>(y + 1);
+    float* pxx = xx.ptr<float>(y);
+    float* pyy = yy.ptr<float>(y);
+    float* pxy = xy.ptr<float>(y);
+    for (int x = 1; x + 1 < w; ++x) {
+      const float gx = static_cast<float>(row[x + 1] - row[x - 1]);
+      const float gy = static_cast<float>(down[x] - up[x]);
+      pxx[x] = gx * gx;
+      pyy[x] = gy * gy;
+      pxy[x] = gx * gy;
+    }
+  }
+  const cv::Size window(block, block);
+  cv::boxFilter(xx, xx, CV_32F, window, cv::Point(-1, -1), /*normalize=*/false, cv::BORDER_CONSTANT);
+  cv::boxFilter(yy, yy, CV_32F, window, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  cv::boxFilter(xy, xy, CV_32F, window, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  cv::Mat response(h, w, CV_32F);
+  const float kf = static_cast<float>(k);
+  for (int y = 0; y < h; ++y) {
+    const float* a = xx.ptr<float>(y);
+    const float* b = yy.ptr<float>(y);
+    const float* c = xy.ptr<float>(y);
+    float* r = response.ptr<float>(y);
+    for (int x = 0; x < w; ++x) r[x] = a[x] * b[x] - c[x] * c[x] - kf * (a[x] + b[x]) * (a[x] + b[x]);
+  }
+  return response;
+}
+
 std::vector<Candidate> HarrisCandidates(const cv::Mat& image, const CornerOptions& options) {
-  cv::Mat response;
-  cv::cornerHarris(image, response, options.harris_block, /*ksize=*/3, options.harris_k, cv::BORDER_REFLECT);
+  const cv::Mat response = HarrisResponse(image, options.harris_block, options.harris_k);
   double max_response = 0.0;
   cv::minMaxLoc(response, nullptr, &max_response);
   std::vector<Candidate> out;
