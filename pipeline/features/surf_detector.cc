@@ -174,7 +174,9 @@ std::vector<SurfKeypoint> DetectSurf(const IntegralImage& ii, const SurfOptions&
   if (ii.empty()) return keypoints;
   const int n_layers = options.octave_layers + 2;
   const float threshold = static_cast<float>(options.hessian_threshold);
-  std::vector<Layer> layers(n_layers);
+  // Per-thread layer buffers reused between calls (fresh ones cost page faults every call).
+  thread_local std::vector<Layer> layers;
+  layers.resize(n_layers);
   for (int octave = 0; octave < options.octaves; ++octave) {
     const int step = 1 << octave;
     if (SurfFilterSize(octave, n_layers - 1) > std::min(ii.width(), ii.height())) break;
