@@ -4,8 +4,9 @@
 
 namespace vismap::features {
 
-IntegralImage::IntegralImage(const cv::Mat& grey) {
+void IntegralImage::Reset(const cv::Mat& grey) {
   CheckGreyImage(grey, "IntegralImage");
+  width_ = height_ = stride_ = 0;
   if (grey.empty()) return;
   width_ = grey.cols;
   height_ = grey.rows;

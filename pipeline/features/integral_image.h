@@ -20,7 +20,9 @@ class IntegralImage {
  public:
   IntegralImage() = default;
   // `grey` must be CV_8UC1 (InputError otherwise); an empty image gives an empty table.
-  explicit IntegralImage(const cv::Mat& grey);
+  explicit IntegralImage(const cv::Mat& grey) { Reset(grey); }
+  // Recomputes the table for `grey`, reusing this object's memory.
+  void Reset(const cv::Mat& grey);
 
   int width() const { return width_; }
   int height() const { return height_; }

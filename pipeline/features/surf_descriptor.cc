@@ -205,7 +205,8 @@ cv::Mat DescribeSurf(const IntegralImage& ii, std::vector<SurfKeypoint>* keypoin
 }
 
 SurfFeatures DetectAndDescribeSurf(const cv::Mat& grey, const SurfOptions& options) {
-  const IntegralImage ii(grey);
+  thread_local IntegralImage ii;  // reused: a fresh table each call costs page faults
+  ii.Reset(grey);
   SurfFeatures features;
   features.keypoints = DetectSurf(ii, options);
   features.descriptors = DescribeSurf(ii, &features.keypoints, options);
