@@ -62,7 +62,10 @@ int KdForest::Build(int tree, int begin, int end, uint32_t* rng_state) {
   // Mean and variance per dimension over (up to) the first 100 points of this node.
   const int sample = std::min(end - begin, kSampleForMean);
   // Float sums over the dimension (inner loop) vectorize; 100 samples keep them accurate.
-  std::vector<float> mean(dims, 0.f), var(dims, 0.f);
+  std::vector<float>& mean = mean_scratch_;
+  std::vector<float>& var = var_scratch_;
+  mean.assign(dims, 0.f);
+  var.assign(dims, 0.f);
   for (int i = 0; i < sample; ++i) {
     const float* p = data_.ptr<float>(order[begin + i]);
     for (int d = 0; d < dims; ++d) mean[d] += p[d];
@@ -72,7 +75,8 @@ int KdForest::Build(int tree, int begin, int end, uint32_t* rng_state) {
     const float* p = data_.ptr<float>(order[begin + i]);
     for (int d = 0; d < dims; ++d) var[d] += (p[d] - mean[d]) * (p[d] - mean[d]);
   }
-  std::vector<int> by_var(dims);
+  std::vector<int>& by_var = dim_scratch_;
+  by_var.resize(dims);
   std::iota(by_var.begin(), by_var.end(), 0);
   const int top = std::min(kTopDimensions, dims);
   std::partial_sort(by_var.begin(), by_var.begin() + top, by_var.end(), [&](int a, int b) {

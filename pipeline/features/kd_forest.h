@@ -45,6 +45,8 @@ class KdForest {
   std::vector<Node> nodes_;
   std::vector<int> roots_;
   std::vector<std::vector<int>> order_;  // per tree, a permutation of the rows
+  std::vector<float> mean_scratch_, var_scratch_;  // build-time buffers, reused per node
+  std::vector<int> dim_scratch_;
 };
 
 }  // namespace vismap::features
