@@ -74,6 +74,12 @@ void Map::RemovePoint(MapPointId point_id) {
   points_.erase(point_id);
 }
 
+void Map::RemoveKeyframe(KeyframeId id) {
+  VISMAP_CHECK(PointsObservedBy(id).empty(), "keyframe " << id.value << " still has observations");
+  keyframes_.erase(id);
+  points_by_keyframe_.erase(id);
+}
+
 const Keyframe& Map::keyframe(KeyframeId id) const {
   auto it = keyframes_.find(id);
   VISMAP_CHECK(it != keyframes_.end(), "unknown keyframe " << id.value);

@@ -92,6 +92,8 @@ class Map {
   // Removes the observation of `point` in (keyframe, camera); false if there was none.
   bool RemoveObservation(MapPointId point, KeyframeId keyframe, CameraSide camera);
   void RemovePoint(MapPointId point);
+  // Removes a keyframe that no map point observes (VISMAP_CHECK otherwise).
+  void RemoveKeyframe(KeyframeId keyframe);
 
   bool HasKeyframe(KeyframeId id) const { return keyframes_.count(id) > 0; }
   bool HasPoint(MapPointId id) const { return points_.count(id) > 0; }

@@ -47,8 +47,11 @@ TEST(Map, ObservationsStaySortedUniqueAndIndexed) {
   EXPECT_FALSE(map.RemoveObservation(id, k1, CameraSide::kRight));
   EXPECT_EQ(map.num_observations(), 1);
 
+  EXPECT_THROW(map.RemoveKeyframe(k0), std::logic_error);  // still observed
   map.RemovePoint(id);
   EXPECT_FALSE(map.HasPoint(id));
+  map.RemoveKeyframe(k1);
+  EXPECT_FALSE(map.HasKeyframe(k1));
   EXPECT_EQ(map.num_observations(), 0);
   EXPECT_TRUE(map.PointsObservedBy(k0).empty());
 }

@@ -32,6 +32,8 @@ class DecayingVelocityModel {
   // Feeds the corrected pose of the frame at `timestamp`. A timestamp not after the previous
   // one updates the pose but not the velocity, and returns false (out-of-order input).
   bool Update(double timestamp, const Rigid3d& world_from_cam);
+  // Replaces the last pose (e.g. by its bundle-adjusted value) without touching the velocity.
+  void ReplaceLastPose(const Rigid3d& world_from_cam) { last_world_from_cam_ = world_from_cam; }
   // The predicted pose at `timestamp` (the last pose when nothing was fed yet).
   Rigid3d Predict(double timestamp) const;
 

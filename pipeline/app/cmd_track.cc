@@ -1,0 +1,42 @@
+// vismap track: the front-end over a dataset (pipeline/stages/track_stage.h).
+#include <cstdio>
+#include <memory>
+
+#include "pipeline/app/commands.h"
+#include "pipeline/stages/track_stage.h"
+
+namespace vismap::app {
+namespace {
+
+struct TrackArgs {
+  std::string dataset, segment, variant, out;
+  bool force = false;
+  int max_frames = 0;
+};
+
+void Register(CLI::App& app) {
+  auto args = std::make_shared<TrackArgs>();
+  CLI::App* sub = app.add_subcommand("track", "Track a stereo dataset: keyframes/ and local_ba/ in the run folder");
+  sub->add_option("--dataset", args->dataset, "Dataset descriptor JSON")->required();
+  sub->add_option("--segment", args->segment, "Named segment of the descriptor");
+  sub->add_option("--variant", args->variant, "Variant file (pipeline/variants/*.json)")->required();
+  sub->add_option("--out", args->out, "Run folder")->required();
+  sub->add_option("--max-frames", args->max_frames, "Only the first N frames");
+  sub->add_flag("--force", args->force, "Recompute even when the manifests match");
+  sub->callback([args] {
+    TrackStageInputs in;
+    in.dataset_descriptor = args->dataset;
+    in.segment = args->segment;
+    in.variant = LoadVariant(args->variant);
+    in.run_dir = args->out;
+    in.force = args->force;
+    in.max_frames = args->max_frames;
+    const TrackStageResult r = RunTrackStage(in);
+    std::printf("%s %s\n", r.skipped ? "up to date:" : "wrote", r.local_ba_dir.c_str());
+  });
+}
+
+CommandRegistrar registrar("track", Register);
+
+}  // namespace
+}  // namespace vismap::app

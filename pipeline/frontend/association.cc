@@ -1,0 +1,149 @@
+#include "pipeline/frontend/association.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "pipeline/features/patch.h"
+
+namespace vismap::frontend {
+
+std::vector<ProjectedPoint> ProjectPoints(const Map& map, const std::vector<MapPointId>& ids,
+                                          const Rigid3d& cam_from_world, const PinholeCamera& camera, double border) {
+  std::vector<ProjectedPoint> out;
+  out.reserve(ids.size());
+  for (MapPointId id : ids) {
+    const Eigen::Vector3d p = cam_from_world * map.point(id).position_in_world;
+    if (p.z() < 0.05) continue;
+    const Eigen::Vector2d px = camera.Project(p);
+    if (!camera.InImage(px, border)) continue;
+    out.push_back({id, px});
+  }
+  return out;
+}
+
+PointGrid::PointGrid(const std::vector<Eigen::Vector2d>& points, int width, int height, int cell)
+    : points_(points), cell_(cell), cols_(std::max(1, (width + cell - 1) / cell)),
+      rows_(std::max(1, (height + cell - 1) / cell)), cells_(static_cast<size_t>(cols_) * rows_) {
+  for (size_t i = 0; i < points_.size(); ++i) {
+    const int cx = std::clamp(static_cast<int>(points_[i].x() / cell_), 0, cols_ - 1);
+    const int cy = std::clamp(static_cast<int>(points_[i].y() / cell_), 0, rows_ - 1);
+    cells_[static_cast<size_t>(cy) * cols_ + cx].push_back(static_cast<int>(i));
+  }
+}
+
+std::vector<int> PointGrid::Near(const Eigen::Vector2d& c, double radius) const {
+  std::vector<int> out;
+  const int x0 = std::clamp(static_cast<int>(std::floor((c.x() - radius) / cell_)), 0, cols_ - 1);
+  const int x1 = std::clamp(static_cast<int>(std::floor((c.x() + radius) / cell_)), 0, cols_ - 1);
+  const int y0 = std::clamp(static_cast<int>(std::floor((c.y() - radius) / cell_)), 0, rows_ - 1);
+  const int y1 = std::clamp(static_cast<int>(std::floor((c.y() + radius) / cell_)), 0, rows_ - 1);
+  for (int y = y0; y <= y1; ++y) {
+    for (int x = x0; x <= x1; ++x) {
+      for (int i : cells_[static_cast<size_t>(y) * cols_ + x]) {
+        if ((points_[i] - c).squaredNorm() <= radius * radius) out.push_back(i);
+      }
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+namespace {
+
+// Keeps, for every claimed feature, the association with the lowest score.
+std::vector<Association> UniqueByFeature(const std::vector<Association>& all) {
+  std::map<int, Association> best;
+  for (const Association& a : all) {
+    auto it = best.find(a.feature);
+    if (it == best.end() || a.score < it->second.score) best[a.feature] = a;
+  }
+  std::vector<Association> out;
+  for (const auto& [feature, a] : best) out.push_back(a);
+  std::sort(out.begin(), out.end(), [](const Association& a, const Association& b) { return a.id < b.id; });
+  return out;
+}
+
+}  // namespace
+
+std::vector<Association> AssociateByPatches(const Map& map, const std::vector<ProjectedPoint>& projected,
+                                            const cv::Mat& image, const std::vector<Eigen::Vector2d>& corner_pixels,
+                                            const PointGrid& grid, double radius_px, double max_mean_zmssd) {
+  std::vector<Association> all;
+  features::Patch templ;
+  for (const ProjectedPoint& pp : projected) {
+    const MapPoint& mp = map.point(pp.id);
+    const int n = static_cast<int>(std::lround(std::sqrt(static_cast<double>(mp.patch.size()))));
+    if (n == 0 || static_cast<size_t>(n * n) != mp.patch.size()) continue;
+    templ.size = n;
+    templ.values.assign(mp.patch.begin(), mp.patch.end());
+    double sum = 0.0;
+    for (float v : templ.values) sum += v;
+    templ.mean = static_cast<float>(sum / templ.values.size());
+    double best = std::numeric_limits<double>::infinity();
+    int best_index = -1;
+    for (int i : grid.Near(pp.pixel, radius_px)) {
+      const Eigen::Vector2d& c = corner_pixels[i];
+      const float d = features::ZmssdAt(image, templ, static_cast<int>(std::lround(c.x())),
+                                        static_cast<int>(std::lround(c.y())));
+      if (d < best) {
+        best = d;
+        best_index = i;
+      }
+    }
+    if (best_index >= 0 && best / (n * n) < max_mean_zmssd) {
+      all.push_back({pp.id, corner_pixels[best_index], best, best_index});
+    }
+  }
+  return UniqueByFeature(all);
+}
+
+std::vector<Association> AssociateBySurf(const Map& map, const std::vector<ProjectedPoint>& projected,
+                                         const features::SurfFeatures& surf, const PointGrid& grid,
+                                         double radius_px, double max_distance, double ratio) {
+  std::vector<Association> all;
+  const int dims = surf.descriptors.cols;
+  for (const ProjectedPoint& pp : projected) {
+    const MapPoint& mp = map.point(pp.id);
+    if (static_cast<int>(mp.descriptor.size()) != dims || dims == 0) continue;
+    double best = std::numeric_limits<double>::infinity(), second = best;
+    int best_index = -1;
+    for (int i : grid.Near(pp.pixel, radius_px)) {
+      const float* row = surf.descriptors.ptr<float>(i);
+      double d2 = 0.0;
+      for (int k = 0; k < dims; ++k) {
+        const double e = row[k] - mp.descriptor[k];
+        d2 += e * e;
+      }
+      const double d = std::sqrt(d2);
+      if (d < best) {
+        second = best;
+        best = d;
+        best_index = i;
+      } else if (d < second) {
+        second = d;
+      }
+    }
+    if (best_index < 0 || best > max_distance || (std::isfinite(second) && best > ratio * second)) continue;
+    const features::SurfKeypoint& k = surf.keypoints[best_index];
+    all.push_back({pp.id, Eigen::Vector2d(k.x, k.y), best, best_index});
+  }
+  return UniqueByFeature(all);
+}
+
+std::vector<Eigen::Vector2d> CornerPixels(const std::vector<features::Corner>& corners) {
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(corners.size());
+  for (const features::Corner& c : corners) out.emplace_back(c.x, c.y);
+  return out;
+}
+
+std::vector<Eigen::Vector2d> SurfPixels(const features::SurfFeatures& surf) {
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(surf.keypoints.size());
+  for (const features::SurfKeypoint& k : surf.keypoints) out.emplace_back(k.x, k.y);
+  return out;
+}
+
+}  // namespace vismap::frontend

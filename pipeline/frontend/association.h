@@ -1,0 +1,62 @@
+// Map-point association (thesis §4.2.2.1): map points are reprojected into the current image
+// (Eq. 4.7); those inside are searched for among the interest points near the prediction,
+// by ZMSSD against the point's stored patch (Eq. 3.7) or by SURF descriptor distance.
+// Each image point is claimed by at most one map point (the best score wins).
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "pipeline/features/corners.h"
+#include "pipeline/features/surf.h"
+#include "pipeline/frontend/map.h"
+
+namespace vismap::frontend {
+
+struct ProjectedPoint {
+  MapPointId id;
+  Eigen::Vector2d pixel;  // predicted measured (distorted) pixel
+};
+
+// Projects `ids` with cam_from_world; keeps those in front and at least `border` px inside.
+std::vector<ProjectedPoint> ProjectPoints(const Map& map, const std::vector<MapPointId>& ids,
+                                          const Rigid3d& cam_from_world, const PinholeCamera& camera, double border);
+
+// A uniform grid over image points for radius queries; candidate order is index order.
+class PointGrid {
+ public:
+  PointGrid(const std::vector<Eigen::Vector2d>& points, int width, int height, int cell = 16);
+  // Indices of the points within `radius` of `centre`, ascending.
+  std::vector<int> Near(const Eigen::Vector2d& centre, double radius) const;
+
+ private:
+  std::vector<Eigen::Vector2d> points_;
+  int cell_, cols_, rows_;
+  std::vector<std::vector<int>> cells_;
+};
+
+struct Association {
+  MapPointId id;
+  Eigen::Vector2d pixel;  // the matched interest point, measured pixel
+  double score = 0.0;     // ZMSSD or descriptor distance
+  int feature = -1;       // index of the matched corner / SURF keypoint
+};
+
+// Patch association against the corners of `image` (corners' pixels in `corner_pixels`).
+std::vector<Association> AssociateByPatches(const Map& map, const std::vector<ProjectedPoint>& projected,
+                                            const cv::Mat& image, const std::vector<Eigen::Vector2d>& corner_pixels,
+                                            const PointGrid& grid, double radius_px, double max_mean_zmssd);
+
+// SURF association: nearest descriptor among the keypoints within the radius, with an
+// absolute bound and Lowe's ratio against the second nearest there.
+std::vector<Association> AssociateBySurf(const Map& map, const std::vector<ProjectedPoint>& projected,
+                                         const features::SurfFeatures& surf, const PointGrid& grid,
+                                         double radius_px, double max_distance, double ratio);
+
+// Level-0 pixels of corners / SURF keypoints.
+std::vector<Eigen::Vector2d> CornerPixels(const std::vector<features::Corner>& corners);
+std::vector<Eigen::Vector2d> SurfPixels(const features::SurfFeatures& surf);
+
+}  // namespace vismap::frontend

@@ -1,0 +1,192 @@
+#include "pipeline/frontend/map_builder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "pipeline/core/robust.h"
+#include "pipeline/features/patch.h"
+#include "pipeline/features/stereo_matching.h"
+#include "pipeline/frontend/triangulation.h"
+
+namespace vismap::frontend {
+
+cv::Mat DescribeCorners(const cv::Mat& image, const std::vector<features::Corner>& corners, double surf_scale) {
+  if (corners.empty()) return cv::Mat();
+  std::vector<features::SurfKeypoint> keypoints;
+  keypoints.reserve(corners.size());
+  for (const features::Corner& c : corners) {
+    features::SurfKeypoint k;
+    k.x = c.x;
+    k.y = c.y;
+    k.scale = static_cast<float>(surf_scale * (1 << c.level));  // one scale per pyramid level
+    k.size = k.scale * 9.f / 1.2f;
+    keypoints.push_back(k);
+  }
+  return features::DescribeSurf(image, &keypoints, features::SurfOptions());
+}
+
+KeyframeFeatures DescribeKeyframe(const StereoFrame& frame, bool with_descriptors, double surf_scale) {
+  KeyframeFeatures out;
+  for (int side = 0; side < 2; ++side) {
+    out.pixels[side] = CornerPixels(frame.corners[side]);
+    if (with_descriptors) out.descriptors[side] = DescribeCorners(frame.image[side], frame.corners[side], surf_scale);
+  }
+  return out;
+}
+
+namespace {
+
+std::vector<uint8_t> PatchAt(const cv::Mat& image, const Eigen::Vector2d& pixel, int size) {
+  features::Patch p;
+  if (!features::ExtractPatch(image, static_cast<int>(std::lround(pixel.x())), static_cast<int>(std::lround(pixel.y())),
+                              size, &p)) {
+    return {};
+  }
+  return std::vector<uint8_t>(p.values.begin(), p.values.end());
+}
+
+}  // namespace
+
+NewPointsSummary CreateStereoPoints(const StereoFrame& frame, const KeyframeFeatures& features,
+                                    KeyframeId keyframe_id, const std::vector<Eigen::Vector2d>& occupied_left,
+                                    const MapPointOptions& options, int patch_size, Map* map) {
+  NewPointsSummary summary;
+  const StereoRig& rig = map->rig();
+  const bool use_descriptors = options.source == "surf" && !features.descriptors[0].empty() &&
+                               !features.descriptors[1].empty();
+  // n x n suppression around every keypoint already represented by a map point (§5.3).
+  const PointGrid occupied(occupied_left, rig.left.width, rig.left.height);
+  const double half = 0.5 * options.suppression_px;
+  std::vector<int> candidates;
+  for (size_t i = 0; i < features.pixels[0].size(); ++i) {
+    const Eigen::Vector2d& p = features.pixels[0][i];
+    bool taken = false;
+    for (int j : occupied.Near(p, half * std::sqrt(2.0))) {
+      const Eigen::Vector2d d = (occupied_left[j] - p).cwiseAbs();
+      taken |= d.x() <= half && d.y() <= half;
+    }
+    if (!taken) candidates.push_back(static_cast<int>(i));
+  }
+  summary.candidates = static_cast<int>(candidates.size());
+  if (candidates.empty() || features.pixels[1].empty()) return summary;
+
+  features::StereoSide left, right;
+  std::vector<cv::Point2f> left_px, right_px;
+  for (int i : candidates) left_px.emplace_back(features.pixels[0][i].x(), features.pixels[0][i].y());
+  for (const Eigen::Vector2d& p : features.pixels[1]) right_px.emplace_back(p.x(), p.y());
+  left.points = features::UndistortPixels(left_px, rig.left);
+  right.points = features::UndistortPixels(right_px, rig.right);
+  features::StereoMatchOptions stereo = options.stereo;
+  stereo.laplacian = false;  // descriptors at corners carry no Laplacian sign
+  if (use_descriptors) {
+    stereo.cost = features::StereoCost::kDescriptor;
+    left.descriptors.create(static_cast<int>(candidates.size()), features.descriptors[0].cols, CV_32F);
+    for (size_t k = 0; k < candidates.size(); ++k) features.descriptors[0].row(candidates[k]).copyTo(left.descriptors.row(k));
+    right.descriptors = features.descriptors[1];
+  } else {
+    stereo.cost = features::StereoCost::kPatch;
+    for (const cv::Point2f& p : left_px) {
+      features::Patch patch;
+      features::ExtractPatch(frame.image[0], static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)),
+                             patch_size, &patch);
+      left.patches.push_back(patch);
+    }
+    for (const cv::Point2f& p : right_px) {
+      features::Patch patch;
+      features::ExtractPatch(frame.image[1], static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)),
+                             patch_size, &patch);
+      right.patches.push_back(patch);
+    }
+  }
+  const features::StereoGeometry geometry =
+      features::StereoGeometry::FromCalibration(rig.left.Ideal(), rig.right.Ideal(), rig.right_from_left);
+  const std::vector<features::StereoMatch> matches = features::MatchStereo(left, right, geometry, stereo);
+  summary.stereo_matches = static_cast<int>(matches.size());
+
+  const Rigid3d world_from_left = map->keyframe(keyframe_id).world_from_left;
+  for (const features::StereoMatch& m : matches) {
+    if (summary.created >= options.max_new_points_per_keyframe) break;
+    const int li = candidates[m.left];
+    const Eigen::Vector2d& pl = features.pixels[0][li];
+    const Eigen::Vector2d& pr = features.pixels[1][m.right];
+    const StereoTriangulation t = TriangulateStereo(rig, pl, pr, options.triangulation);
+    if (!t.ok) continue;
+    MapPoint point;
+    point.position_in_world = world_from_left * t.point_in_left;
+    point.source_keyframe = keyframe_id;
+    point.patch = PatchAt(frame.image[0], pl, patch_size);
+    if (use_descriptors) {
+      const float* row = features.descriptors[0].ptr<float>(li);
+      point.descriptor.assign(row, row + features.descriptors[0].cols);
+    }
+    point.observations = {{keyframe_id, CameraSide::kLeft, pl}, {keyframe_id, CameraSide::kRight, pr}};
+    map->AddPoint(std::move(point));
+    ++summary.created;
+  }
+  return summary;
+}
+
+namespace {
+
+double MedianReprojection(const Map& map, const Rigid3d& cam_from_world, const std::vector<Association>& matches) {
+  std::vector<double> errors;
+  for (const Association& a : matches) {
+    const Eigen::Vector3d p = cam_from_world * map.point(a.id).position_in_world;
+    if (p.z() <= 0.0) continue;
+    errors.push_back((map.rig().left.Project(p) - a.pixel).norm());
+  }
+  return Median(errors);
+}
+
+}  // namespace
+
+ReobservationSummary ReobserveInKeyframe(const KeyframeFeatures& features, KeyframeId keyframe_id,
+                                         const std::vector<Association>& patch_matches,
+                                         const std::vector<MapPointId>& candidates,
+                                         const ReobservationOptions& options, bool have_descriptors, Map* map) {
+  ReobservationSummary summary;
+  const StereoRig& rig = map->rig();
+  const Rigid3d cam_from_world = map->CameraFromWorld(keyframe_id, CameraSide::kLeft);
+  summary.patch_matches = static_cast<int>(patch_matches.size());
+  summary.median_patch_px = MedianReprojection(*map, cam_from_world, patch_matches);
+
+  std::vector<Association> surf_matches;
+  if (options.mode == "surf_with_patch_check" && have_descriptors && !features.descriptors[0].empty()) {
+    const std::vector<ProjectedPoint> projected = ProjectPoints(*map, candidates, cam_from_world, rig.left, 8.0);
+    features::SurfFeatures surf;
+    surf.descriptors = features.descriptors[0];
+    for (const Eigen::Vector2d& p : features.pixels[0]) {
+      features::SurfKeypoint k;
+      k.x = static_cast<float>(p.x());
+      k.y = static_cast<float>(p.y());
+      surf.keypoints.push_back(k);
+    }
+    const PointGrid grid(features.pixels[0], rig.left.width, rig.left.height);
+    surf_matches = AssociateBySurf(*map, projected, surf, grid, options.surf_radius_px, options.surf_max_distance,
+                                   options.surf_ratio);
+    summary.surf_matches = static_cast<int>(surf_matches.size());
+    summary.median_surf_px = MedianReprojection(*map, cam_from_world, surf_matches);
+    // Fig. 5.5: patches only when their reprojection errors are in SURF's range.
+    summary.patches_used = !patch_matches.empty() &&
+                           summary.median_patch_px <= options.median_ratio * std::max(summary.median_surf_px, 0.5);
+  } else {
+    summary.patches_used = true;
+  }
+  std::set<MapPointId> added;
+  for (const Association& a : surf_matches) {
+    if (map->HasPoint(a.id) && map->AddObservation(a.id, {keyframe_id, CameraSide::kLeft, a.pixel})) {
+      added.insert(a.id);
+    }
+  }
+  if (summary.patches_used) {
+    for (const Association& a : patch_matches) {
+      if (added.count(a.id) || !map->HasPoint(a.id)) continue;
+      if (map->AddObservation(a.id, {keyframe_id, CameraSide::kLeft, a.pixel})) added.insert(a.id);
+    }
+  }
+  summary.observations_added = static_cast<int>(added.size());
+  return summary;
+}
+
+}  // namespace vismap::frontend

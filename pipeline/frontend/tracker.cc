@@ -1,0 +1,320 @@
+#include "pipeline/frontend/tracker.h"
+
+#include <algorithm>
+#include <limits>
+
+#include "pipeline/core/errors.h"
+#include "pipeline/core/log.h"
+#include "pipeline/frontend/association.h"
+#include "pipeline/frontend/coarse_pose.h"
+#include "pipeline/frontend/keyframe_policy.h"
+#include "pipeline/frontend/map_builder.h"
+#include "pipeline/frontend/pose_refinement.h"
+
+namespace vismap::frontend {
+
+const char* FrameStatusName(FrameStatus status) {
+  switch (status) {
+    case FrameStatus::kInitialized: return "initialized";
+    case FrameStatus::kTracked: return "tracked";
+    case FrameStatus::kLost: return "lost";
+    case FrameStatus::kReinitialized: return "reinitialized";
+    case FrameStatus::kSkipped: return "skipped";
+  }
+  return "?";
+}
+
+Tracker::Tracker(StereoRig rig, TrackerOptions options)
+    : options_(std::move(options)), map_(std::move(rig)), motion_(options_.motion) {
+  std::string error;
+  VISMAP_CHECK(options_.Check(&error), error);
+}
+
+const std::vector<MapPointId>& Tracker::TrackingSet() {
+  if (tracking_set_valid_) return tracking_set_;
+  std::set<MapPointId> ids;
+  if (options_.tracking_set_keyframes == 0) {
+    for (const auto& [id, p] : map_.points()) ids.insert(id);
+  } else {
+    for (KeyframeId k : map_.LastKeyframes(options_.tracking_set_keyframes)) {
+      for (MapPointId p : map_.PointsObservedBy(k)) ids.insert(p);
+    }
+  }
+  tracking_set_.assign(ids.begin(), ids.end());
+  tracking_set_valid_ = true;
+  return tracking_set_;
+}
+
+double Tracker::DistanceToNearestKeyframe(const Rigid3d& world_from_left) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& [id, kf] : map_.keyframes()) {
+    best = std::min(best, (kf.world_from_left.translation - world_from_left.translation).norm());
+  }
+  return best;
+}
+
+bool Tracker::StartMap(const StereoFrame& frame, const Rigid3d& world_from_left, FrameResult* result) {
+  const Stopwatch watch;
+  Keyframe kf;
+  kf.frame_index = frame.index;
+  kf.timestamp = frame.timestamp;
+  kf.world_from_left = world_from_left;
+  const bool descriptors = options_.map_points.source == "surf";
+  const KeyframeFeatures features = DescribeKeyframe(frame, descriptors, options_.map_points.surf_scale);
+  const int min_points = 2 * options_.quality.min_inliers_tracked;
+  // Check the pair before committing a keyframe: a black or textureless pair yields nothing.
+  if (static_cast<int>(features.pixels[0].size()) < min_points) {
+    result->note = "too few corners to start a map (" + std::to_string(features.pixels[0].size()) + ")";
+    return false;
+  }
+  const KeyframeId id = map_.AddKeyframe(kf);
+  const NewPointsSummary created =
+      CreateStereoPoints(frame, features, id, {}, options_.map_points, options_.patches.patch_size, &map_);
+  LogVerbose("frame " + std::to_string(frame.index) + ": map start with " + std::to_string(features.pixels[0].size()) +
+             "/" + std::to_string(features.pixels[1].size()) + " corners, " + std::to_string(created.stereo_matches) +
+             " stereo matches, " + std::to_string(created.created) + " points");
+  if (created.created < min_points) {
+    for (MapPointId p : std::vector<MapPointId>(map_.PointsObservedBy(id).begin(), map_.PointsObservedBy(id).end())) {
+      map_.RemovePoint(p);
+    }
+    map_.RemoveKeyframe(id);
+    result->note = "too few stereo points to start a map (" + std::to_string(created.created) + ")";
+    return false;
+  }
+  Keyframe& stored = map_.mutable_keyframe(id);
+  stored.features[0].keypoints = features.pixels[0];
+  stored.features[1].keypoints = features.pixels[1];
+  if (!features.descriptors[0].empty()) {
+    stored.features[0].descriptor_size = features.descriptors[0].cols;
+    stored.features[0].descriptors.assign(features.descriptors[0].ptr<float>(0),
+                                          features.descriptors[0].ptr<float>(0) + features.descriptors[0].total());
+  }
+  anchors_.insert(id);
+  tracking_set_valid_ = false;
+  result->keyframe = true;
+  result->new_points = created.created;
+  result->time.map_building += watch.Seconds();
+  return true;
+}
+
+void Tracker::Track(const StereoFrame& frame, const Rigid3d& world_from_predicted, FrameResult* result,
+                    std::vector<Association>* inliers) {
+  const PinholeCamera& camera = map_.rig().left;
+  const std::vector<Eigen::Vector2d> corners = CornerPixels(frame.corners[0]);
+  const PointGrid grid(corners, camera.width, camera.height);
+  Rigid3d cam_from_world = world_from_predicted.Inverse();
+  const double border = 0.5 * options_.patches.patch_size + 1.0;
+  bool refined = false;
+  for (int pass = 0; pass < 2; ++pass) {
+    Stopwatch watch;
+    const std::vector<ProjectedPoint> projected = ProjectPoints(map_, TrackingSet(), cam_from_world, camera, border);
+    std::vector<Association> matches;
+    if (pass == 0 && options_.patches.coarse == "surf") {
+      features::SurfFeatures surf;
+      surf.descriptors = DescribeCorners(frame.image[0], frame.corners[0], options_.map_points.surf_scale);
+      for (const Eigen::Vector2d& c : corners) {
+        features::SurfKeypoint k;
+        k.x = static_cast<float>(c.x());
+        k.y = static_cast<float>(c.y());
+        surf.keypoints.push_back(k);
+      }
+      matches = AssociateBySurf(map_, projected, surf, grid, options_.patches.coarse_radius_px,
+                                options_.reobservation.surf_max_distance, options_.reobservation.surf_ratio);
+    } else {
+      const double radius = pass == 0 ? options_.patches.coarse_radius_px : options_.patches.fine_radius_px;
+      matches = AssociateByPatches(map_, projected, frame.image[0], corners, grid, radius, options_.patches.max_mean_zmssd);
+    }
+    result->time.associate += watch.Seconds();
+    watch.Restart();
+    std::vector<Correspondence2d3d> correspondences;
+    for (const Association& a : matches) correspondences.push_back({map_.point(a.id).position_in_world, a.pixel});
+    Rigid3d candidate = cam_from_world;
+    if (pass == 0 && options_.patches.coarse == "surf") {
+      // Descriptor matches over a wide window hold many outliers: RANSAC first, then only its
+      // inliers go to the robust refinement.
+      std::vector<bool> ransac_inlier;
+      CoarsePoseOptions coarse;
+      coarse.min_inliers = options_.quality.min_inliers_tracked;
+      if (CoarsePoseRansac(camera, correspondences, coarse, &candidate, &ransac_inlier)) {
+        std::vector<Correspondence2d3d> kept;
+        std::vector<Association> kept_matches;
+        for (size_t i = 0; i < matches.size(); ++i) {
+          if (!ransac_inlier[i]) continue;
+          kept.push_back(correspondences[i]);
+          kept_matches.push_back(matches[i]);
+        }
+        correspondences = std::move(kept);
+        matches = std::move(kept_matches);
+      } else {
+        correspondences.clear();
+        matches.clear();
+      }
+    }
+    const PoseRefinementSummary summary = RefinePose(camera, correspondences, options_.pose, &candidate);
+    result->time.refine += watch.Seconds();
+    LogVerbose("frame " + std::to_string(frame.index) + " pass " + std::to_string(pass) + ": " +
+               std::to_string(projected.size()) + " projected, " + std::to_string(matches.size()) + " matched, " +
+               std::to_string(summary.num_inliers) + " inliers, sigma " + std::to_string(summary.sigma_px) +
+               (summary.success ? "" : " (failed)"));
+    // A failed pass keeps what an earlier pass found (the fine pass may fail on blur).
+    if (!summary.success) continue;
+    refined = true;
+    cam_from_world = candidate;
+    result->attempted = static_cast<int>(projected.size());
+    result->found = static_cast<int>(matches.size());
+    result->inliers = summary.num_inliers;
+    result->sigma_px = summary.sigma_px;
+    inliers->clear();
+    for (size_t i = 0; i < matches.size(); ++i) {
+      if (summary.inlier[i]) inliers->push_back(matches[i]);
+    }
+  }
+  if (!refined) {
+    result->attempted = static_cast<int>(ProjectPoints(map_, TrackingSet(), cam_from_world, camera, border).size());
+  }
+  result->quality = refined ? AssessTracking(result->attempted, result->inliers, options_.quality)
+                            : TrackingQuality::kLost;
+  result->world_from_left = refined ? cam_from_world.Inverse() : world_from_predicted;
+}
+
+void Tracker::AddKeyframe(const StereoFrame& frame, const std::vector<Association>& inliers, FrameResult* result) {
+  Stopwatch watch;
+  Keyframe kf;
+  kf.frame_index = frame.index;
+  kf.timestamp = frame.timestamp;
+  kf.world_from_left = result->world_from_left;
+  const KeyframeId id = map_.AddKeyframe(kf);
+  result->tracked_world_from_left = result->world_from_left;
+  const bool descriptors = options_.map_points.source == "surf";
+  const KeyframeFeatures features = DescribeKeyframe(frame, descriptors, options_.map_points.surf_scale);
+  const ReobservationSummary reobserved =
+      ReobserveInKeyframe(features, id, inliers, TrackingSet(), options_.reobservation, descriptors, &map_);
+  std::vector<Eigen::Vector2d> occupied;
+  for (MapPointId p : map_.PointsObservedBy(id)) {
+    for (const Observation& o : map_.point(p).observations) {
+      if (o.keyframe == id && o.camera == CameraSide::kLeft) occupied.push_back(o.pixel);
+    }
+  }
+  const NewPointsSummary created =
+      CreateStereoPoints(frame, features, id, occupied, options_.map_points, options_.patches.patch_size, &map_);
+  LogVerbose("frame " + std::to_string(frame.index) + ": keyframe, " + std::to_string(created.candidates) +
+             " free corners, " + std::to_string(created.stereo_matches) + " stereo matches, " +
+             std::to_string(created.created) + " new points; re-observed " + std::to_string(reobserved.surf_matches) +
+             " by SURF (median " + std::to_string(reobserved.median_surf_px) + " px), " +
+             std::to_string(reobserved.patch_matches) + " by patches (median " +
+             std::to_string(reobserved.median_patch_px) + " px)" + (reobserved.patches_used ? "" : ", patches rejected"));
+  Keyframe& stored = map_.mutable_keyframe(id);
+  stored.features[0].keypoints = features.pixels[0];
+  stored.features[1].keypoints = features.pixels[1];
+  if (!features.descriptors[0].empty()) {
+    stored.features[0].descriptor_size = features.descriptors[0].cols;
+    stored.features[0].descriptors.assign(features.descriptors[0].ptr<float>(0),
+                                          features.descriptors[0].ptr<float>(0) + features.descriptors[0].total());
+  }
+  tracking_set_valid_ = false;
+  result->keyframe = true;
+  result->new_points = created.created;
+  result->reobserved = reobserved.observations_added;
+  if (!reobserved.patches_used) result->note = "patch re-observations rejected (Fig. 5.5)";
+  result->time.map_building += watch.Seconds();
+
+  watch.Restart();
+  LocalBaConfig config = SelectLocalWindow(map_, options_.local_ba.window_keyframes);
+  for (KeyframeId a : anchors_) {
+    if (config.free_keyframes.erase(a)) config.fixed_keyframes.insert(a);
+  }
+  ba_summaries_.push_back(RunLocalBundleAdjustment(config, options_.local_ba, &map_));
+  result->world_from_left = map_.keyframe(id).world_from_left;
+  motion_.ReplaceLastPose(result->world_from_left);
+  tracking_set_valid_ = false;
+  result->time.local_ba += watch.Seconds();
+}
+
+const FrameResult& Tracker::ProcessFrame(const StereoFrame& frame) {
+  FrameResult result;
+  result.index = frame.index;
+  result.timestamp = frame.timestamp;
+  if (have_last_time_ && !(frame.timestamp > last_time_)) {
+    result.status = FrameStatus::kSkipped;
+    result.note = "timestamp not after the previous frame's (out of order or duplicate)";
+    return Finish(result);
+  }
+  have_last_time_ = true;
+  last_time_ = frame.timestamp;
+  Stopwatch watch;
+  const SmallBlurryImage sbi(frame.image[0], options_.sbi);
+
+  if (!have_map_) {
+    have_map_ = StartMap(frame, Rigid3d(), &result);
+    result.status = have_map_ ? FrameStatus::kInitialized : FrameStatus::kLost;
+    result.quality = have_map_ ? TrackingQuality::kGood : TrackingQuality::kLost;
+    if (have_map_) {
+      motion_.Update(frame.timestamp, result.world_from_left);
+      last_sbi_ = sbi;
+    }
+    return Finish(result);
+  }
+
+  Rigid3d predicted = motion_.Predict(frame.timestamp);
+  if (options_.rotation_prealignment && !last_sbi_.empty()) {
+    const Se2Alignment a = AlignSmallBlurryImages(last_sbi_, sbi, options_.sbi.max_iterations);
+    if (a.ok) {
+      // world_from_cur = world_from_prev * prev_from_cur; the SBI gives cur_from_prev's rotation.
+      const Eigen::Matrix3d cur_from_prev = RotationFromAlignment(a, last_sbi_, map_.rig().left);
+      predicted.rotation = Eigen::Quaterniond(motion_.last_pose().rotation.toRotationMatrix() * cur_from_prev.transpose());
+    }
+  }
+  result.time.predict = watch.Seconds();
+
+  std::vector<Association> inliers;
+  Track(frame, predicted, &result, &inliers);
+  if (result.quality == TrackingQuality::kLost) {
+    ++consecutive_lost_;
+    result.status = FrameStatus::kLost;
+    if (consecutive_lost_ >= options_.lost_frames_before_reinit) {
+      FrameResult restart = result;
+      if (StartMap(frame, predicted, &restart)) {
+        result = restart;
+        result.status = FrameStatus::kReinitialized;
+        result.world_from_left = predicted;
+        result.note = "re-initialized after " + std::to_string(consecutive_lost_) + " lost frames";
+        consecutive_lost_ = 0;
+        motion_.Update(frame.timestamp, predicted);
+        last_sbi_ = sbi;
+      } else {
+        result.note = restart.note;
+      }
+    }
+    return Finish(result);
+  }
+  consecutive_lost_ = 0;
+  result.status = FrameStatus::kTracked;
+  motion_.Update(frame.timestamp, result.world_from_left);
+  last_sbi_ = sbi;
+
+  std::vector<Eigen::Vector2d> found;
+  for (const Association& a : inliers) found.push_back(a.pixel);
+  const KeyframeDecision decision =
+      DecideKeyframe(found, CornerPixels(frame.corners[0]), map_.rig().left.width, map_.rig().left.height,
+                     DistanceToNearestKeyframe(result.world_from_left), options_.keyframes);
+  if (decision.add) AddKeyframe(frame, inliers, &result);
+  return Finish(result);
+}
+
+const FrameResult& Tracker::Finish(FrameResult result) {
+  if (!result.keyframe || result.status != FrameStatus::kTracked) result.tracked_world_from_left = result.world_from_left;
+  const std::vector<KeyframeId> last = map_.LastKeyframes(1);
+  if (!last.empty() && result.status != FrameStatus::kSkipped) {
+    result.reference_keyframe = last.front();
+    result.reference_from_left = map_.keyframe(last.front()).world_from_left.Inverse() * result.world_from_left;
+  }
+  results_.push_back(std::move(result));
+  return results_.back();
+}
+
+Rigid3d Tracker::AnchoredPose(const FrameResult& result) const {
+  if (!result.reference_keyframe.valid() || !map_.HasKeyframe(result.reference_keyframe)) return result.world_from_left;
+  return map_.keyframe(result.reference_keyframe).world_from_left * result.reference_from_left;
+}
+
+}  // namespace vismap::frontend

@@ -1,0 +1,99 @@
+// The single-threaded, deterministic PTAM-style front-end (thesis Fig. 5.1): initialize from
+// the first stereo pair (§5.2), then per frame predict (motion model + rotation
+// pre-alignment, §4.2.1), associate map points by patches and refine the pose robustly
+// (§4.2.2) in a coarse and a fine pass, judge the tracking quality, and when the robot
+// explores add a stereo keyframe, re-observe and create map points (§5.3) and run local BA.
+//
+// Lost frames are marked and keep the predicted pose out of the trajectory; after
+// `lost_frames_before_reinit` of them in a row a fresh stereo keyframe at the predicted pose
+// continues the map (its first BA keeps it fixed). Frames whose timestamp is not after the
+// last processed one are skipped and reported.
+#pragma once
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include "pipeline/frontend/frame.h"
+#include "pipeline/frontend/local_ba.h"
+#include "pipeline/frontend/map.h"
+#include "pipeline/frontend/small_blurry_image.h"
+#include "pipeline/frontend/tracker_options.h"
+#include "pipeline/frontend/motion_model.h"
+
+namespace vismap::frontend {
+
+enum class FrameStatus { kInitialized, kTracked, kLost, kReinitialized, kSkipped };
+const char* FrameStatusName(FrameStatus status);
+
+// Wall time of each sub-step of one frame, seconds (Fig. 6.20 / 6.21).
+struct FrameTimings {
+  double predict = 0.0;    // motion model + small blurry image
+  double associate = 0.0;  // projection + patch search (both passes)
+  double refine = 0.0;     // robust pose refinement (both passes)
+  double map_building = 0.0;  // keyframe features, re-observation, new points
+  double local_ba = 0.0;
+};
+
+struct FrameResult {
+  int index = 0;
+  double timestamp = 0.0;
+  FrameStatus status = FrameStatus::kLost;
+  TrackingQuality quality = TrackingQuality::kLost;
+  Rigid3d world_from_left;          // the pose after this frame's BA (the prediction when lost)
+  Rigid3d tracked_world_from_left;  // the pose as tracked, before any BA
+  bool keyframe = false;
+  int attempted = 0;  // map points predicted inside the image
+  int found = 0;      // associated by patches (fine pass)
+  int inliers = 0;    // kept by the refinement
+  double sigma_px = 0.0;
+  int new_points = 0;
+  int reobserved = 0;
+  std::string note;
+  FrameTimings time;
+  // The keyframe this frame was tracked against (the newest at the time) and the frame's pose
+  // relative to it, so the per-frame trajectory can follow that keyframe's later BA updates.
+  KeyframeId reference_keyframe;
+  Rigid3d reference_from_left;
+};
+
+class Tracker {
+ public:
+  Tracker(StereoRig rig, TrackerOptions options);
+
+  const FrameResult& ProcessFrame(const StereoFrame& frame);
+  // The per-frame pose after all BA so far: the reference keyframe's current pose composed
+  // with the relative pose at tracking time.
+  Rigid3d AnchoredPose(const FrameResult& result) const;
+
+  const Map& map() const { return map_; }
+  const std::vector<FrameResult>& results() const { return results_; }
+  const std::vector<LocalBaSummary>& local_ba_summaries() const { return ba_summaries_; }
+  // The keyframes whose pose defines a gauge (the first, and each re-initialization).
+  const std::set<KeyframeId>& anchors() const { return anchors_; }
+
+ private:
+  bool StartMap(const StereoFrame& frame, const Rigid3d& world_from_left, FrameResult* result);
+  void Track(const StereoFrame& frame, const Rigid3d& world_from_predicted, FrameResult* result,
+             std::vector<struct Association>* inliers);
+  void AddKeyframe(const StereoFrame& frame, const std::vector<struct Association>& inliers, FrameResult* result);
+  const std::vector<MapPointId>& TrackingSet();
+  double DistanceToNearestKeyframe(const Rigid3d& world_from_left) const;
+  const FrameResult& Finish(FrameResult result);
+
+  TrackerOptions options_;
+  Map map_;
+  DecayingVelocityModel motion_;
+  SmallBlurryImage last_sbi_;
+  std::set<KeyframeId> anchors_;
+  std::vector<FrameResult> results_;
+  std::vector<LocalBaSummary> ba_summaries_;
+  std::vector<MapPointId> tracking_set_;
+  bool tracking_set_valid_ = false;
+  bool have_map_ = false;
+  bool have_last_time_ = false;
+  double last_time_ = 0.0;
+  int consecutive_lost_ = 0;
+};
+
+}  // namespace vismap::frontend

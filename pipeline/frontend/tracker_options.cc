@@ -1,0 +1,161 @@
+#include "pipeline/frontend/tracker_options.h"
+
+#include "pipeline/core/errors.h"
+
+namespace vismap::frontend {
+
+namespace {
+
+// One description of the fields serves both directions, so reading and writing cannot drift.
+struct Reader {
+  JsonFields* fields;
+  template <typename T>
+  void operator()(const char* key, T* value) { fields->Read(key, value); }
+  void Choice(const char* key, const std::vector<std::string>& allowed, std::string* value) {
+    fields->ReadChoice(key, allowed, value);
+  }
+  template <typename Fn>
+  void Object(const char* key, Fn fn) {
+    JsonFields sub = fields->Object(key);
+    Reader r{&sub};
+    fn(r);
+    sub.Finish();
+  }
+};
+
+struct Writer {
+  Json* json;
+  template <typename T>
+  void operator()(const char* key, T* value) { (*json)[key] = *value; }
+  void Choice(const char* key, const std::vector<std::string>&, std::string* value) { (*json)[key] = *value; }
+  template <typename Fn>
+  void Object(const char* key, Fn fn) {
+    Json sub = Json::object();
+    Writer w{&sub};
+    fn(w);
+    (*json)[key] = sub;
+  }
+};
+
+template <typename V>
+void Visit(V& v, TrackerOptions& o) {
+  v("tracking_set_keyframes", &o.tracking_set_keyframes);
+  v("rotation_prealignment", &o.rotation_prealignment);
+  v("lost_frames_before_reinit", &o.lost_frames_before_reinit);
+  v.Object("motion_model", [&](auto& m) {
+    m("decay", &o.motion.decay);
+    m("max_extrapolation_s", &o.motion.max_extrapolation_s);
+  });
+  v.Object("small_blurry_image", [&](auto& m) {
+    m("width", &o.sbi.width);
+    m("height", &o.sbi.height);
+    m("blur_sigma_px", &o.sbi.blur_sigma_px);
+    m("max_iterations", &o.sbi.max_iterations);
+  });
+  v.Object("patch_tracking", [&](auto& m) {
+    m.Choice("coarse", {"patch", "surf"}, &o.patches.coarse);
+    m("patch_size", &o.patches.patch_size);
+    m("coarse_radius_px", &o.patches.coarse_radius_px);
+    m("fine_radius_px", &o.patches.fine_radius_px);
+    m("max_mean_zmssd", &o.patches.max_mean_zmssd);
+  });
+  v.Object("pose_refinement", [&](auto& m) {
+    m("max_iterations", &o.pose.max_iterations);
+    m("tukey_c", &o.pose.tukey_c);
+    m("min_sigma_px", &o.pose.min_sigma_px);
+    m("max_final_sigma_px", &o.pose.max_final_sigma_px);
+    m("min_correspondences", &o.pose.min_correspondences);
+  });
+  v.Object("tracking_quality", [&](auto& m) {
+    m("min_inliers_good", &o.quality.min_inliers_good);
+    m("min_ratio_good", &o.quality.min_ratio_good);
+    m("min_inliers_tracked", &o.quality.min_inliers_tracked);
+    m("min_ratio_tracked", &o.quality.min_ratio_tracked);
+  });
+  v.Object("keyframes", [&](auto& m) {
+    m("max_hull_fraction", &o.keyframes.max_hull_fraction);
+    m("min_keypoints_outside", &o.keyframes.min_keypoints_outside);
+    m("navigation_distance_m", &o.keyframes.navigation_distance_m);
+    m("min_exploration_distance_m", &o.keyframes.min_exploration_distance_m);
+  });
+  v.Object("map_points", [&](auto& m) {
+    m.Choice("source", {"surf", "corners"}, &o.map_points.source);
+    m("suppression_px", &o.map_points.suppression_px);
+    m("surf_scale", &o.map_points.surf_scale);
+    m("max_new_points_per_keyframe", &o.map_points.max_new_points_per_keyframe);
+    m.Object("stereo", [&](auto& s) {
+      s("epipolar_band", &o.map_points.stereo.epipolar_band);
+      s("min_disparity", &o.map_points.stereo.min_disparity);
+      s("max_disparity", &o.map_points.stereo.max_disparity);
+      s("ratio", &o.map_points.stereo.ratio);
+      s("max_descriptor_distance", &o.map_points.stereo.max_descriptor_distance);
+      s("laplacian", &o.map_points.stereo.laplacian);
+      s("max_mean_zmssd", &o.map_points.stereo.max_mean_zmssd);
+    });
+    m.Object("triangulation", [&](auto& t) {
+      t("min_depth_m", &o.map_points.triangulation.min_depth_m);
+      t("max_depth_m", &o.map_points.triangulation.max_depth_m);
+      t("min_parallax_deg", &o.map_points.triangulation.min_parallax_deg);
+      t("max_reprojection_px", &o.map_points.triangulation.max_reprojection_px);
+    });
+  });
+  v.Object("reobservation", [&](auto& m) {
+    m.Choice("mode", {"surf_with_patch_check", "patch"}, &o.reobservation.mode);
+    m("surf_radius_px", &o.reobservation.surf_radius_px);
+    m("surf_max_distance", &o.reobservation.surf_max_distance);
+    m("surf_ratio", &o.reobservation.surf_ratio);
+    m("median_ratio", &o.reobservation.median_ratio);
+  });
+  v.Object("local_ba", [&](auto& m) {
+    m("window_keyframes", &o.local_ba.window_keyframes);
+    m("max_iterations", &o.local_ba.max_iterations);
+    m("robust_rounds", &o.local_ba.robust_rounds);
+    m("tukey_c", &o.local_ba.tukey_c);
+    m("min_sigma_px", &o.local_ba.min_sigma_px);
+    m("remove_outliers", &o.local_ba.remove_outliers);
+    m("min_observations", &o.local_ba.min_observations);
+  });
+}
+
+}  // namespace
+
+void TrackerOptions::FromJson(const Json& track, const std::string& source) {
+  JsonFields fields(track, source, "track");
+  Reader r{&fields};
+  Visit(r, *this);
+  fields.Finish();
+  std::string error;
+  if (!Check(&error)) ThrowInputError(source, 0, error);
+}
+
+Json TrackerOptions::ToJson() const {
+  Json j = Json::object();
+  Writer w{&j};
+  Visit(w, const_cast<TrackerOptions&>(*this));
+  return j;
+}
+
+bool TrackerOptions::Check(std::string* error) const {
+  if (tracking_set_keyframes < 0 || lost_frames_before_reinit < 1) {
+    *error = "track: tracking_set_keyframes >= 0 and lost_frames_before_reinit >= 1";
+    return false;
+  }
+  if (patches.patch_size < 4 || !(patches.coarse_radius_px > 0) || !(patches.fine_radius_px > 0) ||
+      !(patches.max_mean_zmssd > 0)) {
+    *error = "track.patch_tracking: patch_size >= 4 and positive radii and threshold";
+    return false;
+  }
+  if (map_points.suppression_px < 0 || map_points.max_new_points_per_keyframe < 1) {
+    *error = "track.map_points: suppression_px >= 0, max_new_points_per_keyframe >= 1";
+    return false;
+  }
+  if (!(reobservation.median_ratio > 0) || !(reobservation.surf_radius_px > 0)) {
+    *error = "track.reobservation: median_ratio and surf_radius_px must be > 0";
+    return false;
+  }
+  return motion.Check(error) && sbi.Check(error) && pose.Check(error) && quality.Check(error) &&
+         keyframes.Check(error) && map_points.stereo.Check(error) && map_points.triangulation.Check(error) &&
+         local_ba.Check(error);
+}
+
+}  // namespace vismap::frontend

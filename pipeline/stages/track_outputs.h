@@ -1,0 +1,28 @@
+// Writers for the track stage's artifacts (see track_stage.h): TUM trajectories, the map as
+// PLY, per-frame and per-BA tables, and the binary map / keyframe containers.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "pipeline/frontend/tracker.h"
+
+namespace vismap {
+
+// TUM text of the frames that have a pose (not lost or skipped), optionally keyframes only:
+// as tracked (before any BA), or anchored (each frame follows its reference keyframe's
+// current, bundle-adjusted pose: Tracker::AnchoredPose).
+enum class PoseVersion { kAsTracked, kAnchored };
+std::string TumOfFrames(const frontend::Tracker& tracker, PoseVersion version, bool keyframes_only);
+std::string FramesCsv(const std::vector<frontend::FrameResult>& results);
+std::string LocalBaCsv(const std::vector<frontend::LocalBaSummary>& summaries);
+std::string MapPly(const frontend::Map& map);
+// "VMMAP001" v1: rig, keyframes (pose, left keypoints and descriptors), points (position,
+// descriptor, patch, observations).
+void WriteMapBinary(const std::string& path, const frontend::Map& map);
+// "VMKEYFR1" v1: keyframes as tracked: frame index, time, pose, keypoints, descriptors.
+void WriteKeyframesBinary(const std::string& path, const frontend::Tracker& tracker);
+// Reads back a map written by WriteMapBinary (for tests and later stages).
+frontend::Map ReadMapBinary(const std::string& path);
+
+}  // namespace vismap

@@ -1,0 +1,170 @@
+#include "pipeline/stages/track_stage.h"
+
+#include <filesystem>
+#include <map>
+
+#include "datasets/dataset.h"
+#include "pipeline/core/artifact.h"
+#include "pipeline/core/errors.h"
+#include "pipeline/core/hash.h"
+#include "pipeline/core/log.h"
+#include "pipeline/core/version.h"
+#include "pipeline/frontend/tracker.h"
+#include "pipeline/stages/track_outputs.h"
+
+namespace vismap {
+
+namespace {
+
+constexpr int kKeyframesVersion = 1;
+constexpr int kLocalBaVersion = 1;
+
+frontend::StereoRig RigOf(const StereoCalibration& calibration) {
+  frontend::StereoRig rig;
+  rig.left = calibration.left;
+  rig.right = calibration.right;
+  rig.right_from_left = calibration.right_from_left;
+  return rig;
+}
+
+// The configuration that determines the stage's output (what the manifest hashes).
+Json EffectiveConfig(const TrackStageInputs& in) {
+  Json j;
+  j["variant"] = in.variant.name;
+  j["features"] = in.variant.FeaturesJson();
+  j["track"] = in.variant.TrackJson();
+  j["segment"] = in.segment;
+  j["max_frames"] = in.max_frames;
+  return j;
+}
+
+struct StageTotals {
+  double load_images = 0, corners = 0, predict = 0, associate = 0, refine = 0, map_building = 0, local_ba = 0;
+};
+
+}  // namespace
+
+TrackStageResult RunTrackStage(const TrackStageInputs& in) {
+  const Stopwatch total;
+  TrackStageResult out;
+  out.keyframes_dir = in.run_dir + "/keyframes";
+  out.local_ba_dir = in.run_dir + "/local_ba";
+  const Json config = EffectiveConfig(in);
+  Manifest wanted_kf;
+  wanted_kf.stage = "keyframes";
+  wanted_kf.format_version = kKeyframesVersion;
+  wanted_kf.config_hash = HashHex(config.dump());
+  wanted_kf.input_hashes["dataset_descriptor"] = HashFileHex(in.dataset_descriptor);
+  Manifest wanted_ba = wanted_kf;
+  wanted_ba.stage = "local_ba";
+  wanted_ba.format_version = kLocalBaVersion;
+  if (!in.force && ManifestMatches(out.keyframes_dir, wanted_kf) && ManifestMatches(out.local_ba_dir, wanted_ba)) {
+    out.skipped = true;
+    out.counts = ReadManifest(out.local_ba_dir, "local_ba", kLocalBaVersion).ToJson()["counts"];
+    LogInfo("track: up to date, skipped (" + out.local_ba_dir + ")");
+    return out;
+  }
+
+  const std::unique_ptr<StereoDataset> dataset = OpenDataset(in.dataset_descriptor, in.segment);
+  frontend::Tracker tracker(RigOf(dataset->calibration()), in.variant.track);
+  const std::vector<StereoFrameInfo>& frames = dataset->frames();
+  const int n = in.max_frames > 0 ? std::min<int>(in.max_frames, static_cast<int>(frames.size()))
+                                  : static_cast<int>(frames.size());
+  if (n == 0) ThrowInputError(in.dataset_descriptor, 0, "the dataset selection has no frames");
+  StageTotals totals;
+  Progress progress("track", n);
+  for (int i = 0; i < n; ++i) {
+    Stopwatch watch;
+    frontend::StereoFrame frame;
+    frame.index = frames[i].index;
+    frame.timestamp = frames[i].timestamp;
+    dataset->LoadFrame(i, &frame.image[0], &frame.image[1]);
+    totals.load_images += watch.Seconds();
+    watch.Restart();
+    for (int side = 0; side < 2; ++side) frame.corners[side] = features::DetectCorners(frame.image[side], in.variant.corners);
+    totals.corners += watch.Seconds();
+    const frontend::FrameResult& r = tracker.ProcessFrame(frame);
+    totals.predict += r.time.predict;
+    totals.associate += r.time.associate;
+    totals.refine += r.time.refine;
+    totals.map_building += r.time.map_building;
+    totals.local_ba += r.time.local_ba;
+    if (r.status == frontend::FrameStatus::kLost || r.status == frontend::FrameStatus::kSkipped ||
+        r.status == frontend::FrameStatus::kReinitialized) {
+      LogVerbose("track: frame " + std::to_string(r.index) + " " + frontend::FrameStatusName(r.status) +
+                 (r.note.empty() ? "" : ": " + r.note));
+    }
+    progress.Tick();
+  }
+  progress.Done();
+
+  // Counts and frame lists shared by both manifests.
+  std::map<std::string, int64_t> counts;
+  Json lost = Json::array(), skipped = Json::array(), reinit = Json::array();
+  for (const frontend::FrameResult& r : tracker.results()) {
+    ++counts["frames"];
+    counts["tracked"] += r.status == frontend::FrameStatus::kTracked || r.status == frontend::FrameStatus::kInitialized;
+    if (r.status == frontend::FrameStatus::kLost) lost.push_back(r.index);
+    if (r.status == frontend::FrameStatus::kSkipped) skipped.push_back(r.index);
+    if (r.status == frontend::FrameStatus::kReinitialized) reinit.push_back(r.index);
+  }
+  counts["lost_frames"] = static_cast<int64_t>(lost.size());
+  counts["skipped_frames"] = static_cast<int64_t>(skipped.size());
+  counts["reinitializations"] = static_cast<int64_t>(reinit.size());
+  counts["keyframes"] = static_cast<int64_t>(tracker.map().keyframes().size());
+  counts["map_points"] = static_cast<int64_t>(tracker.map().points().size());
+  counts["observations"] = tracker.map().num_observations();
+  counts["local_ba_runs"] = static_cast<int64_t>(tracker.local_ba_summaries().size());
+  std::map<std::string, double> timings = {{"load_images", totals.load_images}, {"corners", totals.corners},
+                                           {"predict", totals.predict},         {"associate", totals.associate},
+                                           {"refine", totals.refine},           {"map_building", totals.map_building},
+                                           {"local_ba", totals.local_ba}};
+  Json extra;
+  extra["lost_frames"] = lost;
+  extra["skipped_frames"] = skipped;
+  extra["reinitialized_frames"] = reinit;
+  extra["config"] = config;
+  extra["dataset"] = {{"descriptor", in.dataset_descriptor},
+                      {"name", dataset->name()},
+                      {"ground_truth", dataset->ground_truth_path()},
+                      {"ground_truth_format", dataset->ground_truth_format()}};
+  extra["features_source"] = "corners detected in the track stage from the dataset images";
+
+  {
+    StagingDir staging(out.keyframes_dir);
+    AtomicWriteFile(staging.File("trajectory_frames.tum"), TumOfFrames(tracker, PoseVersion::kAsTracked, false));
+    AtomicWriteFile(staging.File("trajectory_keyframes.tum"), TumOfFrames(tracker, PoseVersion::kAsTracked, true));
+    AtomicWriteFile(staging.File("frames.csv"), FramesCsv(tracker.results()));
+    WriteKeyframesBinary(staging.File("keyframes.bin"), tracker);
+    Manifest m = wanted_kf;
+    m.counts = counts;
+    m.timings_s = timings;
+    m.tool_version = ToolVersion();
+    m.extra = extra;
+    WriteManifest(staging.path(), m);
+    staging.Commit();
+  }
+  {
+    StagingDir staging(out.local_ba_dir);
+    AtomicWriteFile(staging.File("trajectory_frames.tum"), TumOfFrames(tracker, PoseVersion::kAnchored, false));
+    AtomicWriteFile(staging.File("trajectory_keyframes.tum"), TumOfFrames(tracker, PoseVersion::kAnchored, true));
+    AtomicWriteFile(staging.File("local_ba.csv"), LocalBaCsv(tracker.local_ba_summaries()));
+    AtomicWriteFile(staging.File("map.ply"), MapPly(tracker.map()));
+    WriteMapBinary(staging.File("map.bin"), tracker.map());
+    Manifest m = wanted_ba;
+    m.counts = counts;
+    m.timings_s = timings;
+    m.timings_s["total"] = total.Seconds();
+    m.tool_version = ToolVersion();
+    m.extra = extra;
+    WriteManifest(staging.path(), m);
+    staging.Commit();
+  }
+  out.counts = Json(counts);
+  LogInfo("track: " + std::to_string(n) + " frames, " + std::to_string(counts["keyframes"]) + " keyframes, " +
+          std::to_string(counts["map_points"]) + " map points, " + std::to_string(lost.size()) + " lost frames");
+  if (!lost.empty()) LogWarning("track: lost frames " + lost.dump());
+  return out;
+}
+
+}  // namespace vismap

@@ -1,0 +1,39 @@
+// The `track` stage (DESIGN.md stages 2-3): runs the front-end over a dataset and writes
+//   RUN/keyframes/  manifest.json, frames.csv (status of every frame), keyframes.csv,
+//                   trajectory_frames.tum and trajectory_keyframes.tum as tracked (before
+//                   later BA windows moved them), keyframes.bin (poses, keypoints, descriptors)
+//   RUN/local_ba/   manifest.json, trajectory_keyframes.tum and trajectory_frames.tum after
+//                   the last local BA (frames follow their reference keyframe), map.ply,
+//                   map.bin (keyframes, points, observations), local_ba.csv (one row per BA)
+// Trajectories are TUM (t tx ty tz qx qy qz qw, world_from_left); lost and skipped frames are
+// not in them but in frames.csv and the manifest's "lost_frames" / "skipped_frames".
+// Both folders are written to a temporary name and renamed into place; a stage whose
+// manifests match (configuration, dataset, version) is skipped unless forced.
+#pragma once
+
+#include <string>
+
+#include "pipeline/core/config.h"
+#include "pipeline/stages/variant.h"
+
+namespace vismap {
+
+struct TrackStageInputs {
+  std::string dataset_descriptor;
+  std::string segment;  // dataset segment ("" = the descriptor's default)
+  Variant variant;
+  std::string run_dir;
+  bool force = false;
+  int max_frames = 0;  // > 0: only the first N frames (tests, quick looks)
+};
+
+struct TrackStageResult {
+  bool skipped = false;  // manifests matched; nothing was recomputed
+  std::string keyframes_dir;
+  std::string local_ba_dir;
+  Json counts;  // the manifest counts
+};
+
+TrackStageResult RunTrackStage(const TrackStageInputs& inputs);
+
+}  // namespace vismap

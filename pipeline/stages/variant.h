@@ -1,0 +1,31 @@
+// A variant file (DESIGN.md, "Variants and configuration"): every parameter of SPEC.md's
+// table by name, in three objects, one per stage:
+//   {"name": ..., "comment": ..., "features": {"corners": {...}}, "track": {...}, "eval": {...}}
+// Defaults live in code; the effective values are written into each run's manifests.
+#pragma once
+
+#include <string>
+
+#include "evaluation/eval_stage.h"
+#include "pipeline/core/config.h"
+#include "pipeline/features/corners.h"
+#include "pipeline/frontend/tracker_options.h"
+
+namespace vismap {
+
+struct Variant {
+  std::string name;
+  std::string source;  // the file it came from
+  features::CornerOptions corners;
+  frontend::TrackerOptions track;
+  EvalOptions eval;
+  bool eval_given = false;  // the file has an "eval" object (else the dataset decides formats)
+
+  Json FeaturesJson() const;
+  Json TrackJson() const { return track.ToJson(); }
+};
+
+// Reads and checks a variant file; InputError naming the file and key on any problem.
+Variant LoadVariant(const std::string& path);
+
+}  // namespace vismap
