@@ -1,0 +1,80 @@
+#include "pipeline/stages/run_stage.h"
+
+#include <filesystem>
+
+#include "datasets/dataset.h"
+#include "evaluation/eval_stage.h"
+#include "pipeline/core/artifact.h"
+#include "pipeline/core/errors.h"
+#include "pipeline/core/log.h"
+#include "pipeline/core/version.h"
+#include "pipeline/stages/track_stage.h"
+#include "pipeline/stages/variant.h"
+
+namespace vismap {
+
+namespace {
+
+void WriteStatus(const std::string& dir, const std::string& status, const Json& stages, const RunInputs& in,
+                 const std::string& error) {
+  Json j;
+  j["status"] = status;
+  j["stages"] = stages;
+  j["dataset"] = in.dataset_descriptor;
+  j["segment"] = in.segment;
+  j["variant"] = in.variant_path;
+  j["tool_version"] = ToolVersion();
+  if (!error.empty()) j["error"] = error;
+  std::filesystem::create_directories(dir);
+  WriteJsonFile(dir + "/run.json", j);
+}
+
+}  // namespace
+
+Json RunPipeline(const RunInputs& in) {
+  Json stages = Json::object();
+  try {
+    const Variant variant = LoadVariant(in.variant_path);
+    // Stage 1, features: the features stage of issue 4 is not merged yet; the track stage
+    // detects corners itself (recorded in keyframes/manifest.json "features_source").
+    stages["features"] = "computed inside track";
+
+    TrackStageInputs track;
+    track.dataset_descriptor = in.dataset_descriptor;
+    track.segment = in.segment;
+    track.variant = variant;
+    track.run_dir = in.out_dir;
+    track.force = in.force;
+    track.max_frames = in.max_frames;
+    const TrackStageResult tracked = RunTrackStage(track);
+    stages["track"] = tracked.skipped ? "skipped (manifest matches)" : "done";
+
+    const std::unique_ptr<StereoDataset> dataset = OpenDataset(in.dataset_descriptor, in.segment);
+    Json metrics;
+    if (dataset->ground_truth_path().empty()) {
+      stages["eval"] = "no ground truth";
+    } else {
+      EvalOptions eval = variant.eval;
+      eval.gt_format = dataset->ground_truth_format();
+      eval.est_format = "tum";
+      if (!variant.eval_given) {
+        const bool planar = eval.gt_format == "rawseeds";
+        eval.align = planar ? "se2" : "sim3";
+        eval.plane_fit = planar;
+      }
+      if (!in.align.empty()) eval.align = in.align;
+      std::string error;
+      if (!eval.Check(&error)) ThrowInputError(in.variant_path, 0, "eval: " + error);
+      metrics = RunEval(tracked.local_ba_dir + "/trajectory_frames.tum", dataset->ground_truth_path(), eval,
+                        in.out_dir + "/eval");
+      stages["eval"] = "done";
+    }
+    WriteStatus(in.out_dir, "Done", stages, in, "");
+    return metrics;
+  } catch (const std::exception& e) {
+    WriteStatus(in.out_dir, "Failed", stages, in, e.what());
+    throw;
+  }
+}
+
+}  // namespace vismap

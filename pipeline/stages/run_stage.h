@@ -1,0 +1,30 @@
+// `vismap run`: one dataset and one variant through features -> track -> eval, resumably.
+// Leaves DIR/keyframes/, DIR/local_ba/, DIR/eval/metrics.json (the evaluator's keys) and
+// DIR/run.json (status "Done" or "Failed", the stages run or skipped, the variant). The track
+// stage is skipped when its manifests match; eval is cheap and always rerun.
+//
+// Evaluation defaults when the variant has no "eval" object: the dataset's ground-truth
+// format; alignment sim3 for 3-D ground truth (KITTI, TUM), se2 with the plane fit of §6.1
+// for planar ground truth (Rawseeds and the synthetic presets).
+#pragma once
+
+#include <string>
+
+#include "pipeline/core/config.h"
+
+namespace vismap {
+
+struct RunInputs {
+  std::string dataset_descriptor;
+  std::string segment;
+  std::string variant_path;
+  std::string out_dir;
+  std::string align;  // overrides the evaluation alignment when not empty
+  bool force = false;
+  int max_frames = 0;
+};
+
+// Returns metrics.json's content (empty when the dataset has no ground truth).
+Json RunPipeline(const RunInputs& inputs);
+
+}  // namespace vismap
