@@ -26,7 +26,7 @@ namespace vismap::frontend {
 
 struct LocalBaOptions {
   int window_keyframes = 10;  // n of §5.3
-  int max_iterations = 15;    // Levenberg-Marquardt iterations per robust round
+  int max_iterations = 5;     // Levenberg-Marquardt iterations per robust round
   // Rounds of (sigma from Eq. 3.27 -> Tukey scale -> solve); the second round uses the sigma
   // of the refined residuals.
   int robust_rounds = 2;

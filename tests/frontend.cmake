@@ -1,0 +1,9 @@
+# Integration tests of the front-end: the KITTI slice end to end (track -> eval), determinism,
+# and robustness to dropped, black and out-of-order frames.
+vismap_add_test(frontend_integration_test
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/frontend_kitti_test.cc ${CMAKE_CURRENT_LIST_DIR}/frontend_robustness_test.cc
+  DEPS vismap_stages TIMEOUT 300)
+
+vismap_add_benchmark(frontend_benchmark
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/frontend_benchmark.cc
+  DEPS vismap_stages)

@@ -1,0 +1,88 @@
+// Front-end speed: tracking of one frame (association + pose refinement, corners given) and
+// local BA of a 10-keyframe window, on the KITTI slice when present, else skipped.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include "datasets/dataset.h"
+#include "pipeline/frontend/local_ba.h"
+#include "pipeline/frontend/tracker.h"
+#include "pipeline/stages/variant.h"
+
+namespace vismap {
+namespace {
+
+std::string SliceDescriptor() { return std::string(VISMAP_SOURCE_DIR) + "/datasets/descriptors/kitti_01_slice.json"; }
+
+struct Prepared {
+  std::vector<frontend::StereoFrame> frames;
+  Variant variant;
+  std::unique_ptr<frontend::Tracker> tracker;  // after the first `warmup` frames
+};
+
+// Loads the first n frames with corners, and a tracker that has processed the first n - 1.
+bool Prepare(int n, Prepared* p) {
+  try {
+    const auto dataset = OpenDataset(SliceDescriptor());
+    p->variant = LoadVariant(std::string(VISMAP_SOURCE_DIR) + "/pipeline/variants/surf_ptam.json");
+    for (int i = 0; i < n; ++i) {
+      frontend::StereoFrame f;
+      f.index = dataset->frames()[i].index;
+      f.timestamp = dataset->frames()[i].timestamp;
+      dataset->LoadFrame(i, &f.image[0], &f.image[1]);
+      for (int s = 0; s < 2; ++s) f.corners[s] = features::DetectCorners(f.image[s], p->variant.corners);
+      p->frames.push_back(std::move(f));
+    }
+    frontend::StereoRig rig{dataset->calibration().left, dataset->calibration().right,
+                            dataset->calibration().right_from_left};
+    p->tracker = std::make_unique<frontend::Tracker>(rig, p->variant.track);
+    for (int i = 0; i + 1 < n; ++i) p->tracker->ProcessFrame(p->frames[i]);
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+// One frame's localization (prediction, both association passes, both refinements) after an
+// 11-frame map; map building and BA of that frame, if any, are excluded (manual time).
+void BM_TrackFrame(benchmark::State& state) {
+  Prepared p;
+  if (!Prepare(12, &p)) {
+    state.SkipWithError("KITTI slice not found (set VISMAP_DATA)");
+    return;
+  }
+  int inliers = 0;
+  for (auto _ : state) {
+    frontend::Tracker copy = *p.tracker;
+    const frontend::FrameResult& r = copy.ProcessFrame(p.frames.back());
+    inliers = r.inliers;
+    state.SetIterationTime(r.time.predict + r.time.associate + r.time.refine);
+  }
+  state.counters["inliers"] = inliers;
+}
+BENCHMARK(BM_TrackFrame)->Unit(benchmark::kMillisecond)->Iterations(10)->UseManualTime();
+
+void BM_LocalBaWindow(benchmark::State& state) {
+  Prepared p;
+  if (!Prepare(12, &p)) {
+    state.SkipWithError("KITTI slice not found (set VISMAP_DATA)");
+    return;
+  }
+  const frontend::LocalBaConfig config = frontend::SelectLocalWindow(p.tracker->map(), 10);
+  int observations = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    frontend::Map map = p.tracker->map();
+    state.ResumeTiming();
+    const frontend::LocalBaSummary s = frontend::RunLocalBundleAdjustment(config, p.variant.track.local_ba, &map);
+    observations = s.observations;
+  }
+  state.counters["observations"] = observations;
+  state.counters["free_keyframes"] = static_cast<double>(config.free_keyframes.size());
+}
+BENCHMARK(BM_LocalBaWindow)->Unit(benchmark::kMillisecond)->Iterations(5);
+
+}  // namespace
+}  // namespace vismap
+
+BENCHMARK_MAIN();

@@ -1,0 +1,79 @@
+// The KITTI slice (51 frames, ~52 m, a 98 deg turn, rectified) through track -> eval with the
+// SURF PTAM variant, and determinism of the track stage.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "pipeline/core/artifact.h"
+#include "pipeline/stages/run_stage.h"
+#include "pipeline/stages/track_stage.h"
+#include "tests/test_data.h"
+
+namespace vismap {
+namespace {
+
+const std::string kDescriptor = std::string(VISMAP_SOURCE_DIR) + "/datasets/descriptors/kitti_01_slice.json";
+const std::string kSurfPtam = std::string(VISMAP_SOURCE_DIR) + "/pipeline/variants/surf_ptam.json";
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(FrontendKitti, SurfPtamTracksEveryFrameWithinTheAteBound) {
+  VISMAP_REAL_DATA(slice, "kitti/sequences/01_frames_000000-000050");
+  const std::string dir = testing::ScratchDir("frontend_kitti");
+  RunInputs in;
+  in.dataset_descriptor = kDescriptor;
+  in.variant_path = kSurfPtam;
+  in.out_dir = dir;
+  in.align = "sim3";
+  const Json m = RunPipeline(in);
+  const Manifest track = ReadManifest(dir + "/local_ba", "local_ba", 1);
+  EXPECT_EQ(track.counts.at("frames"), 51);
+  EXPECT_EQ(track.counts.at("lost_frames"), 0);
+  EXPECT_EQ(track.counts.at("reinitializations"), 0);
+  EXPECT_EQ(m["matched"].get<int>(), 51);
+  // Measured 0.138 m RMSE after Sim(3) (README, Tracking); the target is 0.15 m and the
+  // bound sits there: it fails if the front-end loses a tenth of its accuracy.
+  EXPECT_LT(m["ate"]["rmse"].get<double>(), 0.15);
+  // Measured scale 0.948 (our path 5.5 % longer than the slice's ground truth, peers 10-12 %);
+  // a scale outside [0.92, 0.98] means a stereo or calibration error.
+  EXPECT_GT(m["alignment"]["scale"].get<double>(), 0.92);
+  EXPECT_LT(m["alignment"]["scale"].get<double>(), 0.98);
+  // The files a user reads.
+  for (const char* f : {"/keyframes/manifest.json", "/keyframes/frames.csv", "/keyframes/trajectory_frames.tum",
+                        "/local_ba/trajectory_keyframes.tum", "/local_ba/map.ply", "/local_ba/map.bin",
+                        "/eval/metrics.json", "/run.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir + f)) << f;
+  }
+  // Resumable: a second run skips the track stage and leaves its outputs untouched.
+  const std::string before = Slurp(dir + "/local_ba/trajectory_frames.tum");
+  RunPipeline(in);
+  EXPECT_EQ(Slurp(dir + "/local_ba/trajectory_frames.tum"), before);
+  EXPECT_NE(Slurp(dir + "/run.json").find("skipped (manifest matches)"), std::string::npos);
+}
+
+TEST(FrontendKitti, TwoRunsGiveIdenticalTrajectories) {
+  VISMAP_REAL_DATA(slice, "kitti/sequences/01_frames_000000-000050");
+  std::string trajectories[2];
+  for (int run = 0; run < 2; ++run) {
+    TrackStageInputs in;
+    in.dataset_descriptor = kDescriptor;
+    in.variant = LoadVariant(kSurfPtam);
+    in.run_dir = testing::ScratchDir("frontend_determinism_" + std::to_string(run));
+    in.max_frames = 8;
+    RunTrackStage(in);
+    trajectories[run] = Slurp(in.run_dir + "/local_ba/trajectory_frames.tum") +
+                        Slurp(in.run_dir + "/keyframes/trajectory_frames.tum") + Slurp(in.run_dir + "/local_ba/map.ply");
+  }
+  EXPECT_GT(trajectories[0].size(), 1000u);
+  EXPECT_EQ(trajectories[0], trajectories[1]);
+}
+
+}  // namespace
+}  // namespace vismap
