@@ -6,15 +6,24 @@
 #include <flann/flann.hpp>
 
 #include "pipeline/core/errors.h"
+#include "pipeline/features/kd_forest.h"
 
 namespace vismap::features {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
+// Eight independent partial sums so the compiler can vectorize without -ffast-math.
 float SquaredL2(const float* a, const float* b, int dims) {
-  float sum = 0.f;
-  for (int k = 0; k < dims; ++k) {
+  float acc[8] = {0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f};
+  int k = 0;
+  for (; k + 8 <= dims; k += 8)
+    for (int j = 0; j < 8; ++j) {
+      const float d = a[k + j] - b[k + j];
+      acc[j] += d * d;
+    }
+  float sum = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+  for (; k < dims; ++k) {
     const float d = a[k] - b[k];
     sum += d * d;
   }
@@ -50,6 +59,39 @@ cv::Mat SelectRows(const cv::Mat& m, const std::vector<int>& rows) {
   return out;
 }
 
+// Exact: every query-train distance of the same group once, giving both the query's two
+// nearest (forward) and each train row's nearest query (backward, for the mutual check).
+void BruteForceBoth(const cv::Mat& query, const cv::Mat& train, const std::vector<int8_t>* q_lap,
+                    const std::vector<int8_t>* t_lap, const MatchOptions& options, std::vector<TwoNearest>* forward,
+                    std::vector<TwoNearest>* backward) {
+  forward->assign(query.rows, TwoNearest());
+  backward->assign(train.rows, TwoNearest());
+  const bool use = options.laplacian && q_lap && t_lap;
+  const auto q_groups = Groups(query.rows, q_lap, use);
+  const auto t_groups = Groups(train.rows, t_lap, use);
+  for (size_t g = 0; g < q_groups.size(); ++g)
+    for (int qi : q_groups[g]) {
+      const float* q = query.ptr<float>(qi);
+      TwoNearest& f = (*forward)[qi];
+      for (int ti : t_groups[g]) {
+        const float d = SquaredL2(q, train.ptr<float>(ti), train.cols);
+        if (d < f.d1) {
+          f.d2 = f.d1;
+          f.d1 = d;
+          f.index = ti;
+        } else if (d < f.d2) {
+          f.d2 = d;
+        }
+        TwoNearest& b = (*backward)[ti];
+        if (d < b.d1) {
+          b.d1 = d;
+          b.index = qi;
+        }
+      }
+    }
+  for (TwoNearest& f : *forward) f.d1 = std::sqrt(f.d1), f.d2 = std::sqrt(f.d2);
+}
+
 // For every row of `query`, its two nearest rows of `train` of the same group.
 std::vector<TwoNearest> NearestTwo(const cv::Mat& query, const cv::Mat& train, const std::vector<int8_t>* q_lap,
                                    const std::vector<int8_t>* t_lap, const MatchOptions& options) {
@@ -79,14 +121,15 @@ std::vector<TwoNearest> NearestTwo(const cv::Mat& query, const cv::Mat& train, c
       }
       continue;
     }
-    const cv::Mat train_group = SelectRows(train, t_groups[g]);
-    const DescriptorIndex index(train_group, options);
-    for (int qi : q_groups[g]) {
-      const std::vector<Neighbor> nn = index.Knn(query.ptr<float>(qi), 2);
+    const DescriptorIndex index(SelectRows(train, t_groups[g]), options);
+    const std::vector<std::vector<Neighbor>> all = index.KnnBatch(SelectRows(query, q_groups[g]), 2);
+    for (size_t k = 0; k < q_groups[g].size(); ++k) {
+      const std::vector<Neighbor>& nn = all[k];
       if (nn.empty()) continue;
-      result[qi].index = t_groups[g][nn[0].index];
-      result[qi].d1 = nn[0].distance;
-      result[qi].d2 = nn.size() > 1 ? nn[1].distance : kInf;
+      TwoNearest& r = result[q_groups[g][k]];
+      r.index = t_groups[g][nn[0].index];
+      r.d1 = nn[0].distance;
+      r.d2 = nn.size() > 1 ? nn[1].distance : kInf;
     }
   }
   return result;
@@ -118,6 +161,8 @@ DescriptorIndex::DescriptorIndex(const cv::Mat& descriptors, const MatchOptions&
   if (options_.matcher == MatcherType::kFlann && data_.rows > 0)
     flann_ = std::make_unique<Flann>(flann::Matrix<float>(data_.ptr<float>(), data_.rows, data_.cols),
                                      options_.flann_trees);
+  if (options_.matcher == MatcherType::kKdForest && options_.flann_checks > 0 && data_.rows > 0)
+    forest_ = std::make_unique<KdForest>(data_, options_.flann_trees, options_.seed);
 }
 
 DescriptorIndex::~DescriptorIndex() = default;
@@ -126,6 +171,14 @@ std::vector<Neighbor> DescriptorIndex::Knn(const float* query, int k) const {
   std::vector<Neighbor> out;
   k = std::min(k, data_.rows);
   if (k <= 0) return out;
+  if (forest_) {
+    std::vector<uint32_t> stamp;
+    uint32_t stamp_id = 0;
+    std::vector<KdForestNeighbor> nn;
+    forest_->Knn(query, k, options_.flann_checks, &nn, &stamp, &stamp_id);
+    for (const KdForestNeighbor& n : nn) out.push_back({n.index, std::sqrt(n.squared_distance)});
+    return out;
+  }
   if (flann_) {
     std::vector<size_t> indices(k);
     std::vector<float> dists(k);
@@ -153,6 +206,43 @@ std::vector<Neighbor> DescriptorIndex::Knn(const float* query, int k) const {
   return out;
 }
 
+std::vector<std::vector<Neighbor>> DescriptorIndex::KnnBatch(const cv::Mat& queries, int k) const {
+  CheckDescriptors(queries, "query");
+  std::vector<std::vector<Neighbor>> out(queries.rows);
+  k = std::min(k, data_.rows);
+  if (k <= 0 || queries.rows == 0) return out;
+  VISMAP_CHECK(queries.cols == data_.cols, "query length " << queries.cols << " != " << data_.cols);
+  if (forest_) {
+    std::vector<uint32_t> stamp;  // scratch shared by the batch
+    uint32_t stamp_id = 0;
+    std::vector<KdForestNeighbor> nn;
+    for (int i = 0; i < queries.rows; ++i) {
+      forest_->Knn(queries.ptr<float>(i), k, options_.flann_checks, &nn, &stamp, &stamp_id);
+      for (const KdForestNeighbor& n : nn) out[i].push_back({n.index, std::sqrt(n.squared_distance)});
+    }
+    return out;
+  }
+  if (!flann_) {
+    for (int i = 0; i < queries.rows; ++i) out[i] = Knn(queries.ptr<float>(i), k);
+    return out;
+  }
+  // One FLANN call for all queries: per-call overhead dominates single-row searches.
+  std::vector<size_t> indices(static_cast<size_t>(queries.rows) * k);
+  std::vector<float> dists(indices.size());
+  flann::Matrix<size_t> index_m(indices.data(), queries.rows, k);
+  flann::Matrix<float> dist_m(dists.data(), queries.rows, k);
+  flann::Matrix<float> query_m(const_cast<float*>(queries.ptr<float>()), queries.rows, queries.cols);
+  const int checks = options_.flann_checks > 0 ? options_.flann_checks : flann::FLANN_CHECKS_UNLIMITED;
+  flann_->index.knnSearch(query_m, index_m, dist_m, k, flann::SearchParams(checks));
+  for (int i = 0; i < queries.rows; ++i)
+    for (int j = 0; j < k; ++j) {
+      const size_t idx = indices[static_cast<size_t>(i) * k + j];
+      if (idx < static_cast<size_t>(data_.rows))
+        out[i].push_back({static_cast<int>(idx), std::sqrt(std::max(0.f, dists[static_cast<size_t>(i) * k + j]))});
+    }
+  return out;
+}
+
 std::vector<DescriptorMatch> MatchDescriptors(const cv::Mat& query, const cv::Mat& train, const MatchOptions& options,
                                               const std::vector<int8_t>* query_laplacian,
                                               const std::vector<int8_t>* train_laplacian) {
@@ -167,9 +257,13 @@ std::vector<DescriptorMatch> MatchDescriptors(const cv::Mat& query, const cv::Ma
                      std::to_string(train.cols) + ")");
   VISMAP_CHECK(!query_laplacian || static_cast<int>(query_laplacian->size()) == query.rows, "query Laplacian size");
   VISMAP_CHECK(!train_laplacian || static_cast<int>(train_laplacian->size()) == train.rows, "train Laplacian size");
-  const std::vector<TwoNearest> forward = NearestTwo(query, train, query_laplacian, train_laplacian, options);
-  std::vector<TwoNearest> backward;
-  if (options.mutual) backward = NearestTwo(train, query, train_laplacian, query_laplacian, options);
+  std::vector<TwoNearest> forward, backward;
+  if (options.matcher == MatcherType::kBruteForce) {
+    BruteForceBoth(query, train, query_laplacian, train_laplacian, options, &forward, &backward);
+  } else {
+    forward = NearestTwo(query, train, query_laplacian, train_laplacian, options);
+    if (options.mutual) backward = NearestTwo(train, query, train_laplacian, query_laplacian, options);
+  }
   for (int q = 0; q < query.rows; ++q) {
     const TwoNearest& f = forward[q];
     if (f.index < 0 || f.d1 > options.max_distance) continue;
