@@ -1,7 +1,8 @@
 # Integration tests of the front-end: the KITTI slice end to end (track -> eval), determinism,
-# and robustness to dropped, black and out-of-order frames.
+# robustness to dropped, black and out-of-order frames, and the tiny synthetic preset end to end.
 vismap_add_test(frontend_integration_test
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/frontend_kitti_test.cc ${CMAKE_CURRENT_LIST_DIR}/frontend_robustness_test.cc
+          ${CMAKE_CURRENT_LIST_DIR}/frontend_synth_test.cc
   DEPS vismap_stages TIMEOUT 300)
 
 vismap_add_benchmark(frontend_benchmark

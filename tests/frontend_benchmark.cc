@@ -30,7 +30,7 @@ bool Prepare(int n, Prepared* p) {
       f.index = dataset->frames()[i].index;
       f.timestamp = dataset->frames()[i].timestamp;
       dataset->LoadFrame(i, &f.image[0], &f.image[1]);
-      for (int s = 0; s < 2; ++s) f.corners[s] = features::DetectCorners(f.image[s], p->variant.corners);
+      for (int s = 0; s < 2; ++s) f.corners[s] = features::DetectCorners(f.image[s], p->variant.features.corners);
       p->frames.push_back(std::move(f));
     }
     frontend::StereoRig rig{dataset->calibration().left, dataset->calibration().right,

@@ -39,7 +39,7 @@ TEST(FrontendRobustness, DroppedBlackAndOutOfOrderFrames) {
       frame.image[0].setTo(0);
       frame.image[1].setTo(0);
     }
-    for (int side = 0; side < 2; ++side) frame.corners[side] = features::DetectCorners(frame.image[side], variant.corners);
+    for (int side = 0; side < 2; ++side) frame.corners[side] = features::DetectCorners(frame.image[side], variant.features.corners);
     ASSERT_NO_THROW(tracker.ProcessFrame(frame)) << "frame " << i;
   }
   std::map<int, FrameStatus> status;

@@ -8,6 +8,7 @@
 #include "pipeline/core/errors.h"
 #include "pipeline/core/log.h"
 #include "pipeline/core/version.h"
+#include "pipeline/stages/features_stage.h"
 #include "pipeline/stages/track_stage.h"
 #include "pipeline/stages/variant.h"
 
@@ -35,9 +36,12 @@ Json RunPipeline(const RunInputs& in) {
   Json stages = Json::object();
   try {
     const Variant variant = LoadVariant(in.variant_path);
-    // Stage 1, features: the features stage of issue 4 is not merged yet; the track stage
-    // detects corners itself (recorded in keyframes/manifest.json "features_source").
-    stages["features"] = "computed inside track";
+    stages::FeaturesStageOptions features;
+    features.features = variant.features;
+    features.segment = in.segment;
+    features.force = in.force;
+    const stages::FeaturesStageSummary extracted = RunFeaturesStage(in.dataset_descriptor, in.out_dir, features);
+    stages["features"] = extracted.skipped ? "skipped (manifest matches)" : "done";
 
     TrackStageInputs track;
     track.dataset_descriptor = in.dataset_descriptor;

@@ -10,6 +10,7 @@
 #include "pipeline/core/log.h"
 #include "pipeline/core/version.h"
 #include "pipeline/frontend/tracker.h"
+#include "pipeline/stages/features_stage.h"
 #include "pipeline/stages/track_outputs.h"
 
 namespace vismap {
@@ -55,6 +56,9 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   wanted_kf.format_version = kKeyframesVersion;
   wanted_kf.config_hash = HashHex(config.dump());
   wanted_kf.input_hashes["dataset_descriptor"] = HashFileHex(in.dataset_descriptor);
+  const std::string features_dir = in.run_dir + "/features";
+  const bool have_features = std::filesystem::exists(features_dir + "/manifest.json");
+  if (have_features) wanted_kf.input_hashes["features"] = HashFileHex(features_dir + "/manifest.json");
   Manifest wanted_ba = wanted_kf;
   wanted_ba.stage = "local_ba";
   wanted_ba.format_version = kLocalBaVersion;
@@ -81,7 +85,15 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     dataset->LoadFrame(i, &frame.image[0], &frame.image[1]);
     totals.load_images += watch.Seconds();
     watch.Restart();
-    for (int side = 0; side < 2; ++side) frame.corners[side] = features::DetectCorners(frame.image[side], in.variant.corners);
+    if (have_features) {
+      features::FrameFeatures f = stages::ReadFeaturesFrame(features_dir, i);
+      frame.corners[0] = std::move(f.left.corners);
+      frame.corners[1] = std::move(f.right.corners);
+    } else {
+      for (int side = 0; side < 2; ++side) {
+        frame.corners[side] = features::DetectCorners(frame.image[side], in.variant.features.corners);
+      }
+    }
     totals.corners += watch.Seconds();
     const frontend::FrameResult& r = tracker.ProcessFrame(frame);
     totals.predict += r.time.predict;
@@ -128,7 +140,7 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
                       {"name", dataset->name()},
                       {"ground_truth", dataset->ground_truth_path()},
                       {"ground_truth_format", dataset->ground_truth_format()}};
-  extra["features_source"] = "corners detected in the track stage from the dataset images";
+  extra["features_source"] = have_features ? features_dir : "corners detected in the track stage";
 
   {
     StagingDir staging(out.keyframes_dir);

@@ -5,6 +5,8 @@
 //   RUN/local_ba/   manifest.json, trajectory_keyframes.tum and trajectory_frames.tum after
 //                   the last local BA (frames follow their reference keyframe), map.ply,
 //                   map.bin (keyframes, points, observations), local_ba.csv (one row per BA)
+// Corners come from RUN/features/ (the features stage) when it holds a finished artifact for
+// this dataset, else they are detected here with the variant's "features.corners" options.
 // Trajectories are TUM (t tx ty tz qx qy qz qw, world_from_left); lost and skipped frames are
 // not in them but in frames.csv and the manifest's "lost_frames" / "skipped_frames".
 // Both folders are written to a temporary name and renamed into place; a stage whose

@@ -1,6 +1,8 @@
 // A variant file (DESIGN.md, "Variants and configuration"): every parameter of SPEC.md's
 // table by name, in three objects, one per stage:
-//   {"name": ..., "comment": ..., "features": {"corners": {...}}, "track": {...}, "eval": {...}}
+//   {"name": ..., "comment": ..., "features": {"surf": {...}, "corners": {...}, "patch_size": n},
+//    "track": {...}, "eval": {...}}
+// ("features" is the features stage's FeatureOptions, "track" the TrackerOptions.)
 // Defaults live in code; the effective values are written into each run's manifests.
 #pragma once
 
@@ -8,7 +10,7 @@
 
 #include "evaluation/eval_stage.h"
 #include "pipeline/core/config.h"
-#include "pipeline/features/corners.h"
+#include "pipeline/features/frame_features.h"
 #include "pipeline/frontend/tracker_options.h"
 
 namespace vismap {
@@ -16,12 +18,12 @@ namespace vismap {
 struct Variant {
   std::string name;
   std::string source;  // the file it came from
-  features::CornerOptions corners;
+  features::FeatureOptions features;
   frontend::TrackerOptions track;
   EvalOptions eval;
   bool eval_given = false;  // the file has an "eval" object (else the dataset decides formats)
 
-  Json FeaturesJson() const;
+  Json FeaturesJson() const { return features.ToJson(); }
   Json TrackJson() const { return track.ToJson(); }
 };
 
