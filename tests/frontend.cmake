@@ -8,3 +8,7 @@ vismap_add_test(frontend_integration_test
 vismap_add_benchmark(frontend_benchmark
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/frontend_benchmark.cc
   DEPS vismap_stages)
+
+vismap_add_test(frontend_variants_test
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/frontend_variants_test.cc
+  DEPS vismap_stages TIMEOUT 60)

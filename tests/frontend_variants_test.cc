@@ -1,0 +1,80 @@
+// The variant files name every parameter (SPEC.md): each key the code knows is present in
+// both files, unknown or mistyped keys are errors that name the key, and the effective
+// configuration round-trips.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "pipeline/core/errors.h"
+#include "pipeline/stages/variant.h"
+#include "tests/test_data.h"
+
+namespace vismap {
+namespace {
+
+// Paths of all leaves of a JSON object ("track.local_ba.window_keyframes").
+void Leaves(const Json& j, const std::string& prefix, std::set<std::string>* out) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string key = prefix.empty() ? it.key() : prefix + "." + it.key();
+    if (it->is_object()) {
+      Leaves(*it, key, out);
+    } else {
+      out->insert(key);
+    }
+  }
+}
+
+std::string VariantPath(const char* name) {
+  return std::string(VISMAP_SOURCE_DIR) + "/pipeline/variants/" + name;
+}
+
+TEST(Variants, FilesNameEveryTrackAndFeaturesParameter) {
+  for (const char* name : {"surf_ptam.json", "stereo_ptam.json"}) {
+    const Variant v = LoadVariant(VariantPath(name));
+    const Json file = ReadJsonFile(VariantPath(name));
+    std::set<std::string> in_code, in_file;
+    Leaves(v.TrackJson(), "track", &in_code);
+    Leaves(file["track"], "track", &in_file);
+    EXPECT_EQ(in_code, in_file) << name;
+    std::set<std::string> corners_in_file;
+    Leaves(file["features"], "features", &corners_in_file);
+    EXPECT_GE(corners_in_file.size(), 6u) << name;
+    // Round trip: the effective values read back equal.
+    frontend::TrackerOptions again;
+    again.FromJson(v.TrackJson(), "roundtrip");
+    EXPECT_EQ(again.ToJson(), v.TrackJson());
+  }
+  EXPECT_EQ(LoadVariant(VariantPath("surf_ptam.json")).track.map_points.source, "surf");
+  EXPECT_EQ(LoadVariant(VariantPath("stereo_ptam.json")).track.map_points.source, "corners");
+}
+
+TEST(Variants, BadKeysAreNamed) {
+  const std::string dir = testing::ScratchDir("frontend_variants");
+  auto write = [&](const std::string& text) {
+    std::ofstream(dir + "/v.json") << text;
+    return dir + "/v.json";
+  };
+  try {
+    LoadVariant(write(R"({"track": {"local_ba": {"window_keyframs": 10}}})"));
+    FAIL() << "unknown key accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("window_keyframs"), std::string::npos) << e.what();
+  }
+  try {
+    LoadVariant(write(R"({"track": {"map_points": {"source": "sift"}}})"));
+    FAIL() << "bad choice accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("source"), std::string::npos) << e.what();
+  }
+  try {
+    LoadVariant(write(R"({"track": {"pose_refinement": {"max_iterations": 0}}})"));
+    FAIL() << "invalid value accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("max_iterations"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(LoadVariant(write(R"({"trak": {}})")), InputError);
+  EXPECT_THROW(LoadVariant(write(R"({"track": [1, 2]})")), InputError);
+}
+
+}  // namespace
+}  // namespace vismap
