@@ -69,6 +69,10 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     return out;
   }
 
+  if (std::filesystem::exists(out.local_ba_dir + "/manifest.json")) {
+    LogWarning(in.force ? "track: --force, recomputing " + out.local_ba_dir
+                        : "track: " + out.local_ba_dir + " was made with another configuration or input; recomputing");
+  }
   const std::unique_ptr<StereoDataset> dataset = OpenDataset(in.dataset_descriptor, in.segment);
   frontend::Tracker tracker(RigOf(dataset->calibration()), in.variant.track);
   const std::vector<StereoFrameInfo>& frames = dataset->frames();
