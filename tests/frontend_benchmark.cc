@@ -12,7 +12,9 @@
 namespace vismap {
 namespace {
 
-std::string SliceDescriptor() { return std::string(VISMAP_SOURCE_DIR) + "/datasets/descriptors/kitti_01_slice.json"; }
+std::string SliceDescriptor() {
+  return std::string(VISMAP_SOURCE_DIR) + "/datasets/descriptors/kitti_01_slice.json";
+}
 
 struct Prepared {
   std::vector<frontend::StereoFrame> frames;
@@ -30,7 +32,8 @@ bool Prepare(int n, Prepared* p) {
       f.index = dataset->frames()[i].index;
       f.timestamp = dataset->frames()[i].timestamp;
       dataset->LoadFrame(i, &f.image[0], &f.image[1]);
-      for (int s = 0; s < 2; ++s) f.corners[s] = features::DetectCorners(f.image[s], p->variant.features.corners);
+      for (int s = 0; s < 2; ++s)
+        f.corners[s] = features::DetectCorners(f.image[s], p->variant.features.corners);
       p->frames.push_back(std::move(f));
     }
     frontend::StereoRig rig{dataset->calibration().left, dataset->calibration().right,
@@ -74,7 +77,8 @@ void BM_LocalBaWindow(benchmark::State& state) {
     state.PauseTiming();
     frontend::Map map = p.tracker->map();
     state.ResumeTiming();
-    const frontend::LocalBaSummary s = frontend::RunLocalBundleAdjustment(config, p.variant.track.local_ba, &map);
+    const frontend::LocalBaSummary s =
+        frontend::RunLocalBundleAdjustment(config, p.variant.track.local_ba, &map);
     observations = s.observations;
   }
   state.counters["observations"] = observations;

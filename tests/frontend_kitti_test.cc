@@ -1,10 +1,10 @@
 // The KITTI slice (51 frames, ~52 m, a 98 deg turn, rectified) through track -> eval with the
 // SURF PTAM variant, and determinism of the track stage.
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-
-#include <gtest/gtest.h>
 
 #include "pipeline/core/artifact.h"
 #include "pipeline/stages/run_stage.h"
@@ -46,9 +46,9 @@ TEST(FrontendKitti, SurfPtamTracksEveryFrameWithinTheAteBound) {
   EXPECT_GT(m["alignment"]["scale"].get<double>(), 0.92);
   EXPECT_LT(m["alignment"]["scale"].get<double>(), 0.98);
   // The files a user reads.
-  for (const char* f : {"/keyframes/manifest.json", "/keyframes/frames.csv", "/keyframes/trajectory_frames.tum",
-                        "/local_ba/trajectory_keyframes.tum", "/local_ba/map.ply", "/local_ba/map.bin",
-                        "/eval/metrics.json", "/run.json"}) {
+  for (const char* f : {"/keyframes/manifest.json", "/keyframes/frames.csv",
+                        "/keyframes/trajectory_frames.tum", "/local_ba/trajectory_keyframes.tum",
+                        "/local_ba/map.ply", "/local_ba/map.bin", "/eval/metrics.json", "/run.json"}) {
     EXPECT_TRUE(std::filesystem::exists(dir + f)) << f;
   }
   // Resumable: a second run skips the track stage and leaves its outputs untouched.
@@ -69,7 +69,8 @@ TEST(FrontendKitti, TwoRunsGiveIdenticalTrajectories) {
     in.max_frames = 8;
     RunTrackStage(in);
     trajectories[run] = Slurp(in.run_dir + "/local_ba/trajectory_frames.tum") +
-                        Slurp(in.run_dir + "/keyframes/trajectory_frames.tum") + Slurp(in.run_dir + "/local_ba/map.ply");
+                        Slurp(in.run_dir + "/keyframes/trajectory_frames.tum") +
+                        Slurp(in.run_dir + "/local_ba/map.ply");
   }
   EXPECT_GT(trajectories[0].size(), 1000u);
   EXPECT_EQ(trajectories[0], trajectories[1]);

@@ -1,11 +1,11 @@
 // Robustness of the tracker on real frames of the KITTI slice fed with dropped frames, a
 // stretch of black frames and a pair out of order: no crash, the bad frames are reported with
 // their numbers, lost frames never enter the trajectory, and tracking continues afterwards.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <set>
 #include <sstream>
-
-#include <gtest/gtest.h>
 
 #include "datasets/dataset.h"
 #include "pipeline/frontend/tracker.h"
@@ -28,7 +28,8 @@ TEST(FrontendRobustness, DroppedBlackAndOutOfOrderFrames) {
   frontend::Tracker tracker(rig, variant.track);
 
   // 0-9 normal; 10-12 dropped; 13-14; 15-17 black; 18-19; 21 before 20; 22-25.
-  const std::vector<int> order = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 13, 14, 15, 16, 17, 18, 19, 21, 20, 22, 23, 24, 25};
+  const std::vector<int> order = {0,  1,  2,  3,  4,  5,  6,  7,  8,  9,  13, 14,
+                                  15, 16, 17, 18, 19, 21, 20, 22, 23, 24, 25};
   const std::set<int> black = {15, 16, 17};
   for (int i : order) {
     frontend::StereoFrame frame;
@@ -39,7 +40,8 @@ TEST(FrontendRobustness, DroppedBlackAndOutOfOrderFrames) {
       frame.image[0].setTo(0);
       frame.image[1].setTo(0);
     }
-    for (int side = 0; side < 2; ++side) frame.corners[side] = features::DetectCorners(frame.image[side], variant.features.corners);
+    for (int side = 0; side < 2; ++side)
+      frame.corners[side] = features::DetectCorners(frame.image[side], variant.features.corners);
     ASSERT_NO_THROW(tracker.ProcessFrame(frame)) << "frame " << i;
   }
   std::map<int, FrameStatus> status;

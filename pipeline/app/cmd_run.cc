@@ -11,7 +11,8 @@ namespace {
 
 void Register(CLI::App& app) {
   auto in = std::make_shared<RunInputs>();
-  CLI::App* sub = app.add_subcommand("run", "Run features -> track -> eval for one dataset and variant (resumable)");
+  CLI::App* sub =
+      app.add_subcommand("run", "Run features -> track -> eval for one dataset and variant (resumable)");
   sub->add_option("--dataset", in->dataset_descriptor, "Dataset descriptor JSON")->required();
   sub->add_option("--segment", in->segment, "Named segment of the descriptor");
   sub->add_option("--variant", in->variant_path, "Variant file (pipeline/variants/*.json)")->required();

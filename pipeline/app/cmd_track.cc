@@ -16,7 +16,8 @@ struct TrackArgs {
 
 void Register(CLI::App& app) {
   auto args = std::make_shared<TrackArgs>();
-  CLI::App* sub = app.add_subcommand("track", "Track a stereo dataset: keyframes/ and local_ba/ in the run folder");
+  CLI::App* sub =
+      app.add_subcommand("track", "Track a stereo dataset: keyframes/ and local_ba/ in the run folder");
   sub->add_option("--dataset", args->dataset, "Dataset descriptor JSON")->required();
   sub->add_option("--segment", args->segment, "Named segment of the descriptor");
   sub->add_option("--variant", args->variant, "Variant file (pipeline/variants/*.json)")->required();

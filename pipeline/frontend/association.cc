@@ -10,7 +10,8 @@
 namespace vismap::frontend {
 
 std::vector<ProjectedPoint> ProjectPoints(const Map& map, const std::vector<MapPointId>& ids,
-                                          const Rigid3d& cam_from_world, const PinholeCamera& camera, double border) {
+                                          const Rigid3d& cam_from_world, const PinholeCamera& camera,
+                                          double border) {
   std::vector<ProjectedPoint> out;
   out.reserve(ids.size());
   for (MapPointId id : ids) {
@@ -24,8 +25,11 @@ std::vector<ProjectedPoint> ProjectPoints(const Map& map, const std::vector<MapP
 }
 
 PointGrid::PointGrid(const std::vector<Eigen::Vector2d>& points, int width, int height, int cell)
-    : points_(points), cell_(cell), cols_(std::max(1, (width + cell - 1) / cell)),
-      rows_(std::max(1, (height + cell - 1) / cell)), cells_(static_cast<size_t>(cols_) * rows_) {
+    : points_(points),
+      cell_(cell),
+      cols_(std::max(1, (width + cell - 1) / cell)),
+      rows_(std::max(1, (height + cell - 1) / cell)),
+      cells_(static_cast<size_t>(cols_) * rows_) {
   for (size_t i = 0; i < points_.size(); ++i) {
     const int cx = std::clamp(static_cast<int>(points_[i].x() / cell_), 0, cols_ - 1);
     const int cy = std::clamp(static_cast<int>(points_[i].y() / cell_), 0, rows_ - 1);
@@ -68,7 +72,8 @@ std::vector<Association> UniqueByFeature(const std::vector<Association>& all) {
 }  // namespace
 
 std::vector<Association> AssociateByPatches(const Map& map, const std::vector<ProjectedPoint>& projected,
-                                            const cv::Mat& image, const std::vector<Eigen::Vector2d>& corner_pixels,
+                                            const cv::Mat& image,
+                                            const std::vector<Eigen::Vector2d>& corner_pixels,
                                             const PointGrid& grid, double radius_px, double max_mean_zmssd) {
   std::vector<Association> all;
   features::Patch templ;

@@ -4,10 +4,9 @@
 // Each image point is claimed by at most one map point (the best score wins).
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "pipeline/features/corners.h"
 #include "pipeline/features/surf.h"
@@ -22,7 +21,8 @@ struct ProjectedPoint {
 
 // Projects `ids` with cam_from_world; keeps those in front and at least `border` px inside.
 std::vector<ProjectedPoint> ProjectPoints(const Map& map, const std::vector<MapPointId>& ids,
-                                          const Rigid3d& cam_from_world, const PinholeCamera& camera, double border);
+                                          const Rigid3d& cam_from_world, const PinholeCamera& camera,
+                                          double border);
 
 // A uniform grid over image points for radius queries; candidate order is index order.
 class PointGrid {
@@ -46,7 +46,8 @@ struct Association {
 
 // Patch association against the corners of `image` (corners' pixels in `corner_pixels`).
 std::vector<Association> AssociateByPatches(const Map& map, const std::vector<ProjectedPoint>& projected,
-                                            const cv::Mat& image, const std::vector<Eigen::Vector2d>& corner_pixels,
+                                            const cv::Mat& image,
+                                            const std::vector<Eigen::Vector2d>& corner_pixels,
                                             const PointGrid& grid, double radius_px, double max_mean_zmssd);
 
 // SURF association: nearest descriptor among the keypoints within the radius, with an

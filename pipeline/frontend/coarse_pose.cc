@@ -20,8 +20,9 @@ bool CoarsePoseRansac(const PinholeCamera& camera, const std::vector<Corresponde
   cv::Mat rvec, tvec;
   std::vector<int> inliers;
   cv::setRNGSeed(0x5eed);  // the RANSAC samples come from OpenCV's thread-local generator
-  const bool ok = cv::solvePnPRansac(object, image, k, cv::noArray(), rvec, tvec, false, options.iterations,
-                                     static_cast<float>(options.threshold_px), 0.999, inliers, cv::SOLVEPNP_AP3P);
+  const bool ok =
+      cv::solvePnPRansac(object, image, k, cv::noArray(), rvec, tvec, false, options.iterations,
+                         static_cast<float>(options.threshold_px), 0.999, inliers, cv::SOLVEPNP_AP3P);
   if (!ok || static_cast<int>(inliers.size()) < options.min_inliers) return false;
   const Eigen::Vector3d omega(rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2));
   const Eigen::Vector3d t(tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2));

@@ -3,9 +3,8 @@
 // the corners of keyframes only (§5.3: Harris keypoints described by SURF), by the builder.
 #pragma once
 
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "pipeline/features/corners.h"
 

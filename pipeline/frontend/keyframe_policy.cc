@@ -57,7 +57,9 @@ bool KeyframePolicyOptions::Check(std::string* error) const {
     return false;
   }
   if (min_keypoints_outside < 0 || !(navigation_distance_m > 0.0) || !(min_exploration_distance_m >= 0.0)) {
-    *error = "keyframe policy: min_keypoints_outside >= 0, navigation_distance_m > 0, min_exploration_distance_m >= 0";
+    *error =
+        "keyframe policy: min_keypoints_outside >= 0, navigation_distance_m > 0, min_exploration_distance_m "
+        ">= 0";
     return false;
   }
   return true;

@@ -5,10 +5,9 @@
 // §4.1) from the nearest keyframe.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace vismap::frontend {
 
@@ -19,9 +18,9 @@ double PolygonArea(const std::vector<Eigen::Vector2d>& polygon);
 bool InsideConvexPolygon(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vector2d& p);
 
 struct KeyframePolicyOptions {
-  double max_hull_fraction = 0.40;     // exploration when the found points cover less
-  int min_keypoints_outside = 100;     // ... and at least this many keypoints lie outside
-  double navigation_distance_m = 0.40; // otherwise a keyframe after this distance
+  double max_hull_fraction = 0.40;      // exploration when the found points cover less
+  int min_keypoints_outside = 100;      // ... and at least this many keypoints lie outside
+  double navigation_distance_m = 0.40;  // otherwise a keyframe after this distance
   // Exploration still needs this much motion, so a robot standing still in front of a
   // sparsely mapped view does not add a keyframe per frame (our addition; the thesis is silent).
   double min_exploration_distance_m = 0.10;

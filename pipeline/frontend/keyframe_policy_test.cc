@@ -1,10 +1,10 @@
 #include "pipeline/frontend/keyframe_policy.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <random>
-
-#include <gtest/gtest.h>
 
 namespace vismap::frontend {
 namespace {
@@ -27,7 +27,8 @@ TEST(KeyframePolicy, HullOfRegularPolygonAmongInteriorPoints) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const int n = 37;
   std::vector<Eigen::Vector2d> pts;
-  for (int i = 0; i < n; ++i) pts.emplace_back(100.0 * std::cos(2 * M_PI * i / n), 100.0 * std::sin(2 * M_PI * i / n));
+  for (int i = 0; i < n; ++i)
+    pts.emplace_back(100.0 * std::cos(2 * M_PI * i / n), 100.0 * std::sin(2 * M_PI * i / n));
   while (pts.size() < 2000 + n) {
     const Eigen::Vector2d p(u(rng), u(rng));
     if (p.norm() < 0.98) pts.push_back(100.0 * p);  // inside the polygon's inscribed circle

@@ -1,12 +1,12 @@
 #include "pipeline/frontend/local_ba.h"
 
+#include <ceres/ceres.h>
+
 #include <array>
 #include <cmath>
 #include <map>
 #include <memory>
 #include <vector>
-
-#include <ceres/ceres.h>
 
 #include "pipeline/core/errors.h"
 #include "pipeline/core/log.h"
@@ -51,8 +51,14 @@ namespace {
 struct ReprojectionCost {
   ReprojectionCost(const Eigen::Vector2d& observed, double fx, double fy, double cx, double cy, bool right,
                    const Rigid3d& right_from_left)
-      : observed(observed), fx(fx), fy(fy), cx(cx), cy(cy), right(right),
-        r_rl(right_from_left.rotation.toRotationMatrix()), t_rl(right_from_left.translation) {}
+      : observed(observed),
+        fx(fx),
+        fy(fy),
+        cx(cx),
+        cy(cy),
+        right(right),
+        r_rl(right_from_left.rotation.toRotationMatrix()),
+        t_rl(right_from_left.translation) {}
 
   template <typename T>
   bool operator()(const T* q, const T* t, const T* point, T* residual) const {
@@ -86,7 +92,8 @@ struct Residual {
 };
 
 double ResidualNorm(const Residual& r, const std::map<KeyframeId, PoseBlock>& poses,
-                    const std::map<MapPointId, Eigen::Vector3d>& points, const StereoRig& rig, bool* in_front) {
+                    const std::map<MapPointId, Eigen::Vector3d>& points, const StereoRig& rig,
+                    bool* in_front) {
   const PoseBlock& b = poses.at(r.keyframe);
   const Rigid3d left_from_world(Eigen::Quaterniond(b.q[3], b.q[0], b.q[1], b.q[2]),
                                 Eigen::Vector3d(b.t[0], b.t[1], b.t[2]));
@@ -99,7 +106,8 @@ double ResidualNorm(const Residual& r, const std::map<KeyframeId, PoseBlock>& po
 
 }  // namespace
 
-LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const LocalBaOptions& options, Map* map) {
+LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const LocalBaOptions& options,
+                                        Map* map) {
   const Stopwatch watch;
   LocalBaSummary summary;
   const StereoRig& rig = map->rig();
@@ -107,9 +115,9 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
   auto add_pose = [&](KeyframeId id) {
     const Rigid3d left_from_world = map->keyframe(id).world_from_left.Inverse();
     const Eigen::Quaterniond& q = left_from_world.rotation;
-    poses[id] = PoseBlock{{q.x(), q.y(), q.z(), q.w()},
-                          {left_from_world.translation.x(), left_from_world.translation.y(),
-                           left_from_world.translation.z()}};
+    poses[id] = PoseBlock{
+        {q.x(), q.y(), q.z(), q.w()},
+        {left_from_world.translation.x(), left_from_world.translation.y(), left_from_world.translation.z()}};
   };
   for (KeyframeId id : config.free_keyframes) add_pose(id);
   for (KeyframeId id : config.fixed_keyframes) add_pose(id);
@@ -121,7 +129,8 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
     for (const Observation& o : p.observations) {
       if (!poses.count(o.keyframe)) continue;
       const PinholeCamera& cam = rig.camera(o.camera);
-      residuals.push_back({id, o.keyframe, o.camera, cam.NormalizedToPixelIdeal(cam.PixelToNormalized(o.pixel))});
+      residuals.push_back(
+          {id, o.keyframe, o.camera, cam.NormalizedToPixelIdeal(cam.PixelToNormalized(o.pixel))});
     }
   }
   summary.free_keyframes = static_cast<int>(config.free_keyframes.size());
@@ -173,8 +182,9 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
       ResidualNorm(r, poses, points, rig, &in_front);
       if (!in_front) continue;  // cannot be linearized; removed as an outlier below
       const PinholeCamera& cam = rig.camera(r.camera);
-      auto* cost = new ceres::AutoDiffCostFunction<ReprojectionCost, 2, 4, 3, 3>(new ReprojectionCost(
-          r.observed_ideal, cam.fx, cam.fy, cam.cx, cam.cy, r.camera == CameraSide::kRight, rig.right_from_left));
+      auto* cost = new ceres::AutoDiffCostFunction<ReprojectionCost, 2, 4, 3, 3>(
+          new ReprojectionCost(r.observed_ideal, cam.fx, cam.fy, cam.cx, cam.cy,
+                               r.camera == CameraSide::kRight, rig.right_from_left));
       PoseBlock& b = poses[r.keyframe];
       problem.AddResidualBlock(cost, &loss, b.q.data(), b.t.data(), points[r.point].data());
     }

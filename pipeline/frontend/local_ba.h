@@ -54,7 +54,7 @@ struct LocalBaSummary {
   int iterations = 0;
   double initial_rms_px = 0.0;  // inlier RMS before and after (residuals <= final k)
   double final_rms_px = 0.0;
-  double sigma_px = 0.0;        // the last robust round's sigma
+  double sigma_px = 0.0;  // the last robust round's sigma
   double tukey_k_px = 0.0;
   int observations_removed = 0;
   int points_removed = 0;

@@ -1,9 +1,9 @@
 #include "pipeline/frontend/local_ba.h"
 
+#include <gtest/gtest.h>
+
 #include <random>
 #include <set>
-
-#include <gtest/gtest.h>
 
 #include "pipeline/frontend/test_scene.h"
 
@@ -61,7 +61,8 @@ void MakeBaScene(BaScene* s, int first_perturbed, uint32_t seed) {
     s->true_points[id] = p_world;
     for (size_t k = 0; k < bad.size(); ++k) {
       if (bad[k]) {
-        s->outliers.insert({id.value, mp.observations[k].keyframe.value, static_cast<int>(mp.observations[k].camera)});
+        s->outliers.insert(
+            {id.value, mp.observations[k].keyframe.value, static_cast<int>(mp.observations[k].camera)});
       }
     }
   }
@@ -74,8 +75,10 @@ TEST(LocalBa, WindowHasLastKeyframesFreeAndTheirCoObserversFixed) {
   std::vector<KeyframeId> k;
   for (int i = 0; i < 5; ++i) k.push_back(map.AddKeyframe(Keyframe()));
   MapPoint a, b, c;
-  a.observations = {{k[0], CameraSide::kLeft, {0, 0}}, {k[3], CameraSide::kLeft, {0, 0}}};  // links k0 to the window
-  b.observations = {{k[1], CameraSide::kLeft, {0, 0}}, {k[2], CameraSide::kRight, {0, 0}}};  // outside the window
+  a.observations = {{k[0], CameraSide::kLeft, {0, 0}},
+                    {k[3], CameraSide::kLeft, {0, 0}}};  // links k0 to the window
+  b.observations = {{k[1], CameraSide::kLeft, {0, 0}},
+                    {k[2], CameraSide::kRight, {0, 0}}};  // outside the window
   c.observations = {{k[3], CameraSide::kLeft, {0, 0}}, {k[4], CameraSide::kRight, {0, 0}}};
   const MapPointId ia = map.AddPoint(a), ib = map.AddPoint(b), ic = map.AddPoint(c);
   const LocalBaConfig w = SelectLocalWindow(map, 2);
@@ -109,12 +112,15 @@ TEST(LocalBa, RecoversPerturbedWindowAndRemovesOutliers) {
   for (KeyframeId id : config.free_keyframes) {
     const Rigid3d& estimate = s.map.keyframe(id).world_from_left;
     error_after += PoseError(estimate, s.true_world_from_left[id.value]);
-    worst_rotation_deg = std::max(worst_rotation_deg, RotationAngle((estimate.rotation.inverse() *
-        s.true_world_from_left[id.value].rotation).toRotationMatrix()) * 180.0 / M_PI);
+    worst_rotation_deg = std::max(
+        worst_rotation_deg,
+        RotationAngle(
+            (estimate.rotation.inverse() * s.true_world_from_left[id.value].rotation).toRotationMatrix()) *
+            180.0 / M_PI);
   }
   EXPECT_GT(error_before / 10.0, 0.02);
   EXPECT_LT(error_after / 10.0, 0.002);  // measured 0.5 mm from 58 mm; bound 4x that
-  EXPECT_LT(worst_rotation_deg, 0.03);  // measured 0.009 deg
+  EXPECT_LT(worst_rotation_deg, 0.03);   // measured 0.009 deg
   for (const auto& [id, before] : fixed_before) {
     EXPECT_EQ(s.map.keyframe(id).world_from_left.translation, before.translation);  // fixed means fixed
   }

@@ -41,10 +41,12 @@ MapPointId Map::AddPoint(MapPoint point) {
 }
 
 bool Map::AddObservation(MapPointId point_id, const Observation& observation) {
-  VISMAP_CHECK(HasKeyframe(observation.keyframe), "observation names unknown keyframe " << observation.keyframe.value);
+  VISMAP_CHECK(HasKeyframe(observation.keyframe),
+               "observation names unknown keyframe " << observation.keyframe.value);
   MapPoint& p = mutable_point(point_id);
   auto at = std::lower_bound(p.observations.begin(), p.observations.end(), observation, ObservationLess);
-  if (at != p.observations.end() && at->keyframe == observation.keyframe && at->camera == observation.camera) {
+  if (at != p.observations.end() && at->keyframe == observation.keyframe &&
+      at->camera == observation.camera) {
     return false;
   }
   p.observations.insert(at, observation);
@@ -55,9 +57,8 @@ bool Map::AddObservation(MapPointId point_id, const Observation& observation) {
 
 bool Map::RemoveObservation(MapPointId point_id, KeyframeId keyframe, CameraSide camera) {
   MapPoint& p = mutable_point(point_id);
-  auto at = std::find_if(p.observations.begin(), p.observations.end(), [&](const Observation& o) {
-    return o.keyframe == keyframe && o.camera == camera;
-  });
+  auto at = std::find_if(p.observations.begin(), p.observations.end(),
+                         [&](const Observation& o) { return o.keyframe == keyframe && o.camera == camera; });
   if (at == p.observations.end()) return false;
   p.observations.erase(at);
   --num_observations_;

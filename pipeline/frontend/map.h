@@ -5,13 +5,12 @@
 // is deterministic.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <map>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "pipeline/core/camera.h"
 #include "pipeline/core/geometry.h"

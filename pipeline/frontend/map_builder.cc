@@ -11,7 +11,8 @@
 
 namespace vismap::frontend {
 
-cv::Mat DescribeCorners(const cv::Mat& image, const std::vector<features::Corner>& corners, double surf_scale) {
+cv::Mat DescribeCorners(const cv::Mat& image, const std::vector<features::Corner>& corners,
+                        double surf_scale) {
   if (corners.empty()) return cv::Mat();
   std::vector<features::SurfKeypoint> keypoints;
   keypoints.reserve(corners.size());
@@ -30,7 +31,8 @@ KeyframeFeatures DescribeKeyframe(const StereoFrame& frame, bool with_descriptor
   KeyframeFeatures out;
   for (int side = 0; side < 2; ++side) {
     out.pixels[side] = CornerPixels(frame.corners[side]);
-    if (with_descriptors) out.descriptors[side] = DescribeCorners(frame.image[side], frame.corners[side], surf_scale);
+    if (with_descriptors)
+      out.descriptors[side] = DescribeCorners(frame.image[side], frame.corners[side], surf_scale);
   }
   return out;
 }
@@ -39,8 +41,8 @@ namespace {
 
 std::vector<uint8_t> PatchAt(const cv::Mat& image, const Eigen::Vector2d& pixel, int size) {
   features::Patch p;
-  if (!features::ExtractPatch(image, static_cast<int>(std::lround(pixel.x())), static_cast<int>(std::lround(pixel.y())),
-                              size, &p)) {
+  if (!features::ExtractPatch(image, static_cast<int>(std::lround(pixel.x())),
+                              static_cast<int>(std::lround(pixel.y())), size, &p)) {
     return {};
   }
   return std::vector<uint8_t>(p.values.begin(), p.values.end());
@@ -53,8 +55,8 @@ NewPointsSummary CreateStereoPoints(const StereoFrame& frame, const KeyframeFeat
                                     const MapPointOptions& options, int patch_size, Map* map) {
   NewPointsSummary summary;
   const StereoRig& rig = map->rig();
-  const bool use_descriptors = options.source == "surf" && !features.descriptors[0].empty() &&
-                               !features.descriptors[1].empty();
+  const bool use_descriptors =
+      options.source == "surf" && !features.descriptors[0].empty() && !features.descriptors[1].empty();
   // n x n suppression around every keypoint already represented by a map point (§5.3).
   const PointGrid occupied(occupied_left, rig.left.width, rig.left.height);
   const double half = 0.5 * options.suppression_px;
@@ -82,20 +84,21 @@ NewPointsSummary CreateStereoPoints(const StereoFrame& frame, const KeyframeFeat
   if (use_descriptors) {
     stereo.cost = features::StereoCost::kDescriptor;
     left.descriptors.create(static_cast<int>(candidates.size()), features.descriptors[0].cols, CV_32F);
-    for (size_t k = 0; k < candidates.size(); ++k) features.descriptors[0].row(candidates[k]).copyTo(left.descriptors.row(k));
+    for (size_t k = 0; k < candidates.size(); ++k)
+      features.descriptors[0].row(candidates[k]).copyTo(left.descriptors.row(k));
     right.descriptors = features.descriptors[1];
   } else {
     stereo.cost = features::StereoCost::kPatch;
     for (const cv::Point2f& p : left_px) {
       features::Patch patch;
-      features::ExtractPatch(frame.image[0], static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)),
-                             patch_size, &patch);
+      features::ExtractPatch(frame.image[0], static_cast<int>(std::lround(p.x)),
+                             static_cast<int>(std::lround(p.y)), patch_size, &patch);
       left.patches.push_back(patch);
     }
     for (const cv::Point2f& p : right_px) {
       features::Patch patch;
-      features::ExtractPatch(frame.image[1], static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)),
-                             patch_size, &patch);
+      features::ExtractPatch(frame.image[1], static_cast<int>(std::lround(p.x)),
+                             static_cast<int>(std::lround(p.y)), patch_size, &patch);
       right.patches.push_back(patch);
     }
   }
@@ -129,7 +132,8 @@ NewPointsSummary CreateStereoPoints(const StereoFrame& frame, const KeyframeFeat
 
 namespace {
 
-double MedianReprojection(const Map& map, const Rigid3d& cam_from_world, const std::vector<Association>& matches) {
+double MedianReprojection(const Map& map, const Rigid3d& cam_from_world,
+                          const std::vector<Association>& matches) {
   std::vector<double> errors;
   for (const Association& a : matches) {
     const Eigen::Vector3d p = cam_from_world * map.point(a.id).position_in_world;
@@ -144,7 +148,8 @@ double MedianReprojection(const Map& map, const Rigid3d& cam_from_world, const s
 ReobservationSummary ReobserveInKeyframe(const KeyframeFeatures& features, KeyframeId keyframe_id,
                                          const std::vector<Association>& patch_matches,
                                          const std::vector<MapPointId>& candidates,
-                                         const ReobservationOptions& options, bool have_descriptors, Map* map) {
+                                         const ReobservationOptions& options, bool have_descriptors,
+                                         Map* map) {
   ReobservationSummary summary;
   const StereoRig& rig = map->rig();
   const Rigid3d cam_from_world = map->CameraFromWorld(keyframe_id, CameraSide::kLeft);
@@ -153,7 +158,8 @@ ReobservationSummary ReobserveInKeyframe(const KeyframeFeatures& features, Keyfr
 
   std::vector<Association> surf_matches;
   if (options.mode == "surf_with_patch_check" && have_descriptors && !features.descriptors[0].empty()) {
-    const std::vector<ProjectedPoint> projected = ProjectPoints(*map, candidates, cam_from_world, rig.left, 8.0);
+    const std::vector<ProjectedPoint> projected =
+        ProjectPoints(*map, candidates, cam_from_world, rig.left, 8.0);
     features::SurfFeatures surf;
     surf.descriptors = features.descriptors[0];
     for (const Eigen::Vector2d& p : features.pixels[0]) {
@@ -163,13 +169,14 @@ ReobservationSummary ReobserveInKeyframe(const KeyframeFeatures& features, Keyfr
       surf.keypoints.push_back(k);
     }
     const PointGrid grid(features.pixels[0], rig.left.width, rig.left.height);
-    surf_matches = AssociateBySurf(*map, projected, surf, grid, options.surf_radius_px, options.surf_max_distance,
-                                   options.surf_ratio);
+    surf_matches = AssociateBySurf(*map, projected, surf, grid, options.surf_radius_px,
+                                   options.surf_max_distance, options.surf_ratio);
     summary.surf_matches = static_cast<int>(surf_matches.size());
     summary.median_surf_px = MedianReprojection(*map, cam_from_world, surf_matches);
     // Fig. 5.5: patches only when their reprojection errors are in SURF's range.
-    summary.patches_used = !patch_matches.empty() &&
-                           summary.median_patch_px <= options.median_ratio * std::max(summary.median_surf_px, 0.5);
+    summary.patches_used =
+        !patch_matches.empty() &&
+        summary.median_patch_px <= options.median_ratio * std::max(summary.median_surf_px, 0.5);
   } else {
     summary.patches_used = true;
   }

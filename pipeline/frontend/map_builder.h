@@ -9,9 +9,8 @@
 // same points can be tracked by patches and re-observed by SURF.
 #pragma once
 
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 #include "pipeline/frontend/association.h"
 #include "pipeline/frontend/frame.h"
@@ -28,10 +27,11 @@ struct KeyframeFeatures {
 };
 KeyframeFeatures DescribeKeyframe(const StereoFrame& frame, bool with_descriptors, double surf_scale);
 // SURF descriptors (unit rows) at corners, scale surf_scale * 2^level, orientation assigned.
-cv::Mat DescribeCorners(const cv::Mat& image, const std::vector<features::Corner>& corners, double surf_scale);
+cv::Mat DescribeCorners(const cv::Mat& image, const std::vector<features::Corner>& corners,
+                        double surf_scale);
 
 struct NewPointsSummary {
-  int candidates = 0;      // left keypoints outside every occupied n x n neighbourhood
+  int candidates = 0;  // left keypoints outside every occupied n x n neighbourhood
   int stereo_matches = 0;
   int created = 0;
 };
@@ -45,7 +45,7 @@ NewPointsSummary CreateStereoPoints(const StereoFrame& frame, const KeyframeFeat
 struct ReobservationSummary {
   int surf_matches = 0;
   int patch_matches = 0;
-  double median_surf_px = 0.0;   // reprojection error medians of Fig. 5.5
+  double median_surf_px = 0.0;  // reprojection error medians of Fig. 5.5
   double median_patch_px = 0.0;
   bool patches_used = false;
   int observations_added = 0;
@@ -57,6 +57,7 @@ struct ReobservationSummary {
 ReobservationSummary ReobserveInKeyframe(const KeyframeFeatures& features, KeyframeId keyframe,
                                          const std::vector<Association>& patch_matches,
                                          const std::vector<MapPointId>& candidates,
-                                         const ReobservationOptions& options, bool have_descriptors, Map* map);
+                                         const ReobservationOptions& options, bool have_descriptors,
+                                         Map* map);
 
 }  // namespace vismap::frontend

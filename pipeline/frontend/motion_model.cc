@@ -26,7 +26,8 @@ bool DecayingVelocityModel::Update(double timestamp, const Rigid3d& world_from_c
   if (has_pose_) {
     const double dt = timestamp - last_timestamp_;
     if (dt > 0.0) {
-      const Eigen::Matrix<double, 6, 1> measured = (last_world_from_cam_.Inverse() * world_from_cam).Log() / dt;
+      const Eigen::Matrix<double, 6, 1> measured =
+          (last_world_from_cam_.Inverse() * world_from_cam).Log() / dt;
       velocity_ = options_.decay * velocity_ + (1.0 - options_.decay) * measured;  // Eq. 4.6
     } else {
       in_order = false;

@@ -5,9 +5,8 @@
 // v_t = decay * v_{t-1} + (1 - decay) * v_measured (decay = 0.5 in the thesis).
 #pragma once
 
-#include <string>
-
 #include <Eigen/Core>
+#include <string>
 
 #include "pipeline/core/geometry.h"
 

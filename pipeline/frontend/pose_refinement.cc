@@ -1,8 +1,7 @@
 #include "pipeline/frontend/pose_refinement.h"
 
-#include <cmath>
-
 #include <Eigen/Cholesky>
+#include <cmath>
 
 namespace vismap::frontend {
 
@@ -58,7 +57,8 @@ Residuals Evaluate(const PinholeCamera& cam, const std::vector<Eigen::Vector2d>&
 
 double RobustCost(const Residuals& res, double k) {
   double cost = 0.0;
-  for (size_t i = 0; i < res.r.size(); ++i) cost += res.valid[i] ? TukeyCost(res.r[i].norm(), k) : k * k / 6.0;
+  for (size_t i = 0; i < res.r.size(); ++i)
+    cost += res.valid[i] ? TukeyCost(res.r[i].norm(), k) : k * k / 6.0;
   return cost;
 }
 
@@ -129,8 +129,8 @@ PoseRefinementSummary RefinePose(const PinholeCamera& camera, const std::vector<
     sum_sq += res.r[i].squaredNorm();
   }
   summary.inlier_rms_px = summary.num_inliers > 0 ? std::sqrt(sum_sq / summary.num_inliers) : 0.0;
-  summary.success = summary.num_inliers >= options.min_correspondences &&
-                    summary.sigma_px <= options.max_final_sigma_px;
+  summary.success =
+      summary.num_inliers >= options.min_correspondences && summary.sigma_px <= options.max_final_sigma_px;
   if (summary.success) *cam_from_world = pose;
   return summary;
 }

@@ -7,10 +7,9 @@
 // a minimal, singularity-free 6-parameter step around the current estimate.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "pipeline/core/camera.h"
 #include "pipeline/core/geometry.h"

@@ -1,8 +1,8 @@
 #include "pipeline/frontend/pose_refinement.h"
 
-#include <random>
-
 #include <gtest/gtest.h>
+
+#include <random>
 
 #include "pipeline/frontend/test_scene.h"
 #include "pipeline/frontend/tracking_quality.h"
@@ -27,7 +27,9 @@ TEST(PoseRefinement, AnalyticJacobianMatchesNumeric) {
       numeric.col(d) = (plus - minus) / (2.0 * h);
     }
     EXPECT_LT((analytic - numeric).cwiseAbs().maxCoeff(), 1e-4 * (1.0 + analytic.cwiseAbs().maxCoeff()))
-        << "analytic\n" << analytic << "\nnumeric\n" << numeric;
+        << "analytic\n"
+        << analytic << "\nnumeric\n"
+        << numeric;
   }
 }
 
@@ -84,8 +86,8 @@ TEST(PoseRefinement, RecoversPoseDespiteNoiseAndOutliers) {
     rejected_inliers += !scene.is_outlier[i] && !summary.inlier[i];
   }
   EXPECT_GT(outliers, 20);
-  EXPECT_EQ(missed_outliers, 0);            // 15 px and more is far beyond k ~ 4 px
-  EXPECT_LE(rejected_inliers, 2);           // Gaussian tail past 4.7 sigma-of-Eq.-3.27
+  EXPECT_EQ(missed_outliers, 0);   // 15 px and more is far beyond k ~ 4 px
+  EXPECT_LE(rejected_inliers, 2);  // Gaussian tail past 4.7 sigma-of-Eq.-3.27
   EXPECT_EQ(summary.num_inliers, 200 - outliers - rejected_inliers);
 }
 
@@ -110,17 +112,17 @@ TEST(PoseRefinement, AllGarbageIsNotReportedAsSuccess) {
   const PoseRefinementSummary summary = RefinePose(cam, scene.matches, PoseRefinementOptions(), &estimate);
   EXPECT_FALSE(summary.success);
   EXPECT_GT(summary.sigma_px, 3.0);
-  const TrackingQuality quality = AssessTracking(100, summary.success ? summary.num_inliers : 0,
-                                                 TrackingQualityOptions());
+  const TrackingQuality quality =
+      AssessTracking(100, summary.success ? summary.num_inliers : 0, TrackingQualityOptions());
   EXPECT_EQ(quality, TrackingQuality::kLost);
 }
 
 TEST(TrackingQuality, Thresholds) {
   const TrackingQualityOptions o;
   EXPECT_EQ(AssessTracking(200, 150, o), TrackingQuality::kGood);
-  EXPECT_EQ(AssessTracking(200, 30, o), TrackingQuality::kPoor);    // below min_inliers_good
-  EXPECT_EQ(AssessTracking(1000, 50, o), TrackingQuality::kLost);   // 5 % < min_ratio_tracked
-  EXPECT_EQ(AssessTracking(20, 11, o), TrackingQuality::kLost);     // below min_inliers_tracked
+  EXPECT_EQ(AssessTracking(200, 30, o), TrackingQuality::kPoor);   // below min_inliers_good
+  EXPECT_EQ(AssessTracking(1000, 50, o), TrackingQuality::kLost);  // 5 % < min_ratio_tracked
+  EXPECT_EQ(AssessTracking(20, 11, o), TrackingQuality::kLost);    // below min_inliers_tracked
   EXPECT_EQ(AssessTracking(0, 0, o), TrackingQuality::kLost);
   std::string error;
   EXPECT_TRUE(o.Check(&error));

@@ -1,10 +1,9 @@
 #include "pipeline/frontend/small_blurry_image.h"
 
-#include <cmath>
-
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <Eigen/SVD>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 namespace vismap::frontend {
@@ -25,7 +24,8 @@ SmallBlurryImage::SmallBlurryImage(const cv::Mat& grey, const SmallBlurryImageOp
   cv::Mat small;
   cv::resize(grey, small, cv::Size(options.width, options.height), 0, 0, cv::INTER_AREA);
   small.convertTo(small, CV_32F);
-  cv::GaussianBlur(small, image_, cv::Size(0, 0), options.blur_sigma_px, options.blur_sigma_px, cv::BORDER_REFLECT);
+  cv::GaussianBlur(small, image_, cv::Size(0, 0), options.blur_sigma_px, options.blur_sigma_px,
+                   cv::BORDER_REFLECT);
   cv::Scalar mean, stddev;
   cv::meanStdDev(image_, mean, stddev);
   image_ -= mean[0];
@@ -39,7 +39,8 @@ namespace {
 // Bilinear sample; false outside [0, w-1] x [0, h-1].
 bool Sample(const cv::Mat& img, double x, double y, float* value) {
   if (!(x >= 0.0 && y >= 0.0 && x <= img.cols - 1.0 && y <= img.rows - 1.0)) return false;
-  const int x0 = std::min(static_cast<int>(x), img.cols - 2), y0 = std::min(static_cast<int>(y), img.rows - 2);
+  const int x0 = std::min(static_cast<int>(x), img.cols - 2),
+            y0 = std::min(static_cast<int>(y), img.rows - 2);
   const float ax = static_cast<float>(x - x0), ay = static_cast<float>(y - y0);
   const float* r0 = img.ptr<float>(y0);
   const float* r1 = img.ptr<float>(y0 + 1);
@@ -86,7 +87,8 @@ Se2Alignment AlignSmallBlurryImages(const SmallBlurryImage& reference, const Sma
   Se2Alignment out;
   const cv::Mat& ref = reference.image();
   const cv::Mat& cur = current.image();
-  if (ref.empty() || ref.size() != cur.size() || reference.stddev() < 1e-3 || current.stddev() < 1e-3) return out;
+  if (ref.empty() || ref.size() != cur.size() || reference.stddev() < 1e-3 || current.stddev() < 1e-3)
+    return out;
   cv::Mat ref_gx, ref_gy, cur_gx, cur_gy;
   Gradients(ref, &ref_gx, &ref_gy);
   Gradients(cur, &cur_gx, &cur_gy);

@@ -5,10 +5,9 @@
 // (ESM) iterations; the 2-D warp is then turned into the best-fit 3-D camera rotation.
 #pragma once
 
-#include <string>
-
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <string>
 
 #include "pipeline/core/camera.h"
 
@@ -31,7 +30,7 @@ class SmallBlurryImage {
   const cv::Mat& image() const { return image_; }  // CV_32F, zero mean
   double scale_x() const { return scale_x_; }      // full-resolution pixels per small pixel
   double scale_y() const { return scale_y_; }
-  double stddev() const { return stddev_; }        // 0 for a flat (e.g. black) frame
+  double stddev() const { return stddev_; }  // 0 for a flat (e.g. black) frame
 
  private:
   cv::Mat image_;

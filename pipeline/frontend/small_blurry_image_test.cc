@@ -1,8 +1,8 @@
 #include "pipeline/frontend/small_blurry_image.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "pipeline/core/geometry.h"
@@ -38,13 +38,15 @@ TEST(SmallBlurryImage, RecoversKnownImagePlaneWarp) {
   // current(W(x)) = reference(x) with W a 2.5 deg rotation about the centre plus (24, -16) px.
   const double theta = 2.5 * M_PI / 180.0, tx = 24.0, ty = -16.0;
   const cv::Point2f centre(319.5f, 239.5f);
-  cv::Mat m = cv::getRotationMatrix2D(centre, -theta * 180.0 / M_PI, 1.0);  // OpenCV: positive = counter-clockwise
+  cv::Mat m =
+      cv::getRotationMatrix2D(centre, -theta * 180.0 / M_PI, 1.0);  // OpenCV: positive = counter-clockwise
   m.at<double>(0, 2) += tx;
   m.at<double>(1, 2) += ty;
   cv::Mat cur;
   cv::warpAffine(ref, cur, m, ref.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
   const SmallBlurryImageOptions o;
-  const Se2Alignment a = AlignSmallBlurryImages(SmallBlurryImage(ref, o), SmallBlurryImage(cur, o), o.max_iterations);
+  const Se2Alignment a =
+      AlignSmallBlurryImages(SmallBlurryImage(ref, o), SmallBlurryImage(cur, o), o.max_iterations);
   ASSERT_TRUE(a.ok);
   EXPECT_LE(a.iterations, 10);
   EXPECT_LT(a.rms_after, 0.3 * a.rms_before);
@@ -59,8 +61,8 @@ TEST(SmallBlurryImage, RecoversCameraRotationOfAPureRotationHomography) {
   const cv::Mat ref = Texture(3);
   const SmallBlurryImageOptions o;
   const SmallBlurryImage ref_sbi(ref, o);
-  for (const Eigen::Vector3d& omega_deg : {Eigen::Vector3d(0.0, 3.0, 0.0), Eigen::Vector3d(-1.5, 2.0, 1.0),
-                                           Eigen::Vector3d(1.0, -4.0, -2.0)}) {
+  for (const Eigen::Vector3d& omega_deg :
+       {Eigen::Vector3d(0.0, 3.0, 0.0), Eigen::Vector3d(-1.5, 2.0, 1.0), Eigen::Vector3d(1.0, -4.0, -2.0)}) {
     const Eigen::Matrix3d cur_from_ref = So3Exp(omega_deg * M_PI / 180.0);
     // A pure rotation maps pixels by H = K R K^-1.
     const Eigen::Matrix3d h = cam.K() * cur_from_ref * cam.K().inverse();
@@ -82,7 +84,8 @@ TEST(SmallBlurryImage, RecoversCameraRotationOfAPureRotationHomography) {
 TEST(SmallBlurryImage, FlatFrameIsNotAligned) {
   const SmallBlurryImageOptions o;
   const cv::Mat black = cv::Mat::zeros(480, 640, CV_8U);
-  const Se2Alignment a = AlignSmallBlurryImages(SmallBlurryImage(Texture(4), o), SmallBlurryImage(black, o), 10);
+  const Se2Alignment a =
+      AlignSmallBlurryImages(SmallBlurryImage(Texture(4), o), SmallBlurryImage(black, o), 10);
   EXPECT_FALSE(a.ok);
   EXPECT_TRUE(RotationFromAlignment(a, SmallBlurryImage(black, o), testing::MakeRig().left).isIdentity());
 }

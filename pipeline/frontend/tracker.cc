@@ -15,11 +15,16 @@ namespace vismap::frontend {
 
 const char* FrameStatusName(FrameStatus status) {
   switch (status) {
-    case FrameStatus::kInitialized: return "initialized";
-    case FrameStatus::kTracked: return "tracked";
-    case FrameStatus::kLost: return "lost";
-    case FrameStatus::kReinitialized: return "reinitialized";
-    case FrameStatus::kSkipped: return "skipped";
+    case FrameStatus::kInitialized:
+      return "initialized";
+    case FrameStatus::kTracked:
+      return "tracked";
+    case FrameStatus::kLost:
+      return "lost";
+    case FrameStatus::kReinitialized:
+      return "reinitialized";
+    case FrameStatus::kSkipped:
+      return "skipped";
   }
   return "?";
 }
@@ -70,11 +75,13 @@ bool Tracker::StartMap(const StereoFrame& frame, const Rigid3d& world_from_left,
   const KeyframeId id = map_.AddKeyframe(kf);
   const NewPointsSummary created =
       CreateStereoPoints(frame, features, id, {}, options_.map_points, options_.patches.patch_size, &map_);
-  LogVerbose("frame " + std::to_string(frame.index) + ": map start with " + std::to_string(features.pixels[0].size()) +
-             "/" + std::to_string(features.pixels[1].size()) + " corners, " + std::to_string(created.stereo_matches) +
-             " stereo matches, " + std::to_string(created.created) + " points");
+  LogVerbose("frame " + std::to_string(frame.index) + ": map start with " +
+             std::to_string(features.pixels[0].size()) + "/" + std::to_string(features.pixels[1].size()) +
+             " corners, " + std::to_string(created.stereo_matches) + " stereo matches, " +
+             std::to_string(created.created) + " points");
   if (created.created < min_points) {
-    for (MapPointId p : std::vector<MapPointId>(map_.PointsObservedBy(id).begin(), map_.PointsObservedBy(id).end())) {
+    for (MapPointId p :
+         std::vector<MapPointId>(map_.PointsObservedBy(id).begin(), map_.PointsObservedBy(id).end())) {
       map_.RemovePoint(p);
     }
     map_.RemoveKeyframe(id);
@@ -86,8 +93,9 @@ bool Tracker::StartMap(const StereoFrame& frame, const Rigid3d& world_from_left,
   stored.features[1].keypoints = features.pixels[1];
   if (!features.descriptors[0].empty()) {
     stored.features[0].descriptor_size = features.descriptors[0].cols;
-    stored.features[0].descriptors.assign(features.descriptors[0].ptr<float>(0),
-                                          features.descriptors[0].ptr<float>(0) + features.descriptors[0].total());
+    stored.features[0].descriptors.assign(
+        features.descriptors[0].ptr<float>(0),
+        features.descriptors[0].ptr<float>(0) + features.descriptors[0].total());
   }
   anchors_.insert(id);
   tracking_set_valid_ = false;
@@ -107,7 +115,8 @@ void Tracker::Track(const StereoFrame& frame, const Rigid3d& world_from_predicte
   bool refined = false;
   for (int pass = 0; pass < 2; ++pass) {
     Stopwatch watch;
-    const std::vector<ProjectedPoint> projected = ProjectPoints(map_, TrackingSet(), cam_from_world, camera, border);
+    const std::vector<ProjectedPoint> projected =
+        ProjectPoints(map_, TrackingSet(), cam_from_world, camera, border);
     std::vector<Association> matches;
     if (pass == 0 && options_.patches.coarse == "surf") {
       features::SurfFeatures surf;
@@ -122,12 +131,14 @@ void Tracker::Track(const StereoFrame& frame, const Rigid3d& world_from_predicte
                                 options_.reobservation.surf_max_distance, options_.reobservation.surf_ratio);
     } else {
       const double radius = pass == 0 ? options_.patches.coarse_radius_px : options_.patches.fine_radius_px;
-      matches = AssociateByPatches(map_, projected, frame.image[0], corners, grid, radius, options_.patches.max_mean_zmssd);
+      matches = AssociateByPatches(map_, projected, frame.image[0], corners, grid, radius,
+                                   options_.patches.max_mean_zmssd);
     }
     result->time.associate += watch.Seconds();
     watch.Restart();
     std::vector<Correspondence2d3d> correspondences;
-    for (const Association& a : matches) correspondences.push_back({map_.point(a.id).position_in_world, a.pixel});
+    for (const Association& a : matches)
+      correspondences.push_back({map_.point(a.id).position_in_world, a.pixel});
     Rigid3d candidate = cam_from_world;
     if (pass == 0 && options_.patches.coarse == "surf") {
       // Descriptor matches over a wide window hold many outliers: RANSAC first, then only its
@@ -153,9 +164,9 @@ void Tracker::Track(const StereoFrame& frame, const Rigid3d& world_from_predicte
     const PoseRefinementSummary summary = RefinePose(camera, correspondences, options_.pose, &candidate);
     result->time.refine += watch.Seconds();
     LogVerbose("frame " + std::to_string(frame.index) + " pass " + std::to_string(pass) + ": " +
-               std::to_string(projected.size()) + " projected, " + std::to_string(matches.size()) + " matched, " +
-               std::to_string(summary.num_inliers) + " inliers, sigma " + std::to_string(summary.sigma_px) +
-               (summary.success ? "" : " (failed)"));
+               std::to_string(projected.size()) + " projected, " + std::to_string(matches.size()) +
+               " matched, " + std::to_string(summary.num_inliers) + " inliers, sigma " +
+               std::to_string(summary.sigma_px) + (summary.success ? "" : " (failed)"));
     // A failed pass keeps what an earlier pass found (the fine pass may fail on blur).
     if (!summary.success) continue;
     refined = true;
@@ -170,14 +181,16 @@ void Tracker::Track(const StereoFrame& frame, const Rigid3d& world_from_predicte
     }
   }
   if (!refined) {
-    result->attempted = static_cast<int>(ProjectPoints(map_, TrackingSet(), cam_from_world, camera, border).size());
+    result->attempted =
+        static_cast<int>(ProjectPoints(map_, TrackingSet(), cam_from_world, camera, border).size());
   }
-  result->quality = refined ? AssessTracking(result->attempted, result->inliers, options_.quality)
-                            : TrackingQuality::kLost;
+  result->quality =
+      refined ? AssessTracking(result->attempted, result->inliers, options_.quality) : TrackingQuality::kLost;
   result->world_from_left = refined ? cam_from_world.Inverse() : world_from_predicted;
 }
 
-void Tracker::AddKeyframe(const StereoFrame& frame, const std::vector<Association>& inliers, FrameResult* result) {
+void Tracker::AddKeyframe(const StereoFrame& frame, const std::vector<Association>& inliers,
+                          FrameResult* result) {
   Stopwatch watch;
   Keyframe kf;
   kf.frame_index = frame.index;
@@ -195,21 +208,23 @@ void Tracker::AddKeyframe(const StereoFrame& frame, const std::vector<Associatio
       if (o.keyframe == id && o.camera == CameraSide::kLeft) occupied.push_back(o.pixel);
     }
   }
-  const NewPointsSummary created =
-      CreateStereoPoints(frame, features, id, occupied, options_.map_points, options_.patches.patch_size, &map_);
+  const NewPointsSummary created = CreateStereoPoints(frame, features, id, occupied, options_.map_points,
+                                                      options_.patches.patch_size, &map_);
   LogVerbose("frame " + std::to_string(frame.index) + ": keyframe, " + std::to_string(created.candidates) +
              " free corners, " + std::to_string(created.stereo_matches) + " stereo matches, " +
-             std::to_string(created.created) + " new points; re-observed " + std::to_string(reobserved.surf_matches) +
-             " by SURF (median " + std::to_string(reobserved.median_surf_px) + " px), " +
-             std::to_string(reobserved.patch_matches) + " by patches (median " +
-             std::to_string(reobserved.median_patch_px) + " px)" + (reobserved.patches_used ? "" : ", patches rejected"));
+             std::to_string(created.created) + " new points; re-observed " +
+             std::to_string(reobserved.surf_matches) + " by SURF (median " +
+             std::to_string(reobserved.median_surf_px) + " px), " + std::to_string(reobserved.patch_matches) +
+             " by patches (median " + std::to_string(reobserved.median_patch_px) + " px)" +
+             (reobserved.patches_used ? "" : ", patches rejected"));
   Keyframe& stored = map_.mutable_keyframe(id);
   stored.features[0].keypoints = features.pixels[0];
   stored.features[1].keypoints = features.pixels[1];
   if (!features.descriptors[0].empty()) {
     stored.features[0].descriptor_size = features.descriptors[0].cols;
-    stored.features[0].descriptors.assign(features.descriptors[0].ptr<float>(0),
-                                          features.descriptors[0].ptr<float>(0) + features.descriptors[0].total());
+    stored.features[0].descriptors.assign(
+        features.descriptors[0].ptr<float>(0),
+        features.descriptors[0].ptr<float>(0) + features.descriptors[0].total());
   }
   tracking_set_valid_ = false;
   result->keyframe = true;
@@ -261,7 +276,8 @@ const FrameResult& Tracker::ProcessFrame(const StereoFrame& frame) {
     if (a.ok) {
       // world_from_cur = world_from_prev * prev_from_cur; the SBI gives cur_from_prev's rotation.
       const Eigen::Matrix3d cur_from_prev = RotationFromAlignment(a, last_sbi_, map_.rig().left);
-      predicted.rotation = Eigen::Quaterniond(motion_.last_pose().rotation.toRotationMatrix() * cur_from_prev.transpose());
+      predicted.rotation =
+          Eigen::Quaterniond(motion_.last_pose().rotation.toRotationMatrix() * cur_from_prev.transpose());
     }
   }
   result.time.predict = watch.Seconds();
@@ -302,18 +318,21 @@ const FrameResult& Tracker::ProcessFrame(const StereoFrame& frame) {
 }
 
 const FrameResult& Tracker::Finish(FrameResult result) {
-  if (!result.keyframe || result.status != FrameStatus::kTracked) result.tracked_world_from_left = result.world_from_left;
+  if (!result.keyframe || result.status != FrameStatus::kTracked)
+    result.tracked_world_from_left = result.world_from_left;
   const std::vector<KeyframeId> last = map_.LastKeyframes(1);
   if (!last.empty() && result.status != FrameStatus::kSkipped) {
     result.reference_keyframe = last.front();
-    result.reference_from_left = map_.keyframe(last.front()).world_from_left.Inverse() * result.world_from_left;
+    result.reference_from_left =
+        map_.keyframe(last.front()).world_from_left.Inverse() * result.world_from_left;
   }
   results_.push_back(std::move(result));
   return results_.back();
 }
 
 Rigid3d Tracker::AnchoredPose(const FrameResult& result) const {
-  if (!result.reference_keyframe.valid() || !map_.HasKeyframe(result.reference_keyframe)) return result.world_from_left;
+  if (!result.reference_keyframe.valid() || !map_.HasKeyframe(result.reference_keyframe))
+    return result.world_from_left;
   return map_.keyframe(result.reference_keyframe).world_from_left * result.reference_from_left;
 }
 

@@ -17,9 +17,9 @@
 #include "pipeline/frontend/frame.h"
 #include "pipeline/frontend/local_ba.h"
 #include "pipeline/frontend/map.h"
+#include "pipeline/frontend/motion_model.h"
 #include "pipeline/frontend/small_blurry_image.h"
 #include "pipeline/frontend/tracker_options.h"
-#include "pipeline/frontend/motion_model.h"
 
 namespace vismap::frontend {
 
@@ -28,9 +28,9 @@ const char* FrameStatusName(FrameStatus status);
 
 // Wall time of each sub-step of one frame, seconds (Fig. 6.20 / 6.21).
 struct FrameTimings {
-  double predict = 0.0;    // motion model + small blurry image
-  double associate = 0.0;  // projection + patch search (both passes)
-  double refine = 0.0;     // robust pose refinement (both passes)
+  double predict = 0.0;       // motion model + small blurry image
+  double associate = 0.0;     // projection + patch search (both passes)
+  double refine = 0.0;        // robust pose refinement (both passes)
   double map_building = 0.0;  // keyframe features, re-observation, new points
   double local_ba = 0.0;
 };
@@ -76,7 +76,8 @@ class Tracker {
   bool StartMap(const StereoFrame& frame, const Rigid3d& world_from_left, FrameResult* result);
   void Track(const StereoFrame& frame, const Rigid3d& world_from_predicted, FrameResult* result,
              std::vector<struct Association>* inliers);
-  void AddKeyframe(const StereoFrame& frame, const std::vector<struct Association>& inliers, FrameResult* result);
+  void AddKeyframe(const StereoFrame& frame, const std::vector<struct Association>& inliers,
+                   FrameResult* result);
   const std::vector<MapPointId>& TrackingSet();
   double DistanceToNearestKeyframe(const Rigid3d& world_from_left) const;
   const FrameResult& Finish(FrameResult result);

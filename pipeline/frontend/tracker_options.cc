@@ -10,7 +10,9 @@ namespace {
 struct Reader {
   JsonFields* fields;
   template <typename T>
-  void operator()(const char* key, T* value) { fields->Read(key, value); }
+  void operator()(const char* key, T* value) {
+    fields->Read(key, value);
+  }
   void Choice(const char* key, const std::vector<std::string>& allowed, std::string* value) {
     fields->ReadChoice(key, allowed, value);
   }
@@ -26,7 +28,9 @@ struct Reader {
 struct Writer {
   Json* json;
   template <typename T>
-  void operator()(const char* key, T* value) { (*json)[key] = *value; }
+  void operator()(const char* key, T* value) {
+    (*json)[key] = *value;
+  }
   void Choice(const char* key, const std::vector<std::string>&, std::string* value) { (*json)[key] = *value; }
   template <typename Fn>
   void Object(const char* key, Fn fn) {

@@ -33,8 +33,8 @@ struct MapPointOptions {
   // PTAM, §5.3); "corners": from corners matched by patches along the epipolar line
   // (Stereo PTAM, §6.3).
   std::string source = "surf";
-  int suppression_px = 8;              // keypoints within n x n of an existing observation are skipped
-  double surf_scale = 2.0;             // SURF scale s of descriptors at level-0 corners (x 2^level)
+  int suppression_px = 8;   // keypoints within n x n of an existing observation are skipped
+  double surf_scale = 2.0;  // SURF scale s of descriptors at level-0 corners (x 2^level)
   int max_new_points_per_keyframe = 600;
   features::StereoMatchOptions stereo;
   TriangulationOptions triangulation;
@@ -45,16 +45,16 @@ struct ReobservationOptions {
   // in the range of SURF's (Fig. 5.5; SURF PTAM); "patch": the patch matches of tracking only
   // (Stereo PTAM).
   std::string mode = "surf_with_patch_check";
-  double surf_radius_px = 15;          // SURF candidates around the projection
-  double surf_max_distance = 0.35;     // descriptor distance (unit-length SURF)
+  double surf_radius_px = 15;       // SURF candidates around the projection
+  double surf_max_distance = 0.35;  // descriptor distance (unit-length SURF)
   double surf_ratio = 0.8;
-  double median_ratio = 1.5;           // patches used when median_patch <= ratio * median_surf
+  double median_ratio = 1.5;  // patches used when median_patch <= ratio * median_surf
 };
 
 struct TrackerOptions {
-  int tracking_set_keyframes = 20;     // map points of the last N keyframes (0: all; §6.4)
-  bool rotation_prealignment = true;   // small blurry images (§4.2.1)
-  int lost_frames_before_reinit = 5;   // then a fresh stereo keyframe continues the map
+  int tracking_set_keyframes = 20;    // map points of the last N keyframes (0: all; §6.4)
+  bool rotation_prealignment = true;  // small blurry images (§4.2.1)
+  int lost_frames_before_reinit = 5;  // then a fresh stereo keyframe continues the map
   MotionModelOptions motion;
   SmallBlurryImageOptions sbi;
   PatchTrackingOptions patches;

@@ -4,9 +4,12 @@ namespace vismap::frontend {
 
 const char* TrackingQualityName(TrackingQuality quality) {
   switch (quality) {
-    case TrackingQuality::kGood: return "good";
-    case TrackingQuality::kPoor: return "poor";
-    case TrackingQuality::kLost: return "lost";
+    case TrackingQuality::kGood:
+      return "good";
+    case TrackingQuality::kPoor:
+      return "poor";
+    case TrackingQuality::kLost:
+      return "lost";
   }
   return "?";
 }
@@ -25,7 +28,8 @@ bool TrackingQualityOptions::Check(std::string* error) const {
 
 TrackingQuality AssessTracking(int attempted, int inliers, const TrackingQualityOptions& options) {
   const double ratio = attempted > 0 ? static_cast<double>(inliers) / attempted : 0.0;
-  if (inliers < options.min_inliers_tracked || ratio < options.min_ratio_tracked) return TrackingQuality::kLost;
+  if (inliers < options.min_inliers_tracked || ratio < options.min_ratio_tracked)
+    return TrackingQuality::kLost;
   if (inliers < options.min_inliers_good || ratio < options.min_ratio_good) return TrackingQuality::kPoor;
   return TrackingQuality::kGood;
 }

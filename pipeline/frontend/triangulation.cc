@@ -1,15 +1,15 @@
 #include "pipeline/frontend/triangulation.h"
 
-#include <algorithm>
-#include <cmath>
-
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
 
 namespace vismap::frontend {
 
 Eigen::Vector3d TriangulateLinear(const Eigen::Matrix<double, 3, 4>& p1, const Eigen::Vector2d& x1,
-                                  const Eigen::Matrix<double, 3, 4>& p2, const Eigen::Vector2d& x2, bool* ok) {
+                                  const Eigen::Matrix<double, 3, 4>& p2, const Eigen::Vector2d& x2,
+                                  bool* ok) {
   // Eq. 3.8: rows P3^T u - P1^T and P3^T v - P2^T of both views.
   Eigen::Matrix4d a;
   a.row(0) = x1.x() * p1.row(2) - p1.row(0);
@@ -40,7 +40,8 @@ Eigen::Vector3d RefineTriangulation(const Rigid3d& cam1_from_world, const Eigen:
       if (pc.z() <= 1e-9) return point;
       const Eigen::Vector2d r = focal[v] * (pc.head<2>() / pc.z() - *obs[v]);
       Eigen::Matrix<double, 2, 3> d_proj;
-      d_proj << 1.0 / pc.z(), 0.0, -pc.x() / (pc.z() * pc.z()), 0.0, 1.0 / pc.z(), -pc.y() / (pc.z() * pc.z());
+      d_proj << 1.0 / pc.z(), 0.0, -pc.x() / (pc.z() * pc.z()), 0.0, 1.0 / pc.z(),
+          -pc.y() / (pc.z() * pc.z());
       const Eigen::Matrix<double, 2, 3> j = focal[v] * d_proj * poses[v]->rotation.toRotationMatrix();
       h += j.transpose() * j;
       g += j.transpose() * r;
@@ -66,20 +67,21 @@ bool TriangulationOptions::Check(std::string* error) const {
 }
 
 StereoTriangulation TriangulateStereo(const StereoRig& rig, const Eigen::Vector2d& pixel_left,
-                                      const Eigen::Vector2d& pixel_right, const TriangulationOptions& options) {
+                                      const Eigen::Vector2d& pixel_right,
+                                      const TriangulationOptions& options) {
   StereoTriangulation out;
   const Eigen::Vector2d x_left = rig.left.PixelToNormalized(pixel_left);
   const Eigen::Vector2d x_right = rig.right.PixelToNormalized(pixel_right);
   const Rigid3d identity;
   bool finite = false;
-  Eigen::Vector3d point = TriangulateLinear(identity.ToMatrix3x4(), x_left, rig.right_from_left.ToMatrix3x4(),
-                                            x_right, &finite);
+  Eigen::Vector3d point =
+      TriangulateLinear(identity.ToMatrix3x4(), x_left, rig.right_from_left.ToMatrix3x4(), x_right, &finite);
   if (!finite) {
     out.reject_reason = "at infinity";
     return out;
   }
-  point = RefineTriangulation(identity, x_left, rig.left.fx, rig.right_from_left, x_right, rig.right.fx, point,
-                              options.refine_iterations);
+  point = RefineTriangulation(identity, x_left, rig.left.fx, rig.right_from_left, x_right, rig.right.fx,
+                              point, options.refine_iterations);
   const Eigen::Vector3d in_right = rig.right_from_left * point;
   out.point_in_left = point;
   out.depth_m = point.z();

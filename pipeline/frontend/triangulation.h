@@ -4,9 +4,8 @@
 // small reprojection error).
 #pragma once
 
-#include <string>
-
 #include <Eigen/Core>
+#include <string>
 
 #include "pipeline/core/geometry.h"
 #include "pipeline/frontend/map.h"
@@ -48,6 +47,7 @@ struct StereoTriangulation {
 
 // Triangulates measured (distorted) pixels of the left and right image of the rig.
 StereoTriangulation TriangulateStereo(const StereoRig& rig, const Eigen::Vector2d& pixel_left,
-                                      const Eigen::Vector2d& pixel_right, const TriangulationOptions& options);
+                                      const Eigen::Vector2d& pixel_right,
+                                      const TriangulationOptions& options);
 
 }  // namespace vismap::frontend

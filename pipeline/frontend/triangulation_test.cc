@@ -1,8 +1,8 @@
 #include "pipeline/frontend/triangulation.h"
 
-#include <random>
-
 #include <gtest/gtest.h>
+
+#include <random>
 
 #include "pipeline/frontend/test_scene.h"
 
@@ -66,9 +66,11 @@ TEST(Triangulation, RefinementReducesReprojectionError) {
   const Eigen::Vector2d xl = rig.left.PixelToNormalized(l), xr = rig.right.PixelToNormalized(r);
   const Eigen::Vector3d linear =
       TriangulateLinear(identity.ToMatrix3x4(), xl, rig.right_from_left.ToMatrix3x4(), xr, &ok);
-  const Eigen::Vector3d refined = RefineTriangulation(identity, xl, 500.0, rig.right_from_left, xr, 500.0, linear, 10);
+  const Eigen::Vector3d refined =
+      RefineTriangulation(identity, xl, 500.0, rig.right_from_left, xr, 500.0, linear, 10);
   auto cost = [&](const Eigen::Vector3d& x) {
-    return (rig.left.Project(x) - l).squaredNorm() + (rig.right.Project(rig.right_from_left * x) - r).squaredNorm();
+    return (rig.left.Project(x) - l).squaredNorm() +
+           (rig.right.Project(rig.right_from_left * x) - r).squaredNorm();
   };
   EXPECT_LE(cost(refined), cost(linear) + 1e-12);
   EXPECT_NEAR(cost(refined), 0.5 * 1.5 * 1.5, 1e-3);  // the error shared equally by both views
@@ -84,7 +86,9 @@ TEST(Triangulation, RejectsFarBehindAndMismatched) {
   EXPECT_FALSE(TriangulateStereo(rig, c, c + Eigen::Vector2d(5.0, 0.0), options).ok);
   // 100 m away: beyond max_depth_m (parallax 0.07 deg is also below the limit).
   const Eigen::Vector3d far(1.0, 0.0, 100.0);
-  EXPECT_FALSE(TriangulateStereo(rig, rig.left.Project(far), rig.right.Project(rig.right_from_left * far), options).ok);
+  EXPECT_FALSE(
+      TriangulateStereo(rig, rig.left.Project(far), rig.right.Project(rig.right_from_left * far), options)
+          .ok);
   // Vertical mismatch of 6 px: the rays do not meet, the reprojection check fails.
   const Eigen::Vector3d p(0.0, 0.0, 4.0);
   const StereoTriangulation bad = TriangulateStereo(

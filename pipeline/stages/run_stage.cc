@@ -40,7 +40,8 @@ Json RunPipeline(const RunInputs& in) {
     features.features = variant.features;
     features.segment = in.segment;
     features.force = in.force;
-    const stages::FeaturesStageSummary extracted = RunFeaturesStage(in.dataset_descriptor, in.out_dir, features);
+    const stages::FeaturesStageSummary extracted =
+        RunFeaturesStage(in.dataset_descriptor, in.out_dir, features);
     stages["features"] = extracted.skipped ? "skipped (manifest matches)" : "done";
 
     TrackStageInputs track;

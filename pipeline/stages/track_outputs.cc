@@ -31,7 +31,8 @@ bool HasPose(const FrameResult& r) {
 
 void PutPose(ByteWriter* w, const Rigid3d& pose) {
   const Eigen::Quaterniond& q = pose.rotation;
-  for (double v : {q.x(), q.y(), q.z(), q.w(), pose.translation.x(), pose.translation.y(), pose.translation.z()}) {
+  for (double v :
+       {q.x(), q.y(), q.z(), q.w(), pose.translation.x(), pose.translation.y(), pose.translation.z()}) {
     w->Put<double>(v);
   }
 }
@@ -83,7 +84,8 @@ std::string TumOfFrames(const frontend::Tracker& tracker, PoseVersion version, b
   Trajectory t;
   for (const FrameResult& r : tracker.results()) {
     if (!HasPose(r) || (keyframes_only && !r.keyframe)) continue;
-    const Rigid3d pose = version == PoseVersion::kAnchored ? tracker.AnchoredPose(r) : r.tracked_world_from_left;
+    const Rigid3d pose =
+        version == PoseVersion::kAnchored ? tracker.AnchoredPose(r) : r.tracked_world_from_left;
     t.samples.push_back(Sample(r.timestamp, pose));
   }
   return FormatTum(t);
@@ -95,10 +97,11 @@ std::string FramesCsv(const std::vector<FrameResult>& results) {
          "predict_s,associate_s,refine_s,map_building_s,local_ba_s,note\n";
   char line[512];
   for (const FrameResult& r : results) {
-    std::snprintf(line, sizeof(line), "%d,%.6f,%s,%s,%d,%d,%d,%d,%.3f,%d,%d,%.6f,%.6f,%.6f,%.6f,%.6f,", r.index,
-                  r.timestamp, frontend::FrameStatusName(r.status), frontend::TrackingQualityName(r.quality),
-                  r.keyframe ? 1 : 0, r.attempted, r.found, r.inliers, r.sigma_px, r.new_points, r.reobserved,
-                  r.time.predict, r.time.associate, r.time.refine, r.time.map_building, r.time.local_ba);
+    std::snprintf(line, sizeof(line), "%d,%.6f,%s,%s,%d,%d,%d,%d,%.3f,%d,%d,%.6f,%.6f,%.6f,%.6f,%.6f,",
+                  r.index, r.timestamp, frontend::FrameStatusName(r.status),
+                  frontend::TrackingQualityName(r.quality), r.keyframe ? 1 : 0, r.attempted, r.found,
+                  r.inliers, r.sigma_px, r.new_points, r.reobserved, r.time.predict, r.time.associate,
+                  r.time.refine, r.time.map_building, r.time.local_ba);
     std::string note = r.note;
     for (char& c : note) c = (c == ',' || c == '\n') ? ';' : c;
     out << line << note << "\n";
@@ -108,14 +111,16 @@ std::string FramesCsv(const std::vector<FrameResult>& results) {
 
 std::string LocalBaCsv(const std::vector<frontend::LocalBaSummary>& summaries) {
   std::ostringstream out;
-  out << "run,success,free_keyframes,fixed_keyframes,points,observations,iterations,initial_rms_px,final_rms_px,"
+  out << "run,success,free_keyframes,fixed_keyframes,points,observations,iterations,initial_rms_px,final_rms_"
+         "px,"
          "sigma_px,tukey_k_px,observations_removed,points_removed,seconds\n";
   char line[256];
   for (size_t i = 0; i < summaries.size(); ++i) {
     const frontend::LocalBaSummary& s = summaries[i];
-    std::snprintf(line, sizeof(line), "%zu,%d,%d,%d,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%d,%d,%.6f\n", i, s.success ? 1 : 0,
-                  s.free_keyframes, s.fixed_keyframes, s.points, s.observations, s.iterations, s.initial_rms_px,
-                  s.final_rms_px, s.sigma_px, s.tukey_k_px, s.observations_removed, s.points_removed, s.seconds);
+    std::snprintf(line, sizeof(line), "%zu,%d,%d,%d,%d,%d,%d,%.4f,%.4f,%.4f,%.4f,%d,%d,%.6f\n", i,
+                  s.success ? 1 : 0, s.free_keyframes, s.fixed_keyframes, s.points, s.observations,
+                  s.iterations, s.initial_rms_px, s.final_rms_px, s.sigma_px, s.tukey_k_px,
+                  s.observations_removed, s.points_removed, s.seconds);
     out << line;
   }
   return out.str();
@@ -124,12 +129,13 @@ std::string LocalBaCsv(const std::vector<frontend::LocalBaSummary>& summaries) {
 std::string MapPly(const frontend::Map& map) {
   std::ostringstream out;
   out << "ply\nformat ascii 1.0\ncomment vismap map points in the world frame (the first left camera)\n"
-      << "element vertex " << map.points().size() << "\nproperty float x\nproperty float y\nproperty float z\n"
+      << "element vertex " << map.points().size()
+      << "\nproperty float x\nproperty float y\nproperty float z\n"
       << "property int observations\nend_header\n";
   char line[128];
   for (const auto& [id, p] : map.points()) {
-    std::snprintf(line, sizeof(line), "%.6f %.6f %.6f %zu\n", p.position_in_world.x(), p.position_in_world.y(),
-                  p.position_in_world.z(), p.observations.size());
+    std::snprintf(line, sizeof(line), "%.6f %.6f %.6f %zu\n", p.position_in_world.x(),
+                  p.position_in_world.y(), p.position_in_world.z(), p.observations.size());
     out << line;
   }
   return out.str();

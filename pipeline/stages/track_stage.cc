@@ -62,7 +62,8 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   Manifest wanted_ba = wanted_kf;
   wanted_ba.stage = "local_ba";
   wanted_ba.format_version = kLocalBaVersion;
-  if (!in.force && ManifestMatches(out.keyframes_dir, wanted_kf) && ManifestMatches(out.local_ba_dir, wanted_ba)) {
+  if (!in.force && ManifestMatches(out.keyframes_dir, wanted_kf) &&
+      ManifestMatches(out.local_ba_dir, wanted_ba)) {
     out.skipped = true;
     out.counts = ReadManifest(out.local_ba_dir, "local_ba", kLocalBaVersion).ToJson()["counts"];
     LogInfo("track: up to date, skipped (" + out.local_ba_dir + ")");
@@ -71,7 +72,8 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
 
   if (std::filesystem::exists(out.local_ba_dir + "/manifest.json")) {
     LogWarning(in.force ? "track: --force, recomputing " + out.local_ba_dir
-                        : "track: " + out.local_ba_dir + " was made with another configuration or input; recomputing");
+                        : "track: " + out.local_ba_dir +
+                              " was made with another configuration or input; recomputing");
   }
   const std::unique_ptr<StereoDataset> dataset = OpenDataset(in.dataset_descriptor, in.segment);
   frontend::Tracker tracker(RigOf(dataset->calibration()), in.variant.track);
@@ -119,7 +121,8 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   Json lost = Json::array(), skipped = Json::array(), reinit = Json::array();
   for (const frontend::FrameResult& r : tracker.results()) {
     ++counts["frames"];
-    counts["tracked"] += r.status == frontend::FrameStatus::kTracked || r.status == frontend::FrameStatus::kInitialized;
+    counts["tracked"] +=
+        r.status == frontend::FrameStatus::kTracked || r.status == frontend::FrameStatus::kInitialized;
     if (r.status == frontend::FrameStatus::kLost) lost.push_back(r.index);
     if (r.status == frontend::FrameStatus::kSkipped) skipped.push_back(r.index);
     if (r.status == frontend::FrameStatus::kReinitialized) reinit.push_back(r.index);
@@ -131,10 +134,10 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   counts["map_points"] = static_cast<int64_t>(tracker.map().points().size());
   counts["observations"] = tracker.map().num_observations();
   counts["local_ba_runs"] = static_cast<int64_t>(tracker.local_ba_summaries().size());
-  std::map<std::string, double> timings = {{"load_images", totals.load_images}, {"corners", totals.corners},
-                                           {"predict", totals.predict},         {"associate", totals.associate},
-                                           {"refine", totals.refine},           {"map_building", totals.map_building},
-                                           {"local_ba", totals.local_ba}};
+  std::map<std::string, double> timings = {
+      {"load_images", totals.load_images}, {"corners", totals.corners}, {"predict", totals.predict},
+      {"associate", totals.associate},     {"refine", totals.refine},   {"map_building", totals.map_building},
+      {"local_ba", totals.local_ba}};
   Json extra;
   extra["lost_frames"] = lost;
   extra["skipped_frames"] = skipped;
@@ -148,8 +151,10 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
 
   {
     StagingDir staging(out.keyframes_dir);
-    AtomicWriteFile(staging.File("trajectory_frames.tum"), TumOfFrames(tracker, PoseVersion::kAsTracked, false));
-    AtomicWriteFile(staging.File("trajectory_keyframes.tum"), TumOfFrames(tracker, PoseVersion::kAsTracked, true));
+    AtomicWriteFile(staging.File("trajectory_frames.tum"),
+                    TumOfFrames(tracker, PoseVersion::kAsTracked, false));
+    AtomicWriteFile(staging.File("trajectory_keyframes.tum"),
+                    TumOfFrames(tracker, PoseVersion::kAsTracked, true));
     AtomicWriteFile(staging.File("frames.csv"), FramesCsv(tracker.results()));
     WriteKeyframesBinary(staging.File("keyframes.bin"), tracker);
     Manifest m = wanted_kf;
@@ -162,8 +167,10 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   }
   {
     StagingDir staging(out.local_ba_dir);
-    AtomicWriteFile(staging.File("trajectory_frames.tum"), TumOfFrames(tracker, PoseVersion::kAnchored, false));
-    AtomicWriteFile(staging.File("trajectory_keyframes.tum"), TumOfFrames(tracker, PoseVersion::kAnchored, true));
+    AtomicWriteFile(staging.File("trajectory_frames.tum"),
+                    TumOfFrames(tracker, PoseVersion::kAnchored, false));
+    AtomicWriteFile(staging.File("trajectory_keyframes.tum"),
+                    TumOfFrames(tracker, PoseVersion::kAnchored, true));
     AtomicWriteFile(staging.File("local_ba.csv"), LocalBaCsv(tracker.local_ba_summaries()));
     AtomicWriteFile(staging.File("map.ply"), MapPly(tracker.map()));
     WriteMapBinary(staging.File("map.bin"), tracker.map());
@@ -178,7 +185,8 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   }
   out.counts = Json(counts);
   LogInfo("track: " + std::to_string(n) + " frames, " + std::to_string(counts["keyframes"]) + " keyframes, " +
-          std::to_string(counts["map_points"]) + " map points, " + std::to_string(lost.size()) + " lost frames");
+          std::to_string(counts["map_points"]) + " map points, " + std::to_string(lost.size()) +
+          " lost frames");
   if (!lost.empty()) LogWarning("track: lost frames " + lost.dump());
   return out;
 }

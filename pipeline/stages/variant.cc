@@ -14,7 +14,8 @@ Variant LoadVariant(const std::string& path) {
   std::string comment;
   top.Read("comment", &comment);
   top.Object("features");  // checks it is an object and marks the key as known
-  v.features = features::FeatureOptions::FromJson(j.contains("features") ? j["features"] : Json::object(), path);
+  v.features =
+      features::FeatureOptions::FromJson(j.contains("features") ? j["features"] : Json::object(), path);
   std::string error;
   top.Object("track");  // checks it is an object and marks the key as known
   v.track.FromJson(j.contains("track") ? j["track"] : Json::object(), path);
