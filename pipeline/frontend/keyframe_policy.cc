@@ -56,7 +56,8 @@ bool KeyframePolicyOptions::Check(std::string* error) const {
     *error = "keyframe policy: max_hull_fraction must be in (0, 1]";
     return false;
   }
-  if (min_keypoints_outside < 0 || !(navigation_distance_m > 0.0) || !(min_exploration_distance_m >= 0.0)) {
+  if (min_keypoints_outside < 0 || !(navigation_distance_m > 0.0) || !(min_exploration_distance_m >= 0.0) ||
+      !(min_exploration_rotation_deg >= 0.0)) {
     *error =
         "keyframe policy: min_keypoints_outside >= 0, navigation_distance_m > 0, min_exploration_distance_m "
         ">= 0";
@@ -67,14 +68,14 @@ bool KeyframePolicyOptions::Check(std::string* error) const {
 
 KeyframeDecision DecideKeyframe(const std::vector<Eigen::Vector2d>& found_pixels,
                                 const std::vector<Eigen::Vector2d>& keypoints, int width, int height,
-                                double distance_m, const KeyframePolicyOptions& options) {
+                                double distance_m, double rotation_deg, const KeyframePolicyOptions& options) {
   KeyframeDecision d;
   const std::vector<Eigen::Vector2d> hull = ConvexHull(found_pixels);
   d.hull_fraction = PolygonArea(hull) / (static_cast<double>(width) * height);
   for (const Eigen::Vector2d& k : keypoints) d.keypoints_outside += !InsideConvexPolygon(hull, k);
   if (d.hull_fraction < options.max_hull_fraction && d.keypoints_outside >= options.min_keypoints_outside) {
     d.state = RobotState::kExploration;
-    d.add = distance_m >= options.min_exploration_distance_m;
+    d.add = distance_m >= options.min_exploration_distance_m || rotation_deg >= options.min_exploration_rotation_deg;
   } else {
     d.state = RobotState::kNavigation;
     d.add = distance_m >= options.navigation_distance_m;

@@ -24,6 +24,9 @@ struct KeyframePolicyOptions {
   // Exploration still needs this much motion, so a robot standing still in front of a
   // sparsely mapped view does not add a keyframe per frame (our addition; the thesis is silent).
   double min_exploration_distance_m = 0.10;
+  // ... or this much rotation from that keyframe: a robot turning on the spot sweeps new
+  // space without moving (tight curves of the ICG preset).
+  double min_exploration_rotation_deg = 5.0;
   bool Check(std::string* error) const;
 };
 
@@ -37,9 +40,10 @@ struct KeyframeDecision {
 };
 
 // found_pixels: the map points found in the current image; keypoints: all its keypoints;
-// distance_m: from the current camera centre to the nearest keyframe's.
+// distance_m: from the current camera centre to the nearest keyframe's; rotation_deg: the
+// rotation between the current camera and that keyframe.
 KeyframeDecision DecideKeyframe(const std::vector<Eigen::Vector2d>& found_pixels,
                                 const std::vector<Eigen::Vector2d>& keypoints, int width, int height,
-                                double distance_m, const KeyframePolicyOptions& options);
+                                double distance_m, double rotation_deg, const KeyframePolicyOptions& options);
 
 }  // namespace vismap::frontend

@@ -50,21 +50,23 @@ TEST(KeyframePolicy, ExploresWhenFoundPointsCoverLittleAndKeypointsLieOutside) {
   const KeyframePolicyOptions o;
   const std::vector<Eigen::Vector2d> keypoints = Grid(0, 0, 639, 479, 20);  // 400 over the image
   // Found points cover the left third (38 %, like Fig. 5.3): exploration, keyframe.
-  const KeyframeDecision explore = DecideKeyframe(Grid(0, 0, 245, 479, 5), keypoints, 640, 480, 0.15, o);
+  const KeyframeDecision explore = DecideKeyframe(Grid(0, 0, 245, 479, 5), keypoints, 640, 480, 0.15, 0.0, o);
   EXPECT_EQ(explore.state, RobotState::kExploration);
   EXPECT_TRUE(explore.add);
   EXPECT_NEAR(explore.hull_fraction, 246.0 * 480.0 / (640.0 * 480.0), 0.01);
   EXPECT_GT(explore.keypoints_outside, 200);
-  // Same view, but the robot has hardly moved since the nearest keyframe.
-  EXPECT_FALSE(DecideKeyframe(Grid(0, 0, 245, 479, 5), keypoints, 640, 480, 0.02, o).add);
+  // Same view, but the robot has hardly moved since the nearest keyframe ...
+  EXPECT_FALSE(DecideKeyframe(Grid(0, 0, 245, 479, 5), keypoints, 640, 480, 0.02, 1.0, o).add);
+  // ... unless it turned on the spot.
+  EXPECT_TRUE(DecideKeyframe(Grid(0, 0, 245, 479, 5), keypoints, 640, 480, 0.02, 6.0, o).add);
   // Found points cover most of the image: navigation, a keyframe only after 0.40 m.
-  const KeyframeDecision nav = DecideKeyframe(Grid(20, 20, 620, 460, 5), keypoints, 640, 480, 0.3, o);
+  const KeyframeDecision nav = DecideKeyframe(Grid(20, 20, 620, 460, 5), keypoints, 640, 480, 0.3, 0.0, o);
   EXPECT_EQ(nav.state, RobotState::kNavigation);
   EXPECT_FALSE(nav.add);
-  EXPECT_TRUE(DecideKeyframe(Grid(20, 20, 620, 460, 5), keypoints, 640, 480, 0.41, o).add);
+  EXPECT_TRUE(DecideKeyframe(Grid(20, 20, 620, 460, 5), keypoints, 640, 480, 0.41, 0.0, o).add);
   // Small hull but too few keypoints outside (a blank wall): navigation.
   const std::vector<Eigen::Vector2d> few = Grid(0, 0, 200, 200, 9);
-  EXPECT_EQ(DecideKeyframe(Grid(0, 0, 245, 479, 5), few, 640, 480, 0.2, o).state, RobotState::kNavigation);
+  EXPECT_EQ(DecideKeyframe(Grid(0, 0, 245, 479, 5), few, 640, 480, 0.2, 0.0, o).state, RobotState::kNavigation);
 }
 
 }  // namespace

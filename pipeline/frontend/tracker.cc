@@ -50,12 +50,18 @@ const std::vector<MapPointId>& Tracker::TrackingSet() {
   return tracking_set_;
 }
 
-double Tracker::DistanceToNearestKeyframe(const Rigid3d& world_from_left) const {
-  double best = std::numeric_limits<double>::infinity();
+void Tracker::NearestKeyframe(const Rigid3d& world_from_left, double* distance_m, double* rotation_deg) const {
+  *distance_m = std::numeric_limits<double>::infinity();
+  *rotation_deg = 0.0;
   for (const auto& [id, kf] : map_.keyframes()) {
-    best = std::min(best, (kf.world_from_left.translation - world_from_left.translation).norm());
+    const double d = (kf.world_from_left.translation - world_from_left.translation).norm();
+    if (d < *distance_m) {
+      *distance_m = d;
+      *rotation_deg =
+          RotationAngle((kf.world_from_left.rotation.inverse() * world_from_left.rotation).toRotationMatrix()) *
+          180.0 / M_PI;
+    }
   }
-  return best;
 }
 
 bool Tracker::StartMap(const StereoFrame& frame, const Rigid3d& world_from_left, FrameResult* result) {
@@ -310,9 +316,11 @@ const FrameResult& Tracker::ProcessFrame(const StereoFrame& frame) {
 
   std::vector<Eigen::Vector2d> found;
   for (const Association& a : inliers) found.push_back(a.pixel);
+  double distance = 0.0, rotation = 0.0;
+  NearestKeyframe(result.world_from_left, &distance, &rotation);
   const KeyframeDecision decision =
       DecideKeyframe(found, CornerPixels(frame.corners[0]), map_.rig().left.width, map_.rig().left.height,
-                     DistanceToNearestKeyframe(result.world_from_left), options_.keyframes);
+                     distance, rotation, options_.keyframes);
   if (decision.add) AddKeyframe(frame, inliers, &result);
   return Finish(result);
 }

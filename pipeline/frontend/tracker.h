@@ -79,7 +79,8 @@ class Tracker {
   void AddKeyframe(const StereoFrame& frame, const std::vector<struct Association>& inliers,
                    FrameResult* result);
   const std::vector<MapPointId>& TrackingSet();
-  double DistanceToNearestKeyframe(const Rigid3d& world_from_left) const;
+  // Distance to the nearest keyframe's centre and the rotation [deg] to that keyframe.
+  void NearestKeyframe(const Rigid3d& world_from_left, double* distance_m, double* rotation_deg) const;
   const FrameResult& Finish(FrameResult result);
 
   TrackerOptions options_;

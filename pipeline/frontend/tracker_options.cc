@@ -81,6 +81,7 @@ void Visit(V& v, TrackerOptions& o) {
     m("min_keypoints_outside", &o.keyframes.min_keypoints_outside);
     m("navigation_distance_m", &o.keyframes.navigation_distance_m);
     m("min_exploration_distance_m", &o.keyframes.min_exploration_distance_m);
+    m("min_exploration_rotation_deg", &o.keyframes.min_exploration_rotation_deg);
   });
   v.Object("map_points", [&](auto& m) {
     m.Choice("source", {"surf", "corners"}, &o.map_points.source);
