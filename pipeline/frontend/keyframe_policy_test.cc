@@ -1,10 +1,10 @@
 #include "pipeline/frontend/keyframe_policy.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <random>
-
-#include <gtest/gtest.h>
 
 namespace vismap::frontend {
 namespace {
@@ -27,7 +27,8 @@ TEST(KeyframePolicy, HullOfRegularPolygonAmongInteriorPoints) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const int n = 37;
   std::vector<Eigen::Vector2d> pts;
-  for (int i = 0; i < n; ++i) pts.emplace_back(100.0 * std::cos(2 * M_PI * i / n), 100.0 * std::sin(2 * M_PI * i / n));
+  for (int i = 0; i < n; ++i)
+    pts.emplace_back(100.0 * std::cos(2 * M_PI * i / n), 100.0 * std::sin(2 * M_PI * i / n));
   while (pts.size() < 2000 + n) {
     const Eigen::Vector2d p(u(rng), u(rng));
     if (p.norm() < 0.98) pts.push_back(100.0 * p);  // inside the polygon's inscribed circle
@@ -49,21 +50,23 @@ TEST(KeyframePolicy, ExploresWhenFoundPointsCoverLittleAndKeypointsLieOutside) {
   const KeyframePolicyOptions o;
   const std::vector<Eigen::Vector2d> keypoints = Grid(0, 0, 639, 479, 20);  // 400 over the image
   // Found points cover the left third (38 %, like Fig. 5.3): exploration, keyframe.
-  const KeyframeDecision explore = DecideKeyframe(Grid(0, 0, 245, 479, 5), keypoints, 640, 480, 0.15, o);
+  const KeyframeDecision explore = DecideKeyframe(Grid(0, 0, 245, 479, 5), keypoints, 640, 480, 0.15, 0.0, o);
   EXPECT_EQ(explore.state, RobotState::kExploration);
   EXPECT_TRUE(explore.add);
   EXPECT_NEAR(explore.hull_fraction, 246.0 * 480.0 / (640.0 * 480.0), 0.01);
   EXPECT_GT(explore.keypoints_outside, 200);
-  // Same view, but the robot has hardly moved since the nearest keyframe.
-  EXPECT_FALSE(DecideKeyframe(Grid(0, 0, 245, 479, 5), keypoints, 640, 480, 0.02, o).add);
+  // Same view, but the robot has hardly moved since the nearest keyframe ...
+  EXPECT_FALSE(DecideKeyframe(Grid(0, 0, 245, 479, 5), keypoints, 640, 480, 0.02, 1.0, o).add);
+  // ... unless it turned on the spot.
+  EXPECT_TRUE(DecideKeyframe(Grid(0, 0, 245, 479, 5), keypoints, 640, 480, 0.02, 6.0, o).add);
   // Found points cover most of the image: navigation, a keyframe only after 0.40 m.
-  const KeyframeDecision nav = DecideKeyframe(Grid(20, 20, 620, 460, 5), keypoints, 640, 480, 0.3, o);
+  const KeyframeDecision nav = DecideKeyframe(Grid(20, 20, 620, 460, 5), keypoints, 640, 480, 0.3, 0.0, o);
   EXPECT_EQ(nav.state, RobotState::kNavigation);
   EXPECT_FALSE(nav.add);
-  EXPECT_TRUE(DecideKeyframe(Grid(20, 20, 620, 460, 5), keypoints, 640, 480, 0.41, o).add);
+  EXPECT_TRUE(DecideKeyframe(Grid(20, 20, 620, 460, 5), keypoints, 640, 480, 0.41, 0.0, o).add);
   // Small hull but too few keypoints outside (a blank wall): navigation.
   const std::vector<Eigen::Vector2d> few = Grid(0, 0, 200, 200, 9);
-  EXPECT_EQ(DecideKeyframe(Grid(0, 0, 245, 479, 5), few, 640, 480, 0.2, o).state, RobotState::kNavigation);
+  EXPECT_EQ(DecideKeyframe(Grid(0, 0, 245, 479, 5), few, 640, 480, 0.2, 0.0, o).state, RobotState::kNavigation);
 }
 
 }  // namespace

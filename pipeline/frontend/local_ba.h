@@ -26,7 +26,7 @@ namespace vismap::frontend {
 
 struct LocalBaOptions {
   int window_keyframes = 10;  // n of §5.3
-  int max_iterations = 15;    // Levenberg-Marquardt iterations per robust round
+  int max_iterations = 5;     // Levenberg-Marquardt iterations per robust round
   // Rounds of (sigma from Eq. 3.27 -> Tukey scale -> solve); the second round uses the sigma
   // of the refined residuals.
   int robust_rounds = 2;
@@ -54,7 +54,7 @@ struct LocalBaSummary {
   int iterations = 0;
   double initial_rms_px = 0.0;  // inlier RMS before and after (residuals <= final k)
   double final_rms_px = 0.0;
-  double sigma_px = 0.0;        // the last robust round's sigma
+  double sigma_px = 0.0;  // the last robust round's sigma
   double tukey_k_px = 0.0;
   int observations_removed = 0;
   int points_removed = 0;

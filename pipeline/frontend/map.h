@@ -5,13 +5,12 @@
 // is deterministic.
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <map>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "pipeline/core/camera.h"
 #include "pipeline/core/geometry.h"
@@ -92,6 +91,8 @@ class Map {
   // Removes the observation of `point` in (keyframe, camera); false if there was none.
   bool RemoveObservation(MapPointId point, KeyframeId keyframe, CameraSide camera);
   void RemovePoint(MapPointId point);
+  // Removes a keyframe that no map point observes (VISMAP_CHECK otherwise).
+  void RemoveKeyframe(KeyframeId keyframe);
 
   bool HasKeyframe(KeyframeId id) const { return keyframes_.count(id) > 0; }
   bool HasPoint(MapPointId id) const { return points_.count(id) > 0; }

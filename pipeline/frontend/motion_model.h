@@ -5,9 +5,8 @@
 // v_t = decay * v_{t-1} + (1 - decay) * v_measured (decay = 0.5 in the thesis).
 #pragma once
 
-#include <string>
-
 #include <Eigen/Core>
+#include <string>
 
 #include "pipeline/core/geometry.h"
 
@@ -32,6 +31,8 @@ class DecayingVelocityModel {
   // Feeds the corrected pose of the frame at `timestamp`. A timestamp not after the previous
   // one updates the pose but not the velocity, and returns false (out-of-order input).
   bool Update(double timestamp, const Rigid3d& world_from_cam);
+  // Replaces the last pose (e.g. by its bundle-adjusted value) without touching the velocity.
+  void ReplaceLastPose(const Rigid3d& world_from_cam) { last_world_from_cam_ = world_from_cam; }
   // The predicted pose at `timestamp` (the last pose when nothing was fed yet).
   Rigid3d Predict(double timestamp) const;
 

@@ -1,0 +1,32 @@
+#include "pipeline/stages/variant.h"
+
+#include "pipeline/core/errors.h"
+
+namespace vismap {
+
+Variant LoadVariant(const std::string& path) {
+  const Json j = ReadJsonFile(path);
+  if (!j.is_object()) ThrowInputError(path, 0, "a variant file must hold a JSON object");
+  Variant v;
+  v.source = path;
+  JsonFields top(j, path);
+  top.Read("name", &v.name);
+  std::string comment;
+  top.Read("comment", &comment);
+  top.Object("features");  // checks it is an object and marks the key as known
+  v.features =
+      features::FeatureOptions::FromJson(j.contains("features") ? j["features"] : Json::object(), path);
+  std::string error;
+  top.Object("track");  // checks it is an object and marks the key as known
+  v.track.FromJson(j.contains("track") ? j["track"] : Json::object(), path);
+  v.eval_given = j.contains("eval");
+  if (v.eval_given) {
+    top.Object("eval");
+    v.eval.FromJson(j["eval"], path);
+    if (!v.eval.Check(&error)) ThrowInputError(path, 0, "eval: " + error);
+  }
+  top.Finish();
+  return v;
+}
+
+}  // namespace vismap

@@ -1,0 +1,14 @@
+# Integration tests of the front-end: the KITTI slice end to end (track -> eval), determinism,
+# robustness to dropped, black and out-of-order frames, and the tiny synthetic preset end to end.
+vismap_add_test(frontend_integration_test
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/frontend_kitti_test.cc ${CMAKE_CURRENT_LIST_DIR}/frontend_robustness_test.cc
+          ${CMAKE_CURRENT_LIST_DIR}/frontend_synth_test.cc
+  DEPS vismap_stages TIMEOUT 300)
+
+vismap_add_benchmark(frontend_benchmark
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/frontend_benchmark.cc
+  DEPS vismap_stages)
+
+vismap_add_test(frontend_variants_test
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/frontend_variants_test.cc
+  DEPS vismap_stages TIMEOUT 60)
