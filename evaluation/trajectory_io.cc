@@ -50,6 +50,14 @@ static void UnwrapHeadings(std::vector<PoseSample>* samples) {
   }
 }
 
+// A quaternion read from row i; InputError with file:line unless it is of unit length (to 1e-3).
+static Eigen::Quaterniond UnitQuaternion(const TextTable& table, size_t i, double w, double x, double y, double z) {
+  const Eigen::Quaterniond q(w, x, y, z);
+  if (std::abs(q.norm() - 1.0) > 1e-3)
+    ThrowInputError(table.source, table.line_numbers[i], "quaternion is not of unit length");
+  return q.normalized();
+}
+
 static Trajectory ReadTum(const std::string& path) {
   TextTableOptions o;
   o.columns = {8};
@@ -62,10 +70,7 @@ static Trajectory ReadTum(const std::string& path) {
     PoseSample s;
     s.t = r[0];
     s.position = {r[1], r[2], r[3]};
-    const Eigen::Quaterniond q(r[7], r[4], r[5], r[6]);
-    if (std::abs(q.norm() - 1.0) > 1e-3)
-      ThrowInputError(path, table.line_numbers[i], "quaternion is not of unit length");
-    s.rotation = q.normalized();
+    s.rotation = UnitQuaternion(table, i, r[7], r[4], r[5], r[6]);
     traj.samples.push_back(s);
     times.push_back(s.t);
   }
@@ -145,9 +150,7 @@ static Trajectory ReadEuroc(const std::string& path) {
     PoseSample s;
     s.t = r[0] * 1e-9;  // nanoseconds
     s.position = {r[1], r[2], r[3]};
-    const Eigen::Quaterniond q(r[4], r[5], r[6], r[7]);
-    if (std::abs(q.norm() - 1.0) > 1e-3) ThrowInputError(path, table.line_numbers[i], "quaternion is not of unit length");
-    s.rotation = q.normalized();
+    s.rotation = UnitQuaternion(table, i, r[4], r[5], r[6], r[7]);
     traj.samples.push_back(s);
     times.push_back(r[0]);
   }

@@ -4,6 +4,8 @@
 #include <numeric>
 #include <utility>
 
+#include "pipeline/features/descriptor_distance.h"
+
 namespace vismap::features {
 namespace {
 
@@ -15,19 +17,6 @@ uint32_t NextRandom(uint32_t* state) {
   x ^= x << 5;
   *state = x;
   return x;
-}
-
-float SquaredDistance(const float* a, const float* b, int dims) {
-  float acc[8] = {0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f};
-  int k = 0;
-  for (; k + 8 <= dims; k += 8)
-    for (int j = 0; j < 8; ++j) {
-      const float d = a[k + j] - b[k + j];
-      acc[j] += d * d;
-    }
-  float sum = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
-  for (; k < dims; ++k) sum += (a[k] - b[k]) * (a[k] - b[k]);
-  return sum;
 }
 
 constexpr int kSampleForMean = 100;  // FLANN's SAMPLE_MEAN
@@ -139,7 +128,7 @@ void KdForest::Knn(const float* query, int k, int checks, std::vector<KdForestNe
       if ((*stamp)[row] == current) continue;
       (*stamp)[row] = current;
       ++compared;
-      const float d = SquaredDistance(query, data_.ptr<float>(row), dims);
+      const float d = SquaredL2(query, data_.ptr<float>(row), dims);
       if (d >= worst()) continue;
       KdForestNeighbor n{row, d};
       auto it = std::upper_bound(out->begin(), out->end(), n, [](const KdForestNeighbor& a, const KdForestNeighbor& b) {

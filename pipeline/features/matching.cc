@@ -6,29 +6,13 @@
 #include <flann/flann.hpp>
 
 #include "pipeline/core/errors.h"
+#include "pipeline/features/descriptor_distance.h"
 #include "pipeline/features/kd_forest.h"
 
 namespace vismap::features {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
-
-// Eight independent partial sums so the compiler can vectorize without -ffast-math.
-float SquaredL2(const float* a, const float* b, int dims) {
-  float acc[8] = {0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f};
-  int k = 0;
-  for (; k + 8 <= dims; k += 8)
-    for (int j = 0; j < 8; ++j) {
-      const float d = a[k + j] - b[k + j];
-      acc[j] += d * d;
-    }
-  float sum = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
-  for (; k < dims; ++k) {
-    const float d = a[k] - b[k];
-    sum += d * d;
-  }
-  return sum;
-}
 
 void CheckDescriptors(const cv::Mat& d, const char* what) {
   if (d.empty()) return;

@@ -64,6 +64,19 @@ void Tracker::NearestKeyframe(const Rigid3d& world_from_left, double* distance_m
   }
 }
 
+// Keeps the keyframe's keypoints (both images) and left descriptors for re-observation.
+void Tracker::StoreKeyframeFeatures(KeyframeId id, const KeyframeFeatures& features) {
+  Keyframe& stored = map_.mutable_keyframe(id);
+  stored.features[0].keypoints = features.pixels[0];
+  stored.features[1].keypoints = features.pixels[1];
+  if (!features.descriptors[0].empty()) {
+    stored.features[0].descriptor_size = features.descriptors[0].cols;
+    stored.features[0].descriptors.assign(
+        features.descriptors[0].ptr<float>(0),
+        features.descriptors[0].ptr<float>(0) + features.descriptors[0].total());
+  }
+}
+
 bool Tracker::StartMap(const StereoFrame& frame, const Rigid3d& world_from_left, FrameResult* result) {
   const Stopwatch watch;
   Keyframe kf;
@@ -94,15 +107,7 @@ bool Tracker::StartMap(const StereoFrame& frame, const Rigid3d& world_from_left,
     result->note = "too few stereo points to start a map (" + std::to_string(created.created) + ")";
     return false;
   }
-  Keyframe& stored = map_.mutable_keyframe(id);
-  stored.features[0].keypoints = features.pixels[0];
-  stored.features[1].keypoints = features.pixels[1];
-  if (!features.descriptors[0].empty()) {
-    stored.features[0].descriptor_size = features.descriptors[0].cols;
-    stored.features[0].descriptors.assign(
-        features.descriptors[0].ptr<float>(0),
-        features.descriptors[0].ptr<float>(0) + features.descriptors[0].total());
-  }
+  StoreKeyframeFeatures(id, features);
   anchors_.insert(id);
   tracking_set_valid_ = false;
   result->keyframe = true;
@@ -223,15 +228,7 @@ void Tracker::AddKeyframe(const StereoFrame& frame, const std::vector<Associatio
              std::to_string(reobserved.median_surf_px) + " px), " + std::to_string(reobserved.patch_matches) +
              " by patches (median " + std::to_string(reobserved.median_patch_px) + " px)" +
              (reobserved.patches_used ? "" : ", patches rejected"));
-  Keyframe& stored = map_.mutable_keyframe(id);
-  stored.features[0].keypoints = features.pixels[0];
-  stored.features[1].keypoints = features.pixels[1];
-  if (!features.descriptors[0].empty()) {
-    stored.features[0].descriptor_size = features.descriptors[0].cols;
-    stored.features[0].descriptors.assign(
-        features.descriptors[0].ptr<float>(0),
-        features.descriptors[0].ptr<float>(0) + features.descriptors[0].total());
-  }
+  StoreKeyframeFeatures(id, features);
   tracking_set_valid_ = false;
   result->keyframe = true;
   result->new_points = created.created;

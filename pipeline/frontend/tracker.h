@@ -16,6 +16,7 @@
 
 #include "pipeline/frontend/frame.h"
 #include "pipeline/frontend/local_ba.h"
+#include "pipeline/frontend/map_builder.h"
 #include "pipeline/frontend/map.h"
 #include "pipeline/frontend/motion_model.h"
 #include "pipeline/frontend/small_blurry_image.h"
@@ -74,6 +75,7 @@ class Tracker {
 
  private:
   bool StartMap(const StereoFrame& frame, const Rigid3d& world_from_left, FrameResult* result);
+  void StoreKeyframeFeatures(KeyframeId id, const KeyframeFeatures& features);
   void Track(const StereoFrame& frame, const Rigid3d& world_from_predicted, FrameResult* result,
              std::vector<struct Association>* inliers);
   void AddKeyframe(const StereoFrame& frame, const std::vector<struct Association>& inliers,
