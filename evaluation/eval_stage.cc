@@ -178,15 +178,16 @@ Json RunEval(const std::string& est_path, const std::string& gt_path, const Eval
   for (const std::string& note : result.notes) LogVerbose("eval: " + note);
 
   Json metrics = MetricsJson(result, options, est_path, gt_path);
+  const Json effective = options.ToJson();
   StagingDir stage(out_dir);
   WriteJsonFile(stage.File("metrics.json"), metrics);
-  WriteJsonFile(stage.File("config.json"), options.ToJson());
+  WriteJsonFile(stage.File("config.json"), effective);
   AtomicWriteFile(stage.File("errors.csv"), ErrorsCsv(result));
   WriteTum(stage.File("aligned_estimate.tum"), result.aligned_estimate);
   Manifest manifest;
   manifest.stage = "eval";
   manifest.format_version = kEvalFormatVersion;
-  manifest.config_hash = HashHex(options.ToJson().dump());
+  manifest.config_hash = HashHex(effective.dump());
   manifest.input_hashes["estimate"] = HashFileHex(est_path);
   manifest.input_hashes["ground_truth"] = HashFileHex(gt_path);
   if (!options.relations_path.empty()) manifest.input_hashes["relations"] = HashFileHex(options.relations_path);

@@ -55,7 +55,9 @@ EvaluationResult Evaluate(const Trajectory& estimate_in, const Trajectory& gt, c
   if (estimate_in.empty()) throw InputError(estimate_in.source + ": estimate holds no poses");
   if (gt.empty()) throw InputError(gt.source + ": ground truth holds no poses");
 
-  Trajectory est = estimate_in;
+  // The estimate as evaluated: the input itself, or (with a plane fit) its projection.
+  Trajectory projected;
+  const Trajectory* evaluated = &estimate_in;
   if (!estimate_in.planar) {
     std::vector<Eigen::Vector3d> centres;
     Eigen::Vector3d up = Eigen::Vector3d::Zero();
@@ -66,13 +68,15 @@ EvaluationResult Evaluate(const Trajectory& estimate_in, const Trajectory& gt, c
     if (centres.size() >= 3) r.plane = FitPlane(centres, up);
     if (options.plane_fit) {
       if (!r.plane) throw InputError(estimate_in.source + ": plane fit needs at least 3 poses");
-      est = ProjectToPlane(estimate_in, *r.plane, options.est_forward_axis);
+      projected = ProjectToPlane(estimate_in, *r.plane, options.est_forward_axis);
+      evaluated = &projected;
       r.notes.push_back("estimate projected onto its fitted plane (normal oriented by the cameras' up axis)");
     }
   } else if (options.plane_fit) {
     r.notes.push_back("estimate is already planar: plane fit skipped");
   }
 
+  const Trajectory& est = *evaluated;
   const double overlap_begin = std::max(est.t_begin(), std::max(gt.t_begin(), options.association.t_start));
   const double overlap_end = std::min(est.t_end(), std::min(gt.t_end(), options.association.t_end));
   if (overlap_end < overlap_begin) {

@@ -42,6 +42,14 @@ static void CheckIncreasing(const TextTable& table, const std::vector<double>& t
   }
 }
 
+// The same check on a trajectory read row by row from `table` (sample i from row i).
+static void CheckIncreasing(const TextTable& table, const Trajectory& trajectory) {
+  std::vector<double> times;
+  times.reserve(trajectory.size());
+  for (const PoseSample& s : trajectory.samples) times.push_back(s.t);
+  CheckIncreasing(table, times);
+}
+
 // Unwraps a heading sequence so that consecutive values differ by less than π.
 static void UnwrapHeadings(std::vector<PoseSample>* samples) {
   for (size_t i = 1; i < samples->size(); ++i) {
@@ -64,7 +72,6 @@ static Trajectory ReadTum(const std::string& path) {
   const TextTable table = ReadTextTable(path, o);
   Trajectory traj;
   traj.source = path;
-  std::vector<double> times;
   for (size_t i = 0; i < table.rows.size(); ++i) {
     const auto& r = table.rows[i];
     PoseSample s;
@@ -72,9 +79,8 @@ static Trajectory ReadTum(const std::string& path) {
     s.position = {r[1], r[2], r[3]};
     s.rotation = UnitQuaternion(table, i, r[7], r[4], r[5], r[6]);
     traj.samples.push_back(s);
-    times.push_back(s.t);
   }
-  CheckIncreasing(table, times);
+  CheckIncreasing(table, traj);
   return traj;
 }
 
@@ -122,16 +128,14 @@ static Trajectory ReadRawseeds(const std::string& path) {
   Trajectory traj;
   traj.source = path;
   traj.planar = true;
-  std::vector<double> times;
   for (const auto& r : table.rows) {
     PoseSample s;
     s.t = r[0];
     s.position = {r[1], r[2], 0.0};
     s.heading = r[3];
     traj.samples.push_back(s);
-    times.push_back(s.t);
   }
-  CheckIncreasing(table, times);
+  CheckIncreasing(table, traj);
   UnwrapHeadings(&traj.samples);
   for (auto& s : traj.samples) s.rotation = HeadingRotation(s.heading);
   return traj;
@@ -144,7 +148,6 @@ static Trajectory ReadEuroc(const std::string& path) {
     ThrowInputError(path, table.line_numbers[0], "expected at least 8 columns (timestamp, p xyz, q wxyz)");
   Trajectory traj;
   traj.source = path;
-  std::vector<double> times;
   for (size_t i = 0; i < table.rows.size(); ++i) {
     const auto& r = table.rows[i];
     PoseSample s;
@@ -152,9 +155,8 @@ static Trajectory ReadEuroc(const std::string& path) {
     s.position = {r[1], r[2], r[3]};
     s.rotation = UnitQuaternion(table, i, r[4], r[5], r[6], r[7]);
     traj.samples.push_back(s);
-    times.push_back(r[0]);
   }
-  CheckIncreasing(table, times);
+  CheckIncreasing(table, traj);
   return traj;
 }
 
@@ -164,7 +166,6 @@ static Trajectory ReadGps(const std::string& path) {
   const TextTable table = ReadTextTable(path, o);
   Trajectory traj;
   traj.source = path;
-  std::vector<double> times;
   for (size_t i = 0; i < table.rows.size(); ++i) {
     const auto& r = table.rows[i];
     if (std::abs(r[1]) > 90.0 || std::abs(r[2]) > 180.0)
@@ -177,9 +178,8 @@ static Trajectory ReadGps(const std::string& path) {
     s.t = r[0];
     enu.Forward(r[1], r[2], r[3], s.position.x(), s.position.y(), s.position.z());
     traj.samples.push_back(s);
-    times.push_back(s.t);
   }
-  CheckIncreasing(table, times);
+  CheckIncreasing(table, traj);
   return traj;
 }
 
