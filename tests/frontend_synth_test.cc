@@ -2,6 +2,8 @@
 // synthetic preset, with SURF PTAM: the CI guard of the front-end's accuracy.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include "datasets/synth/synth.h"
 #include "pipeline/core/artifact.h"
 #include "pipeline/stages/run_stage.h"
@@ -29,6 +31,50 @@ TEST(FrontendSynth, TinyPresetEndToEnd) {
   // reach ~12 mm over 5 m) and the length within 1 % (5x the measured 0.19 %).
   EXPECT_LT(m["ate"]["mean"].get<double>(), 0.015);
   EXPECT_NEAR(m["length"]["ratio"].get<double>(), 1.0, 0.01);
+}
+
+// The first two corners of `tiny` at 5 Hz instead of 7.5: 0.83 rad/s is 9.5 degrees a frame
+// (110 px at f = 669, the icg preset's 8.8 at 7.5 Hz), more than the decaying velocity
+// follows where a turn starts and stops.
+// The coarse fallback (last pose / wider window) and the navigation rotation rule of the
+// SURF PTAM variant carry the run through; without them the same frames are lost.
+TEST(FrontendSynth, TightTurnsAtHalfRate) {
+  synth::SynthConfig config = synth::PresetConfig("tiny");
+  config.rate_hz = 5.0;
+  config.max_frames = 100;  // ~9.5 m, both corners of the first long side
+  const std::string data = testing::ScratchDir("frontend_turn_data");
+  const synth::SynthSummary written = synth::WriteSynthDataset(config, data);
+  const std::string variant_path = std::string(VISMAP_SOURCE_DIR) + "/pipeline/variants/surf_ptam.json";
+  Json variant = Json::parse(std::ifstream(variant_path));
+  ASSERT_GT(variant["track"]["patch_tracking"]["coarse_fallback_radius_px"].get<double>(), 0.0);
+  ASSERT_GT(variant["track"]["keyframes"]["navigation_rotation_deg"].get<double>(), 0.0);
+
+  RunInputs in;
+  in.dataset_descriptor = written.descriptor_path;
+  in.variant_path = variant_path;
+  in.out_dir = testing::ScratchDir("frontend_turn_run");
+  const Json m = RunPipeline(in);
+  const Manifest track = ReadManifest(in.out_dir + "/local_ba", "local_ba", 1);
+  EXPECT_EQ(track.counts.at("frames"), 100);
+  EXPECT_EQ(track.counts.at("reinitializations"), 0);
+  // Measured (seed 1): 1 lost frame (the first of the second corner), mean ATE 0.047 m, length
+  // 9.36 vs 9.55 m (ratio 0.980); without the two additions 12 lost frames, 2 re-initializations
+  // and 0.60 m. Bounds: 2 lost frames, 3x the mean ATE, twice the length error.
+  EXPECT_LE(track.counts.at("lost_frames"), 2);
+  EXPECT_LT(m["ate"]["mean"].get<double>(), 0.14);
+  EXPECT_NEAR(m["length"]["ratio"].get<double>(), 1.0, 0.04);
+
+  // The thesis's rules alone (no fallback, keyframes by distance in navigation).
+  variant["track"]["patch_tracking"]["coarse_fallback_radius_px"] = 0.0;
+  variant["track"]["keyframes"]["navigation_rotation_deg"] = 0.0;
+  const std::string plain_path = testing::ScratchDir("frontend_turn_variant") + "/plain.json";
+  std::ofstream(plain_path) << variant.dump(2);
+  in.variant_path = plain_path;
+  in.out_dir = testing::ScratchDir("frontend_turn_run_plain");
+  RunPipeline(in);
+  const Manifest plain = ReadManifest(in.out_dir + "/local_ba", "local_ba", 1);
+  EXPECT_GT(plain.counts.at("lost_frames") + plain.counts.at("reinitializations"),
+            track.counts.at("lost_frames") + track.counts.at("reinitializations"));
 }
 
 }  // namespace

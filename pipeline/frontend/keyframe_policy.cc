@@ -57,10 +57,10 @@ bool KeyframePolicyOptions::Check(std::string* error) const {
     return false;
   }
   if (min_keypoints_outside < 0 || !(navigation_distance_m > 0.0) || !(min_exploration_distance_m >= 0.0) ||
-      !(min_exploration_rotation_deg >= 0.0)) {
+      !(min_exploration_rotation_deg >= 0.0) || !(navigation_rotation_deg >= 0.0)) {
     *error =
         "keyframe policy: min_keypoints_outside >= 0, navigation_distance_m > 0, min_exploration_distance_m "
-        ">= 0";
+        ">= 0, navigation_rotation_deg >= 0";
     return false;
   }
   return true;
@@ -78,7 +78,8 @@ KeyframeDecision DecideKeyframe(const std::vector<Eigen::Vector2d>& found_pixels
     d.add = distance_m >= options.min_exploration_distance_m || rotation_deg >= options.min_exploration_rotation_deg;
   } else {
     d.state = RobotState::kNavigation;
-    d.add = distance_m >= options.navigation_distance_m;
+    d.add = distance_m >= options.navigation_distance_m ||
+            (options.navigation_rotation_deg > 0.0 && rotation_deg >= options.navigation_rotation_deg);
   }
   return d;
 }

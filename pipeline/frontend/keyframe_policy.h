@@ -27,6 +27,11 @@ struct KeyframePolicyOptions {
   // ... or this much rotation from that keyframe: a robot turning on the spot sweeps new
   // space without moving (tight curves of the ICG preset).
   double min_exploration_rotation_deg = 5.0;
+  // In navigation, a keyframe after this rotation too (0: the thesis's distance only). The
+  // distance rule never fires while the robot turns on the spot, and the found points of a
+  // sweeping view still span the image, so without it a tight 90-degree curve gets one
+  // keyframe and the tracked points leave the view (our addition).
+  double navigation_rotation_deg = 0.0;
   bool Check(std::string* error) const;
 };
 

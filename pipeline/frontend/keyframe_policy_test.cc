@@ -69,5 +69,22 @@ TEST(KeyframePolicy, ExploresWhenFoundPointsCoverLittleAndKeypointsLieOutside) {
   EXPECT_EQ(DecideKeyframe(Grid(0, 0, 245, 479, 5), few, 640, 480, 0.2, 0.0, o).state, RobotState::kNavigation);
 }
 
+TEST(KeyframePolicy, NavigationRotationRuleOnlyWhenSet) {
+  KeyframePolicyOptions o;
+  const std::vector<Eigen::Vector2d> keypoints = Grid(0, 0, 639, 479, 20);
+  const std::vector<Eigen::Vector2d> spread = Grid(20, 20, 620, 460, 5);  // navigation
+  // The thesis's rule: a turn of 40 degrees over 0.1 m adds nothing in navigation.
+  EXPECT_FALSE(DecideKeyframe(spread, keypoints, 640, 480, 0.1, 40.0, o).add);
+  o.navigation_rotation_deg = 15.0;
+  EXPECT_FALSE(DecideKeyframe(spread, keypoints, 640, 480, 0.1, 14.9, o).add);
+  const KeyframeDecision turned = DecideKeyframe(spread, keypoints, 640, 480, 0.1, 15.0, o);
+  EXPECT_EQ(turned.state, RobotState::kNavigation);
+  EXPECT_TRUE(turned.add);
+  std::string error;
+  o.navigation_rotation_deg = -1.0;
+  EXPECT_FALSE(o.Check(&error));
+  EXPECT_NE(error.find("navigation_rotation_deg"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace vismap::frontend

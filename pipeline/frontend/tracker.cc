@@ -116,6 +116,36 @@ bool Tracker::StartMap(const StereoFrame& frame, const Rigid3d& world_from_left,
   return true;
 }
 
+Tracker::CoarseHypothesis Tracker::CoarseBySurf(const features::SurfFeatures& surf, const PointGrid& grid,
+                                                const Rigid3d& prior_cam_from_world, double radius_px,
+                                                double border) {
+  const PinholeCamera& camera = map_.rig().left;
+  CoarseHypothesis h;
+  const std::vector<ProjectedPoint> projected =
+      ProjectPoints(map_, TrackingSet(), prior_cam_from_world, camera, border);
+  h.projected = static_cast<int>(projected.size());
+  std::vector<Association> matches = AssociateBySurf(map_, projected, surf, grid, radius_px,
+                                                     options_.reobservation.surf_max_distance,
+                                                     options_.reobservation.surf_ratio);
+  std::vector<Correspondence2d3d> correspondences;
+  for (const Association& a : matches) correspondences.push_back({map_.point(a.id).position_in_world, a.pixel});
+  // Descriptor matches over a wide window hold many outliers: RANSAC first, then only its
+  // inliers go to the robust refinement.
+  std::vector<bool> ransac_inlier;
+  CoarsePoseOptions coarse;
+  coarse.min_inliers = options_.quality.min_inliers_tracked;
+  h.cam_from_world = prior_cam_from_world;
+  if (!CoarsePoseRansac(camera, correspondences, coarse, &h.cam_from_world, &ransac_inlier)) {
+    h.cam_from_world = prior_cam_from_world;
+    return h;
+  }
+  for (size_t i = 0; i < matches.size(); ++i) {
+    if (ransac_inlier[i]) h.matches.push_back(matches[i]);
+  }
+  h.ok = true;
+  return h;
+}
+
 void Tracker::Track(const StereoFrame& frame, const Rigid3d& world_from_predicted, FrameResult* result,
                     std::vector<Association>* inliers) {
   const PinholeCamera& camera = map_.rig().left;
@@ -126,9 +156,9 @@ void Tracker::Track(const StereoFrame& frame, const Rigid3d& world_from_predicte
   bool refined = false;
   for (int pass = 0; pass < 2; ++pass) {
     Stopwatch watch;
-    const std::vector<ProjectedPoint> projected =
-        ProjectPoints(map_, TrackingSet(), cam_from_world, camera, border);
     std::vector<Association> matches;
+    Rigid3d candidate = cam_from_world;
+    int projected_count = 0;
     if (pass == 0 && options_.patches.coarse == "surf") {
       features::SurfFeatures surf;
       surf.descriptors = DescribeCorners(frame.image[0], frame.corners[0], options_.map_points.surf_scale);
@@ -138,9 +168,30 @@ void Tracker::Track(const StereoFrame& frame, const Rigid3d& world_from_predicte
         k.y = static_cast<float>(c.y());
         surf.keypoints.push_back(k);
       }
-      matches = AssociateBySurf(map_, projected, surf, grid, options_.patches.coarse_radius_px,
-                                options_.reobservation.surf_max_distance, options_.reobservation.surf_ratio);
+      CoarseHypothesis best = CoarseBySurf(surf, grid, cam_from_world, options_.patches.coarse_radius_px, border);
+      const int enough = options_.quality.min_inliers_good;
+      if (static_cast<int>(best.matches.size()) < enough && options_.patches.coarse_fallback_radius_px > 0) {
+        // The decaying velocity lags behind sudden changes of motion (a tight turn starting or
+        // ending): try "the motion stopped" and a wider window around the prediction.
+        const CoarseHypothesis held = CoarseBySurf(surf, grid, motion_.last_pose().Inverse(),
+                                                   options_.patches.coarse_radius_px, border);
+        const CoarseHypothesis wide = CoarseBySurf(surf, grid, cam_from_world,
+                                                   options_.patches.coarse_fallback_radius_px, border);
+        const int before = static_cast<int>(best.matches.size());
+        if (held.matches.size() > best.matches.size()) best = held;
+        if (wide.matches.size() > best.matches.size()) best = wide;
+        if (static_cast<int>(best.matches.size()) > before) {
+          result->note = "coarse fallback: " + std::to_string(before) + " -> " +
+                         std::to_string(best.matches.size()) + " inliers";
+        }
+      }
+      projected_count = best.projected;
+      matches = std::move(best.matches);
+      candidate = best.cam_from_world;
     } else {
+      const std::vector<ProjectedPoint> projected =
+          ProjectPoints(map_, TrackingSet(), cam_from_world, camera, border);
+      projected_count = static_cast<int>(projected.size());
       const double radius = pass == 0 ? options_.patches.coarse_radius_px : options_.patches.fine_radius_px;
       matches = AssociateByPatches(map_, projected, frame.image[0], corners, grid, radius,
                                    options_.patches.max_mean_zmssd);
@@ -150,39 +201,22 @@ void Tracker::Track(const StereoFrame& frame, const Rigid3d& world_from_predicte
     std::vector<Correspondence2d3d> correspondences;
     for (const Association& a : matches)
       correspondences.push_back({map_.point(a.id).position_in_world, a.pixel});
-    Rigid3d candidate = cam_from_world;
-    if (pass == 0 && options_.patches.coarse == "surf") {
-      // Descriptor matches over a wide window hold many outliers: RANSAC first, then only its
-      // inliers go to the robust refinement.
-      std::vector<bool> ransac_inlier;
-      CoarsePoseOptions coarse;
-      coarse.min_inliers = options_.quality.min_inliers_tracked;
-      if (CoarsePoseRansac(camera, correspondences, coarse, &candidate, &ransac_inlier)) {
-        std::vector<Correspondence2d3d> kept;
-        std::vector<Association> kept_matches;
-        for (size_t i = 0; i < matches.size(); ++i) {
-          if (!ransac_inlier[i]) continue;
-          kept.push_back(correspondences[i]);
-          kept_matches.push_back(matches[i]);
-        }
-        correspondences = std::move(kept);
-        matches = std::move(kept_matches);
-      } else {
-        correspondences.clear();
-        matches.clear();
-      }
-    }
     const PoseRefinementSummary summary = RefinePose(camera, correspondences, options_.pose, &candidate);
     result->time.refine += watch.Seconds();
     LogVerbose("frame " + std::to_string(frame.index) + " pass " + std::to_string(pass) + ": " +
-               std::to_string(projected.size()) + " projected, " + std::to_string(matches.size()) +
+               std::to_string(projected_count) + " projected, " + std::to_string(matches.size()) +
                " matched, " + std::to_string(summary.num_inliers) + " inliers, sigma " +
                std::to_string(summary.sigma_px) + (summary.success ? "" : " (failed)"));
-    // A failed pass keeps what an earlier pass found (the fine pass may fail on blur).
-    if (!summary.success) continue;
+    // A failed pass keeps what an earlier pass found (the fine pass may fail on blur). A coarse
+    // RANSAC pose whose refinement was rejected (sigma too high, e.g. SURF on a blurred turn)
+    // still seeds the fine search, whose own refinement then decides.
+    if (!summary.success) {
+      if (pass == 0 && options_.patches.coarse == "surf" && !matches.empty()) cam_from_world = candidate;
+      continue;
+    }
     refined = true;
     cam_from_world = candidate;
-    result->attempted = static_cast<int>(projected.size());
+    result->attempted = projected_count;
     result->found = static_cast<int>(matches.size());
     result->inliers = summary.num_inliers;
     result->sigma_px = summary.sigma_px;

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/features/surf.h"
+#include "pipeline/frontend/association.h"
 #include "pipeline/frontend/frame.h"
 #include "pipeline/frontend/local_ba.h"
 #include "pipeline/frontend/map_builder.h"
@@ -76,6 +78,16 @@ class Tracker {
  private:
   bool StartMap(const StereoFrame& frame, const Rigid3d& world_from_left, FrameResult* result);
   void StoreKeyframeFeatures(KeyframeId id, const KeyframeFeatures& features);
+  // One SURF coarse hypothesis: the tracking set projected with a prior pose, descriptor
+  // matches within radius_px of each projection, P3P-RANSAC; `matches` are its inliers.
+  struct CoarseHypothesis {
+    bool ok = false;
+    int projected = 0;
+    Rigid3d cam_from_world;
+    std::vector<Association> matches;
+  };
+  CoarseHypothesis CoarseBySurf(const features::SurfFeatures& surf, const PointGrid& grid,
+                                const Rigid3d& prior_cam_from_world, double radius_px, double border);
   void Track(const StereoFrame& frame, const Rigid3d& world_from_predicted, FrameResult* result,
              std::vector<struct Association>* inliers);
   void AddKeyframe(const StereoFrame& frame, const std::vector<struct Association>& inliers,

@@ -60,6 +60,7 @@ void Visit(V& v, TrackerOptions& o) {
     m.Choice("coarse", {"patch", "surf"}, &o.patches.coarse);
     m("patch_size", &o.patches.patch_size);
     m("coarse_radius_px", &o.patches.coarse_radius_px);
+    m("coarse_fallback_radius_px", &o.patches.coarse_fallback_radius_px);
     m("fine_radius_px", &o.patches.fine_radius_px);
     m("max_mean_zmssd", &o.patches.max_mean_zmssd);
   });
@@ -82,6 +83,7 @@ void Visit(V& v, TrackerOptions& o) {
     m("navigation_distance_m", &o.keyframes.navigation_distance_m);
     m("min_exploration_distance_m", &o.keyframes.min_exploration_distance_m);
     m("min_exploration_rotation_deg", &o.keyframes.min_exploration_rotation_deg);
+    m("navigation_rotation_deg", &o.keyframes.navigation_rotation_deg);
   });
   v.Object("map_points", [&](auto& m) {
     m.Choice("source", {"surf", "corners"}, &o.map_points.source);
@@ -146,8 +148,8 @@ bool TrackerOptions::Check(std::string* error) const {
     return false;
   }
   if (patches.patch_size < 4 || !(patches.coarse_radius_px > 0) || !(patches.fine_radius_px > 0) ||
-      !(patches.max_mean_zmssd > 0)) {
-    *error = "track.patch_tracking: patch_size >= 4 and positive radii and threshold";
+      !(patches.max_mean_zmssd > 0) || !(patches.coarse_fallback_radius_px >= 0)) {
+    *error = "track.patch_tracking: patch_size >= 4, positive radii and threshold, fallback radius >= 0";
     return false;
   }
   if (map_points.suppression_px < 0 || map_points.max_new_points_per_keyframe < 1) {
