@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "datasets/dataset.h"
+#include "pipeline/features/frame_features.h"
 #include "pipeline/frontend/local_ba.h"
 #include "pipeline/frontend/tracker.h"
 #include "pipeline/stages/variant.h"
@@ -32,8 +33,15 @@ bool Prepare(int n, Prepared* p) {
       f.index = dataset->frames()[i].index;
       f.timestamp = dataset->frames()[i].timestamp;
       dataset->LoadFrame(i, &f.image[0], &f.image[1]);
-      for (int s = 0; s < 2; ++s)
+      // As the features stage hands them over: corners, and their SURF descriptors when the
+      // variant has the features stage compute them.
+      for (int s = 0; s < 2; ++s) {
         f.corners[s] = features::DetectCorners(f.image[s], p->variant.features.corners);
+        if (p->variant.features.corner_surf_scale > 0)
+          f.corner_descriptors[s] =
+              features::DescribeCornersWithSurf(f.image[s], f.corners[s], p->variant.features.corner_surf_scale);
+      }
+      f.corner_surf_scale = p->variant.features.corner_surf_scale;
       p->frames.push_back(std::move(f));
     }
     frontend::StereoRig rig{dataset->calibration().left, dataset->calibration().right,
@@ -55,13 +63,21 @@ void BM_TrackFrame(benchmark::State& state) {
     return;
   }
   int inliers = 0;
+  double predict = 0, associate = 0, refine = 0;
   for (auto _ : state) {
     frontend::Tracker copy = *p.tracker;
     const frontend::FrameResult& r = copy.ProcessFrame(p.frames.back());
     inliers = r.inliers;
+    predict += r.time.predict;
+    associate += r.time.associate;
+    refine += r.time.refine;
     state.SetIterationTime(r.time.predict + r.time.associate + r.time.refine);
   }
   state.counters["inliers"] = inliers;
+  const double n = static_cast<double>(state.iterations());
+  state.counters["predict_ms"] = 1e3 * predict / n;
+  state.counters["associate_ms"] = 1e3 * associate / n;
+  state.counters["refine_ms"] = 1e3 * refine / n;
 }
 BENCHMARK(BM_TrackFrame)->Unit(benchmark::kMillisecond)->Iterations(10)->UseManualTime();
 

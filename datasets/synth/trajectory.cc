@@ -1,6 +1,8 @@
 #include "datasets/synth/trajectory.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "pipeline/core/errors.h"
 
@@ -86,6 +88,7 @@ Json MotionOptions::ToJson() const {
               {"corner_radius_m", corner_radius},
               {"speed_mps", speed},
               {"speed_variation", speed_variation},
+              {"max_yaw_rate_deg_s", max_yaw_rate_deg_s},
               {"jerk_amplitude_m", jerk_amplitude},
               {"jerks_per_100m", jerks_per_100m},
               {"bump_every_m", bump_every_m},
@@ -114,13 +117,35 @@ Trajectory::Trajectory(const MotionOptions& o, uint64_t seed)
   for (int i = 0; i < jerk_count; ++i)
     jerks.push_back({rng.Uniform(2.0, length_ - 3.0), rng.Uniform(0.6, 1.2), rng.Uniform(1.0, 2.0),
                      o.jerk_amplitude * rng.Uniform(0.6, 1.0)});
-  // Integrate the arc length s(t) at 1 kHz: ramp up, vary, brake to stop at the end.
+  const double accel = 0.5;
+  // Curve speed limits: v <= omega_max / |curvature| on an arc, reached by braking before it
+  // and left by accelerating after it (v^2 = v_arc^2 + 2 a d).
+  struct Limit {
+    double s0, s1, v;
+  };
+  std::vector<Limit> limits;
+  if (o.max_yaw_rate_deg_s > 0) {
+    for (size_t i = 0; i < pieces.size(); ++i) {
+      if (pieces[i].curvature == 0) continue;
+      limits.push_back({piece_end[i] - pieces[i].length, piece_end[i],
+                        o.max_yaw_rate_deg_s * kPi / 180 / std::abs(pieces[i].curvature)});
+    }
+  }
+  auto curve_limit = [&](double s) {
+    double v = std::numeric_limits<double>::infinity();
+    for (const Limit& l : limits) {
+      const double d = s < l.s0 ? l.s0 - s : (s > l.s1 ? s - l.s1 : 0.0);
+      if (d < 2.0) v = std::min(v, std::sqrt(l.v * l.v + 2 * accel * d));
+    }
+    return v;
+  };
+  // Integrate the arc length s(t) at 1 kHz: ramp up, vary, slow in curves, brake to stop at the end.
   std::vector<double> s_of_t = {0.0};
   double s = 0.0, t = 0.0;
-  const double accel = 0.5;
   while (s < length_ - 1e-6 && s_of_t.size() < 100000000) {
     double v = o.speed * (1.0 + o.speed_variation * std::sin(2 * kPi * t / 9.0 + phase));
     v = std::min(v, accel * t + 0.02);
+    v = std::min(v, curve_limit(s));
     v = std::min(v, std::sqrt(2 * accel * std::max(0.0, length_ - s)) + 0.02);
     s = std::min(length_, s + v * kDt);
     t += kDt;

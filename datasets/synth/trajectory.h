@@ -22,6 +22,9 @@ struct MotionOptions {
   double corner_radius = 1.0;     // fillet radius [m]
   double speed = 0.5;             // [m/s]
   double speed_variation = 0.08;  // relative amplitude of the slow speed change
+  // The robot slows in curves so its yaw rate stays below this [deg/s], braking and
+  // accelerating at 0.5 m/s^2 around them; 0 = no limit.
+  double max_yaw_rate_deg_s = 0.0;
   double jerk_amplitude = 0.0;    // lateral jerk amplitude [m]; 0 = smooth
   double jerks_per_100m = 0.0;
   double bump_every_m = 15.0;  // mean distance between ridges

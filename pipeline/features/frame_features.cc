@@ -32,6 +32,10 @@ void PutCamera(ByteWriter* w, const CameraFeatures& c) {
     w->Put<int32_t>(k.level);
   }
   w->PutVector(c.patches);
+  const int corner_dims = c.corner_descriptors.empty() ? 0 : c.corner_descriptors.cols;
+  w->Put<int32_t>(corner_dims);
+  for (int i = 0; corner_dims > 0 && i < c.corner_descriptors.rows; ++i)
+    for (int k = 0; k < corner_dims; ++k) w->Put<float>(c.corner_descriptors.at<float>(i, k));
 }
 
 CameraFeatures GetCamera(ByteReader* r, const std::string& source) {
@@ -68,6 +72,14 @@ CameraFeatures GetCamera(ByteReader* r, const std::string& source) {
   c.patches = r->GetVector<uint8_t>();
   if (c.patches.size() != m * static_cast<uint64_t>(c.patch_size) * c.patch_size)
     ThrowInputError(source, 0, "patch bytes do not match the corner count");
+  const int corner_dims = r->Get<int32_t>();
+  if (corner_dims != 0 && corner_dims != 64)
+    ThrowInputError(source, 0, "bad corner descriptor size " + std::to_string(corner_dims));
+  if (corner_dims > 0) {
+    c.corner_descriptors.create(static_cast<int>(m), corner_dims, CV_32F);
+    for (int i = 0; i < static_cast<int>(m); ++i)
+      for (int k = 0; k < corner_dims; ++k) c.corner_descriptors.at<float>(i, k) = r->Get<float>();
+  }
   return c;
 }
 
@@ -98,6 +110,7 @@ FeatureOptions FeatureOptions::FromJson(const Json& json, const std::string& sou
   corners.Read("border", &o.corners.border);
   corners.Finish();
   fields.Read("patch_size", &o.patch_size);
+  fields.Read("corner_surf_scale", &o.corner_surf_scale);
   fields.Finish();
   std::string error;
   if (!o.Check(&error)) ThrowInputError(source, 0, error);
@@ -122,13 +135,18 @@ Json FeatureOptions::ToJson() const {
             {"grid_cell", corners.grid_cell},
             {"max_per_cell", corners.max_per_cell},
             {"border", corners.border}}},
-          {"patch_size", patch_size}};
+          {"patch_size", patch_size},
+          {"corner_surf_scale", corner_surf_scale}};
 }
 
 bool FeatureOptions::Check(std::string* error) const {
   if (!surf.Check(error) || !corners.Check(error)) return false;
   if (patch_size < 2 || patch_size > 32 || patch_size % 2 != 0) {
     if (error) *error = "patch_size must be even and in 2..32";
+    return false;
+  }
+  if (!(corner_surf_scale >= 0.0 && corner_surf_scale <= 16.0)) {
+    if (error) *error = "corner_surf_scale must be in [0, 16] (0: no corner descriptors)";
     return false;
   }
   return true;
@@ -151,7 +169,23 @@ CameraFeatures ComputeCameraFeatures(const cv::Mat& grey, const FeatureOptions& 
     c.corners.push_back(corner);
     for (float v : p.values) c.patches.push_back(static_cast<uint8_t>(v));
   }
+  if (options.corner_surf_scale > 0) c.corner_descriptors = DescribeCornersWithSurf(grey, c.corners, options.corner_surf_scale);
   return c;
+}
+
+cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& corners, double surf_scale) {
+  if (corners.empty()) return cv::Mat();
+  std::vector<SurfKeypoint> keypoints;
+  keypoints.reserve(corners.size());
+  for (const Corner& c : corners) {
+    SurfKeypoint k;
+    k.x = c.x;
+    k.y = c.y;
+    k.scale = static_cast<float>(surf_scale * (1 << c.level));  // one scale per pyramid level
+    k.size = k.scale * 9.f / 1.2f;
+    keypoints.push_back(k);
+  }
+  return DescribeSurf(grey, &keypoints, SurfOptions());
 }
 
 std::string SerializeFrameFeatures(const FrameFeatures& frame) {

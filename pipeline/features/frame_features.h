@@ -15,7 +15,8 @@
 //   int32 width, height; SURF: uint64 n, n x {f32 x, y, size, scale, angle, response;
 //   i8 laplacian, octave, layer}, int32 descriptor_size, n x descriptor_size f32;
 //   corners: int32 patch_size, uint64 m, m x {f32 x, y, score; i32 level_x, level_y, level},
-//   m x patch_size^2 uint8 patch pixels.
+//   m x patch_size^2 uint8 patch pixels; int32 corner_descriptor_size (0 or 64),
+//   m x corner_descriptor_size f32: SURF descriptors at the corners (version 2).
 #pragma once
 
 #include <cstdint>
@@ -30,13 +31,17 @@
 
 namespace vismap::features {
 
-constexpr uint32_t kFrameFeaturesVersion = 1;
+constexpr uint32_t kFrameFeaturesVersion = 2;
 constexpr const char* kFrameFeaturesMagic = "VMFEATv1";
 
 struct FeatureOptions {
   SurfOptions surf;
   CornerOptions corners;
   int patch_size = 8;  // PTAM's 8x8
+  // > 0: SURF descriptors at every corner too, at scale corner_surf_scale x 2^level (thesis
+  // Fig. 5.4: corners described by SURF), so the tracker's descriptor matching reads them
+  // instead of computing them per frame. 0: not computed.
+  double corner_surf_scale = 0.0;
 
   // Reads the keys it knows ("surf": {...}, "corners": {...}, "patch_size"); unknown keys
   // are errors naming them (JsonFields::Finish).
@@ -52,6 +57,7 @@ struct CameraFeatures {
   std::vector<Corner> corners;   // only corners whose patch fits
   int patch_size = 0;
   std::vector<uint8_t> patches;  // corners.size() x patch_size^2, row-major per patch
+  cv::Mat corner_descriptors;    // CV_32F, corners.size() x 64, or empty
 };
 
 struct FrameFeatures {
@@ -61,6 +67,10 @@ struct FrameFeatures {
 };
 
 CameraFeatures ComputeCameraFeatures(const cv::Mat& grey, const FeatureOptions& options);
+
+// 64-d SURF descriptors (oriented) at corners, one scale per pyramid level:
+// surf_scale x 2^level. Empty for no corners.
+cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& corners, double surf_scale);
 
 std::string SerializeFrameFeatures(const FrameFeatures& frame);
 FrameFeatures ParseFrameFeatures(const std::string& payload, const std::string& source);

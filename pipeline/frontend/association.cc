@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 
+#include "pipeline/features/descriptor_distance.h"
 #include "pipeline/features/patch.h"
 
 namespace vismap::frontend {
@@ -39,17 +40,7 @@ PointGrid::PointGrid(const std::vector<Eigen::Vector2d>& points, int width, int 
 
 std::vector<int> PointGrid::Near(const Eigen::Vector2d& c, double radius) const {
   std::vector<int> out;
-  const int x0 = std::clamp(static_cast<int>(std::floor((c.x() - radius) / cell_)), 0, cols_ - 1);
-  const int x1 = std::clamp(static_cast<int>(std::floor((c.x() + radius) / cell_)), 0, cols_ - 1);
-  const int y0 = std::clamp(static_cast<int>(std::floor((c.y() - radius) / cell_)), 0, rows_ - 1);
-  const int y1 = std::clamp(static_cast<int>(std::floor((c.y() + radius) / cell_)), 0, rows_ - 1);
-  for (int y = y0; y <= y1; ++y) {
-    for (int x = x0; x <= x1; ++x) {
-      for (int i : cells_[static_cast<size_t>(y) * cols_ + x]) {
-        if ((points_[i] - c).squaredNorm() <= radius * radius) out.push_back(i);
-      }
-    }
-  }
+  ForEachNear(c, radius, [&out](int i) { out.push_back(i); });
   std::sort(out.begin(), out.end());
   return out;
 }
@@ -112,24 +103,20 @@ std::vector<Association> AssociateBySurf(const Map& map, const std::vector<Proje
   for (const ProjectedPoint& pp : projected) {
     const MapPoint& mp = map.point(pp.id);
     if (static_cast<int>(mp.descriptor.size()) != dims || dims == 0) continue;
-    double best = std::numeric_limits<double>::infinity(), second = best;
+    // Squared distances (float, vectorized) while searching; the tests on the distances.
+    float best2 = std::numeric_limits<float>::infinity(), second2 = best2;
     int best_index = -1;
-    for (int i : grid.Near(pp.pixel, radius_px)) {
-      const float* row = surf.descriptors.ptr<float>(i);
-      double d2 = 0.0;
-      for (int k = 0; k < dims; ++k) {
-        const double e = row[k] - mp.descriptor[k];
-        d2 += e * e;
-      }
-      const double d = std::sqrt(d2);
-      if (d < best) {
-        second = best;
-        best = d;
+    grid.ForEachNear(pp.pixel, radius_px, [&](int i) {
+      const float d2 = features::SquaredL2(surf.descriptors.ptr<float>(i), mp.descriptor.data(), dims);
+      if (d2 < best2 || (d2 == best2 && i < best_index)) {  // ties: the lower index, as in index order
+        second2 = best2;
+        best2 = d2;
         best_index = i;
-      } else if (d < second) {
-        second = d;
+      } else if (d2 < second2) {
+        second2 = d2;
       }
-    }
+    });
+    const double best = std::sqrt(static_cast<double>(best2)), second = std::sqrt(static_cast<double>(second2));
     if (best_index < 0 || best > max_distance || (std::isfinite(second) && best > ratio * second)) continue;
     const features::SurfKeypoint& k = surf.keypoints[best_index];
     all.push_back({pp.id, Eigen::Vector2d(k.x, k.y), best, best_index});

@@ -5,6 +5,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -30,12 +32,32 @@ class PointGrid {
   PointGrid(const std::vector<Eigen::Vector2d>& points, int width, int height, int cell = 16);
   // Indices of the points within `radius` of `centre`, ascending.
   std::vector<int> Near(const Eigen::Vector2d& centre, double radius) const;
+  // Calls visit(index) for each of them without collecting them, in cell order (not
+  // ascending: callers that keep a best one break ties by the lower index themselves).
+  template <typename Visit>
+  void ForEachNear(const Eigen::Vector2d& centre, double radius, Visit&& visit) const;
 
  private:
   std::vector<Eigen::Vector2d> points_;
   int cell_, cols_, rows_;
   std::vector<std::vector<int>> cells_;
 };
+
+template <typename Visit>
+void PointGrid::ForEachNear(const Eigen::Vector2d& c, double radius, Visit&& visit) const {
+  const int x0 = std::clamp(static_cast<int>(std::floor((c.x() - radius) / cell_)), 0, cols_ - 1);
+  const int x1 = std::clamp(static_cast<int>(std::floor((c.x() + radius) / cell_)), 0, cols_ - 1);
+  const int y0 = std::clamp(static_cast<int>(std::floor((c.y() - radius) / cell_)), 0, rows_ - 1);
+  const int y1 = std::clamp(static_cast<int>(std::floor((c.y() + radius) / cell_)), 0, rows_ - 1);
+  const double r2 = radius * radius;
+  for (int y = y0; y <= y1; ++y) {
+    for (int x = x0; x <= x1; ++x) {
+      for (int i : cells_[static_cast<size_t>(y) * cols_ + x]) {
+        if ((points_[i] - c).squaredNorm() <= r2) visit(i);
+      }
+    }
+  }
+}
 
 struct Association {
   MapPointId id;

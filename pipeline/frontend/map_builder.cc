@@ -5,26 +5,20 @@
 #include <set>
 
 #include "pipeline/core/robust.h"
+#include "pipeline/features/frame_features.h"
 #include "pipeline/features/patch.h"
 #include "pipeline/features/stereo_matching.h"
 #include "pipeline/frontend/triangulation.h"
 
 namespace vismap::frontend {
 
-cv::Mat DescribeCorners(const cv::Mat& image, const std::vector<features::Corner>& corners,
-                        double surf_scale) {
-  if (corners.empty()) return cv::Mat();
-  std::vector<features::SurfKeypoint> keypoints;
-  keypoints.reserve(corners.size());
-  for (const features::Corner& c : corners) {
-    features::SurfKeypoint k;
-    k.x = c.x;
-    k.y = c.y;
-    k.scale = static_cast<float>(surf_scale * (1 << c.level));  // one scale per pyramid level
-    k.size = k.scale * 9.f / 1.2f;
-    keypoints.push_back(k);
+cv::Mat DescribeCorners(const StereoFrame& frame, int side, double surf_scale) {
+  // Precomputed by the features stage at the same scale: the same descriptors, read.
+  if (!frame.corner_descriptors[side].empty() && frame.corner_surf_scale == surf_scale &&
+      frame.corner_descriptors[side].rows == static_cast<int>(frame.corners[side].size())) {
+    return frame.corner_descriptors[side];
   }
-  return features::DescribeSurf(image, &keypoints, features::SurfOptions());
+  return features::DescribeCornersWithSurf(frame.image[side], frame.corners[side], surf_scale);
 }
 
 KeyframeFeatures DescribeKeyframe(const StereoFrame& frame, bool with_descriptors, double surf_scale) {
@@ -32,7 +26,7 @@ KeyframeFeatures DescribeKeyframe(const StereoFrame& frame, bool with_descriptor
   for (int side = 0; side < 2; ++side) {
     out.pixels[side] = CornerPixels(frame.corners[side]);
     if (with_descriptors)
-      out.descriptors[side] = DescribeCorners(frame.image[side], frame.corners[side], surf_scale);
+      out.descriptors[side] = DescribeCorners(frame, side, surf_scale);
   }
   return out;
 }

@@ -26,9 +26,9 @@ struct KeyframeFeatures {
   cv::Mat descriptors[2];
 };
 KeyframeFeatures DescribeKeyframe(const StereoFrame& frame, bool with_descriptors, double surf_scale);
-// SURF descriptors (unit rows) at corners, scale surf_scale * 2^level, orientation assigned.
-cv::Mat DescribeCorners(const cv::Mat& image, const std::vector<features::Corner>& corners,
-                        double surf_scale);
+// SURF descriptors (unit rows) at one image's corners, scale surf_scale * 2^level, orientation
+// assigned: the features stage's when it computed them at this scale, computed here otherwise.
+cv::Mat DescribeCorners(const StereoFrame& frame, int side, double surf_scale);
 
 struct NewPointsSummary {
   int candidates = 0;  // left keypoints outside every occupied n x n neighbourhood

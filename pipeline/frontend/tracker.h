@@ -86,6 +86,9 @@ class Tracker {
     Rigid3d cam_from_world;
     std::vector<Association> matches;
   };
+  bool SurfRansac(const std::vector<ProjectedPoint>& projected, const features::SurfFeatures& surf,
+                  const PointGrid& grid, double radius_px, Rigid3d* cam_from_world,
+                  std::vector<Association>* inliers);
   CoarseHypothesis CoarseBySurf(const features::SurfFeatures& surf, const PointGrid& grid,
                                 const Rigid3d& prior_cam_from_world, double radius_px, double border);
   void Track(const StereoFrame& frame, const Rigid3d& world_from_predicted, FrameResult* result,

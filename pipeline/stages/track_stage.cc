@@ -95,6 +95,9 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
       features::FrameFeatures f = stages::ReadFeaturesFrame(features_dir, i);
       frame.corners[0] = std::move(f.left.corners);
       frame.corners[1] = std::move(f.right.corners);
+      frame.corner_descriptors[0] = f.left.corner_descriptors;
+      frame.corner_descriptors[1] = f.right.corner_descriptors;
+      frame.corner_surf_scale = in.variant.features.corner_surf_scale;
     } else {
       for (int side = 0; side < 2; ++side) {
         frame.corners[side] = features::DetectCorners(frame.image[side], in.variant.features.corners);

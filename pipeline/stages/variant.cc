@@ -19,6 +19,11 @@ Variant LoadVariant(const std::string& path) {
   std::string error;
   top.Object("track");  // checks it is an object and marks the key as known
   v.track.FromJson(j.contains("track") ? j["track"] : Json::object(), path);
+  if (v.features.corner_surf_scale > 0 && v.features.corner_surf_scale != v.track.map_points.surf_scale) {
+    ThrowInputError(path, 0,
+                    "features.corner_surf_scale must be 0 or equal track.map_points.surf_scale (" +
+                        std::to_string(v.track.map_points.surf_scale) + ")");
+  }
   v.eval_given = j.contains("eval");
   if (v.eval_given) {
     top.Object("eval");
