@@ -10,6 +10,7 @@
 
 #include "pipeline/core/errors.h"
 #include "pipeline/core/log.h"
+#include "pipeline/frontend/reprojection_cost.h"
 
 namespace vismap::frontend {
 
@@ -44,40 +45,6 @@ LocalBaConfig SelectLocalWindow(const Map& map, int window_keyframes) {
 }
 
 namespace {
-
-// Residual of one observation in ideal pixels; the pose block is left_from_world (quaternion
-// x, y, z, w as Eigen stores it, and translation); the right camera composes the fixed
-// extrinsic.
-struct ReprojectionCost {
-  ReprojectionCost(const Eigen::Vector2d& observed, double fx, double fy, double cx, double cy, bool right,
-                   const Rigid3d& right_from_left)
-      : observed(observed),
-        fx(fx),
-        fy(fy),
-        cx(cx),
-        cy(cy),
-        right(right),
-        r_rl(right_from_left.rotation.toRotationMatrix()),
-        t_rl(right_from_left.translation) {}
-
-  template <typename T>
-  bool operator()(const T* q, const T* t, const T* point, T* residual) const {
-    const Eigen::Map<const Eigen::Quaternion<T>> rotation(q);
-    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> translation(t);
-    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> p_world(point);
-    Eigen::Matrix<T, 3, 1> p = rotation * p_world + translation;
-    if (right) p = r_rl.cast<T>() * p + t_rl.cast<T>();
-    residual[0] = T(fx) * p.x() / p.z() + T(cx) - T(observed.x());
-    residual[1] = T(fy) * p.y() / p.z() + T(cy) - T(observed.y());
-    return true;
-  }
-
-  Eigen::Vector2d observed;
-  double fx, fy, cx, cy;
-  bool right;
-  Eigen::Matrix3d r_rl;
-  Eigen::Vector3d t_rl;
-};
 
 struct PoseBlock {
   std::array<double, 4> q;  // x, y, z, w
@@ -182,9 +149,8 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
       ResidualNorm(r, poses, points, rig, &in_front);
       if (!in_front) continue;  // cannot be linearized; removed as an outlier below
       const PinholeCamera& cam = rig.camera(r.camera);
-      auto* cost = new ceres::AutoDiffCostFunction<ReprojectionCost, 2, 4, 3, 3>(
-          new ReprojectionCost(r.observed_ideal, cam.fx, cam.fy, cam.cx, cam.cy,
-                               r.camera == CameraSide::kRight, rig.right_from_left));
+      auto* cost = new StereoReprojectionCost(r.observed_ideal, cam, r.camera == CameraSide::kRight,
+                                              rig.right_from_left);
       PoseBlock& b = poses[r.keyframe];
       problem.AddResidualBlock(cost, &loss, b.q.data(), b.t.data(), points[r.point].data());
     }
