@@ -4,6 +4,9 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <deque>
 #include <map>
 #include <memory>
 #include <vector>
@@ -47,28 +50,67 @@ LocalBaConfig SelectLocalWindow(const Map& map, int window_keyframes) {
 namespace {
 
 struct PoseBlock {
-  std::array<double, 4> q;  // x, y, z, w
+  KeyframeId keyframe;
+  bool fixed = false;
+  std::array<double, 4> q;  // left_from_world rotation: x, y, z, w
   std::array<double, 3> t;
 };
 
 struct Residual {
-  MapPointId point;
+  int point = 0;  // indices into the BA's point and pose arrays
+  int pose = 0;
+  MapPointId point_id;
   KeyframeId keyframe;
-  CameraSide camera;
+  CameraSide camera = CameraSide::kLeft;
   Eigen::Vector2d observed_ideal;
 };
 
-double ResidualNorm(const Residual& r, const std::map<KeyframeId, PoseBlock>& poses,
-                    const std::map<MapPointId, Eigen::Vector3d>& points, const StereoRig& rig,
-                    bool* in_front) {
-  const PoseBlock& b = poses.at(r.keyframe);
-  const Rigid3d left_from_world(Eigen::Quaterniond(b.q[3], b.q[0], b.q[1], b.q[2]),
-                                Eigen::Vector3d(b.t[0], b.t[1], b.t[2]));
-  Eigen::Vector3d p = left_from_world * points.at(r.point);
-  if (r.camera == CameraSide::kRight) p = rig.right_from_left * p;
-  *in_front = p.z() > 1e-6;
-  if (!*in_front) return 1e300;
-  return (rig.camera(r.camera).ProjectIdeal(p) - r.observed_ideal).norm();
+// The window's unknowns in flat arrays: Ceres keeps pointers into them, and the order of the
+// points (the config's) is the order Ceres eliminates them in.
+struct BaState {
+  std::vector<PoseBlock> poses;  // free keyframes, then fixed ones, by id
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Residual> residuals;
+};
+
+// Reprojection error norm of each residual in ideal pixels, or a negative value when the point
+// is not in front of the camera (cannot be linearized).
+std::vector<double> ResidualNorms(const BaState& s, const StereoRig& rig) {
+  std::vector<Rigid3d> left_from_world;
+  left_from_world.reserve(s.poses.size());
+  for (const PoseBlock& b : s.poses) {
+    left_from_world.emplace_back(Eigen::Quaterniond(b.q[3], b.q[0], b.q[1], b.q[2]),
+                                 Eigen::Vector3d(b.t[0], b.t[1], b.t[2]));
+  }
+  std::vector<double> norms(s.residuals.size());
+  for (size_t i = 0; i < s.residuals.size(); ++i) {
+    const Residual& r = s.residuals[i];
+    Eigen::Vector3d p = left_from_world[r.pose] * s.points[r.point];
+    if (r.camera == CameraSide::kRight) p = rig.right_from_left * p;
+    norms[i] = p.z() > 1e-6 ? (rig.camera(r.camera).ProjectIdeal(p) - r.observed_ideal).norm() : -1.0;
+  }
+  return norms;
+}
+
+double RobustScale(const std::vector<double>& norms, double min_sigma_px) {
+  std::vector<double> in_front;
+  in_front.reserve(norms.size());
+  for (double n : norms) {
+    if (n >= 0.0) in_front.push_back(n);
+  }
+  return std::max(RobustSigma(in_front, 2), min_sigma_px);
+}
+
+double InlierRms(const std::vector<double>& norms, double k) {
+  double sum = 0.0;
+  int n = 0;
+  for (double e : norms) {
+    if (e >= 0.0 && e <= k) {
+      sum += e * e;
+      ++n;
+    }
+  }
+  return n > 0 ? std::sqrt(sum / n) : 0.0;
 }
 
 }  // namespace
@@ -78,97 +120,109 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
   const Stopwatch watch;
   LocalBaSummary summary;
   const StereoRig& rig = map->rig();
-  std::map<KeyframeId, PoseBlock> poses;
-  auto add_pose = [&](KeyframeId id) {
+  BaState s;
+  std::map<KeyframeId, int> pose_index;
+  auto add_pose = [&](KeyframeId id, bool fixed) {
     const Rigid3d left_from_world = map->keyframe(id).world_from_left.Inverse();
     const Eigen::Quaterniond& q = left_from_world.rotation;
-    poses[id] = PoseBlock{
-        {q.x(), q.y(), q.z(), q.w()},
-        {left_from_world.translation.x(), left_from_world.translation.y(), left_from_world.translation.z()}};
+    const Eigen::Vector3d& t = left_from_world.translation;
+    pose_index[id] = static_cast<int>(s.poses.size());
+    s.poses.push_back(PoseBlock{id, fixed, {q.x(), q.y(), q.z(), q.w()}, {t.x(), t.y(), t.z()}});
   };
-  for (KeyframeId id : config.free_keyframes) add_pose(id);
-  for (KeyframeId id : config.fixed_keyframes) add_pose(id);
-  std::map<MapPointId, Eigen::Vector3d> points;
-  std::vector<Residual> residuals;
+  for (KeyframeId id : config.free_keyframes) add_pose(id, false);
+  for (KeyframeId id : config.fixed_keyframes) add_pose(id, true);
+  s.points.reserve(config.points.size());
   for (MapPointId id : config.points) {
     const MapPoint& p = map->point(id);
-    points[id] = p.position_in_world;
+    const int point = static_cast<int>(s.points.size());
+    s.points.push_back(p.position_in_world);
     for (const Observation& o : p.observations) {
-      if (!poses.count(o.keyframe)) continue;
+      const auto pose = pose_index.find(o.keyframe);
+      if (pose == pose_index.end()) continue;
       const PinholeCamera& cam = rig.camera(o.camera);
-      residuals.push_back(
-          {id, o.keyframe, o.camera, cam.NormalizedToPixelIdeal(cam.PixelToNormalized(o.pixel))});
+      s.residuals.push_back({point, pose->second, id, o.keyframe, o.camera,
+                             cam.NormalizedToPixelIdeal(cam.PixelToNormalized(o.pixel))});
     }
   }
   summary.free_keyframes = static_cast<int>(config.free_keyframes.size());
   summary.fixed_keyframes = static_cast<int>(config.fixed_keyframes.size());
-  summary.points = static_cast<int>(points.size());
-  summary.observations = static_cast<int>(residuals.size());
-  if (residuals.empty() || config.free_keyframes.empty()) {
+  summary.points = static_cast<int>(s.points.size());
+  summary.observations = static_cast<int>(s.residuals.size());
+  if (s.residuals.empty() || config.free_keyframes.empty()) {
     summary.seconds = watch.Seconds();
     return summary;
   }
 
-  auto robust_scale = [&]() {
-    std::vector<double> norms;
-    for (const Residual& r : residuals) {
-      bool in_front = false;
-      const double n = ResidualNorm(r, poses, points, rig, &in_front);
-      if (in_front) norms.push_back(n);
+  // One cost per observation, built once; the problem is built once too and only rebuilt
+  // when a round's set of linearizable (in front) observations differs from the last one.
+  std::deque<StereoReprojectionCost> costs;
+  for (const Residual& r : s.residuals) {
+    costs.emplace_back(r.observed_ideal, rig.camera(r.camera), r.camera == CameraSide::kRight,
+                       rig.right_from_left);
+  }
+  // Ceres's Tukey loss is 1/2 rho(s) = a^2/6 (1 - (1 - s/a^2)^3): Eq. 3.26 with k = a; the
+  // wrapper lets each round change k without touching the residual blocks.
+  ceres::LossFunctionWrapper loss(nullptr, ceres::TAKE_OWNERSHIP);
+  ceres::EigenQuaternionManifold quaternion_manifold;
+  std::unique_ptr<ceres::Problem> problem;
+  std::vector<bool> in_problem;
+  auto build_problem = [&](const std::vector<bool>& use) {
+    ceres::Problem::Options problem_options;
+    problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    problem = std::make_unique<ceres::Problem>(problem_options);
+    for (size_t i = 0; i < s.residuals.size(); ++i) {
+      if (!use[i]) continue;  // cannot be linearized; removed as an outlier below
+      PoseBlock& b = s.poses[s.residuals[i].pose];
+      problem->AddResidualBlock(&costs[i], &loss, b.q.data(), b.t.data(),
+                                s.points[s.residuals[i].point].data());
     }
-    return std::max(RobustSigma(norms, 2), options.min_sigma_px);
-  };
-  auto inlier_rms = [&](double k) {
-    double sum = 0.0;
-    int n = 0;
-    for (const Residual& r : residuals) {
-      bool in_front = false;
-      const double e = ResidualNorm(r, poses, points, rig, &in_front);
-      if (in_front && e <= k) {
-        sum += e * e;
-        ++n;
+    for (PoseBlock& b : s.poses) {
+      if (!problem->HasParameterBlock(b.q.data())) continue;
+      problem->SetManifold(b.q.data(), &quaternion_manifold);
+      if (b.fixed) {
+        problem->SetParameterBlockConstant(b.q.data());
+        problem->SetParameterBlockConstant(b.t.data());
       }
     }
-    return n > 0 ? std::sqrt(sum / n) : 0.0;
   };
 
   summary.success = true;
   for (int round = 0; round < options.robust_rounds; ++round) {
-    summary.sigma_px = robust_scale();
+    const std::vector<double> norms = ResidualNorms(s, rig);
+    summary.sigma_px = RobustScale(norms, options.min_sigma_px);
     summary.tukey_k_px = options.tukey_c * summary.sigma_px;
-    if (round == 0) summary.initial_rms_px = inlier_rms(summary.tukey_k_px);
-    ceres::Problem::Options problem_options;
-    problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-    problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-    ceres::Problem problem(problem_options);
-    // Ceres's Tukey loss is 1/2 rho(s) = a^2/6 (1 - (1 - s/a^2)^3): Eq. 3.26 with k = a.
-    ceres::TukeyLoss loss(summary.tukey_k_px);
-    ceres::EigenQuaternionManifold quaternion_manifold;
-    for (const Residual& r : residuals) {
-      bool in_front = false;
-      ResidualNorm(r, poses, points, rig, &in_front);
-      if (!in_front) continue;  // cannot be linearized; removed as an outlier below
-      const PinholeCamera& cam = rig.camera(r.camera);
-      auto* cost = new StereoReprojectionCost(r.observed_ideal, cam, r.camera == CameraSide::kRight,
-                                              rig.right_from_left);
-      PoseBlock& b = poses[r.keyframe];
-      problem.AddResidualBlock(cost, &loss, b.q.data(), b.t.data(), points[r.point].data());
+    if (round == 0) summary.initial_rms_px = InlierRms(norms, summary.tukey_k_px);
+    std::vector<bool> in_front(norms.size());
+    for (size_t i = 0; i < norms.size(); ++i) in_front[i] = norms[i] >= 0.0;
+    if (!problem || in_front != in_problem) {
+      build_problem(in_front);
+      in_problem = in_front;
     }
-    for (auto& [id, b] : poses) {
-      if (!problem.HasParameterBlock(b.q.data())) continue;
-      problem.SetManifold(b.q.data(), &quaternion_manifold);
-      if (config.fixed_keyframes.count(id)) {
-        problem.SetParameterBlockConstant(b.q.data());
-        problem.SetParameterBlockConstant(b.t.data());
-      }
-    }
+    loss.Reset(new ceres::TukeyLoss(summary.tukey_k_px), ceres::TAKE_OWNERSHIP);
+
     ceres::Solver::Options solver_options;
     solver_options.linear_solver_type = ceres::DENSE_SCHUR;  // a window has few cameras
+    // Points first (eliminated), then the poses: what Ceres's automatic ordering finds, given
+    // directly so Ceres need not search for an independent set every round.
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    for (Eigen::Vector3d& p : s.points) {
+      if (problem->HasParameterBlock(p.data())) ordering->AddElementToGroup(p.data(), 0);
+    }
+    for (PoseBlock& b : s.poses) {
+      if (!problem->HasParameterBlock(b.q.data())) continue;
+      ordering->AddElementToGroup(b.q.data(), 1);
+      ordering->AddElementToGroup(b.t.data(), 1);
+    }
+    solver_options.linear_solver_ordering = ordering;
     solver_options.max_num_iterations = options.max_iterations;
     solver_options.num_threads = 1;  // deterministic
     solver_options.logging_type = ceres::SILENT;
     ceres::Solver::Summary solver_summary;
-    ceres::Solve(solver_options, &problem, &solver_summary);
+    ceres::Solve(solver_options, problem.get(), &solver_summary);
+    if (std::getenv("VISMAP_BA_REPORT"))
+      std::fprintf(stderr, "TEMP\n%s\n", solver_summary.FullReport().c_str());
     summary.iterations += static_cast<int>(solver_summary.iterations.size());
     if (!solver_summary.IsSolutionUsable()) {
       summary.success = false;
@@ -176,25 +230,26 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
     }
   }
   if (summary.success) {
-    summary.sigma_px = robust_scale();
+    const std::vector<double> norms = ResidualNorms(s, rig);
+    summary.sigma_px = RobustScale(norms, options.min_sigma_px);
     summary.tukey_k_px = options.tukey_c * summary.sigma_px;
-    summary.final_rms_px = inlier_rms(summary.tukey_k_px);
-    for (KeyframeId id : config.free_keyframes) {
-      const PoseBlock& b = poses[id];
+    summary.final_rms_px = InlierRms(norms, summary.tukey_k_px);
+    for (const PoseBlock& b : s.poses) {
+      if (b.fixed) continue;
       const Rigid3d left_from_world(Eigen::Quaterniond(b.q[3], b.q[0], b.q[1], b.q[2]),
                                     Eigen::Vector3d(b.t[0], b.t[1], b.t[2]));
-      map->mutable_keyframe(id).world_from_left = left_from_world.Inverse();
+      map->mutable_keyframe(b.keyframe).world_from_left = left_from_world.Inverse();
     }
-    for (const auto& [id, position] : points) map->mutable_point(id).position_in_world = position;
+    size_t point = 0;
+    for (MapPointId id : config.points) map->mutable_point(id).position_in_world = s.points[point++];
     if (options.remove_outliers) {
-      for (const Residual& r : residuals) {
-        bool in_front = false;
-        const double e = ResidualNorm(r, poses, points, rig, &in_front);
-        if (!in_front || e > summary.tukey_k_px) {
-          summary.observations_removed += map->RemoveObservation(r.point, r.keyframe, r.camera);
+      for (size_t i = 0; i < s.residuals.size(); ++i) {
+        const Residual& r = s.residuals[i];
+        if (norms[i] < 0.0 || norms[i] > summary.tukey_k_px) {
+          summary.observations_removed += map->RemoveObservation(r.point_id, r.keyframe, r.camera);
         }
       }
-      for (const auto& [id, position] : points) {
+      for (MapPointId id : config.points) {
         if (static_cast<int>(map->point(id).observations.size()) < options.min_observations) {
           map->RemovePoint(id);
           ++summary.points_removed;
