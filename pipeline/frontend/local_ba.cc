@@ -1,6 +1,7 @@
 #include "pipeline/frontend/local_ba.h"
 
 #include <ceres/ceres.h>
+#include <ceres/product_manifold.h>
 
 #include <array>
 #include <cmath>
@@ -52,8 +53,12 @@ namespace {
 struct PoseBlock {
   KeyframeId keyframe;
   bool fixed = false;
-  std::array<double, 4> q;  // left_from_world rotation: x, y, z, w
-  std::array<double, 3> t;
+  // left_from_world: rotation quaternion x, y, z, w, then translation x, y, z.
+  std::array<double, 7> pose;
+  Rigid3d ToRigid() const {
+    return Rigid3d(Eigen::Quaterniond(pose[3], pose[0], pose[1], pose[2]),
+                   Eigen::Vector3d(pose[4], pose[5], pose[6]));
+  }
 };
 
 struct Residual {
@@ -78,10 +83,7 @@ struct BaState {
 std::vector<double> ResidualNorms(const BaState& s, const StereoRig& rig) {
   std::vector<Rigid3d> left_from_world;
   left_from_world.reserve(s.poses.size());
-  for (const PoseBlock& b : s.poses) {
-    left_from_world.emplace_back(Eigen::Quaterniond(b.q[3], b.q[0], b.q[1], b.q[2]),
-                                 Eigen::Vector3d(b.t[0], b.t[1], b.t[2]));
-  }
+  for (const PoseBlock& b : s.poses) left_from_world.push_back(b.ToRigid());
   std::vector<double> norms(s.residuals.size());
   for (size_t i = 0; i < s.residuals.size(); ++i) {
     const Residual& r = s.residuals[i];
@@ -127,7 +129,7 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
     const Eigen::Quaterniond& q = left_from_world.rotation;
     const Eigen::Vector3d& t = left_from_world.translation;
     pose_index[id] = static_cast<int>(s.poses.size());
-    s.poses.push_back(PoseBlock{id, fixed, {q.x(), q.y(), q.z(), q.w()}, {t.x(), t.y(), t.z()}});
+    s.poses.push_back(PoseBlock{id, fixed, {q.x(), q.y(), q.z(), q.w(), t.x(), t.y(), t.z()}});
   };
   for (KeyframeId id : config.free_keyframes) add_pose(id, false);
   for (KeyframeId id : config.fixed_keyframes) add_pose(id, true);
@@ -163,7 +165,7 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
   // Ceres's Tukey loss is 1/2 rho(s) = a^2/6 (1 - (1 - s/a^2)^3): Eq. 3.26 with k = a; the
   // wrapper lets each round change k without touching the residual blocks.
   ceres::LossFunctionWrapper loss(nullptr, ceres::TAKE_OWNERSHIP);
-  ceres::EigenQuaternionManifold quaternion_manifold;
+  ceres::ProductManifold<ceres::EigenQuaternionManifold, ceres::EuclideanManifold<3>> pose_manifold;
   std::unique_ptr<ceres::Problem> problem;
   std::vector<bool> in_problem;
   auto build_problem = [&](const std::vector<bool>& use) {
@@ -175,16 +177,12 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
     for (size_t i = 0; i < s.residuals.size(); ++i) {
       if (!use[i]) continue;  // cannot be linearized; removed as an outlier below
       PoseBlock& b = s.poses[s.residuals[i].pose];
-      problem->AddResidualBlock(&costs[i], &loss, b.q.data(), b.t.data(),
-                                s.points[s.residuals[i].point].data());
+      problem->AddResidualBlock(&costs[i], &loss, b.pose.data(), s.points[s.residuals[i].point].data());
     }
     for (PoseBlock& b : s.poses) {
-      if (!problem->HasParameterBlock(b.q.data())) continue;
-      problem->SetManifold(b.q.data(), &quaternion_manifold);
-      if (b.fixed) {
-        problem->SetParameterBlockConstant(b.q.data());
-        problem->SetParameterBlockConstant(b.t.data());
-      }
+      if (!problem->HasParameterBlock(b.pose.data())) continue;
+      problem->SetManifold(b.pose.data(), &pose_manifold);
+      if (b.fixed) problem->SetParameterBlockConstant(b.pose.data());
     }
   };
 
@@ -211,13 +209,18 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
       if (problem->HasParameterBlock(p.data())) ordering->AddElementToGroup(p.data(), 0);
     }
     for (PoseBlock& b : s.poses) {
-      if (!problem->HasParameterBlock(b.q.data())) continue;
-      ordering->AddElementToGroup(b.q.data(), 1);
-      ordering->AddElementToGroup(b.t.data(), 1);
+      if (problem->HasParameterBlock(b.pose.data())) ordering->AddElementToGroup(b.pose.data(), 1);
     }
     solver_options.linear_solver_ordering = ordering;
     solver_options.max_num_iterations = options.max_iterations;
     solver_options.num_threads = 1;  // deterministic
+    if (const char* e = std::getenv("VISMAP_BA_THREADS")) solver_options.num_threads = std::atoi(e);
+    if (std::getenv("VISMAP_BA_SPARSE")) solver_options.linear_solver_type = ceres::SPARSE_SCHUR;
+    if (std::getenv("VISMAP_BA_ITERATIVE")) {
+      solver_options.linear_solver_type = ceres::ITERATIVE_SCHUR;
+      solver_options.preconditioner_type =
+          std::string(std::getenv("VISMAP_BA_ITERATIVE")) == "jacobi" ? ceres::SCHUR_JACOBI : ceres::JACOBI;
+    }
     solver_options.logging_type = ceres::SILENT;
     ceres::Solver::Summary solver_summary;
     ceres::Solve(solver_options, problem.get(), &solver_summary);
@@ -236,9 +239,7 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
     summary.final_rms_px = InlierRms(norms, summary.tukey_k_px);
     for (const PoseBlock& b : s.poses) {
       if (b.fixed) continue;
-      const Rigid3d left_from_world(Eigen::Quaterniond(b.q[3], b.q[0], b.q[1], b.q[2]),
-                                    Eigen::Vector3d(b.t[0], b.t[1], b.t[2]));
-      map->mutable_keyframe(b.keyframe).world_from_left = left_from_world.Inverse();
+      map->mutable_keyframe(b.keyframe).world_from_left = b.ToRigid().Inverse();
     }
     size_t point = 0;
     for (MapPointId id : config.points) map->mutable_point(id).position_in_world = s.points[point++];

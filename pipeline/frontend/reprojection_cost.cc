@@ -29,8 +29,8 @@ StereoReprojectionCost::StereoReprojectionCost(const Eigen::Vector2d& observed_i
 bool StereoReprojectionCost::Evaluate(double const* const* parameters, double* residuals,
                                       double** jacobians) const {
   const Eigen::Map<const Eigen::Quaterniond> rotation(parameters[0]);
-  const Eigen::Map<const Eigen::Vector3d> translation(parameters[1]);
-  const Eigen::Map<const Eigen::Vector3d> point_in_world(parameters[2]);
+  const Eigen::Map<const Eigen::Vector3d> translation(parameters[0] + 4);
+  const Eigen::Map<const Eigen::Vector3d> point_in_world(parameters[1]);
   const Eigen::Vector3d point_in_left = rotation * point_in_world + translation;
   const Eigen::Vector3d p =
       right_ ? Eigen::Vector3d(rotation_rl_ * point_in_left + translation_rl_) : point_in_left;
@@ -47,8 +47,9 @@ bool StereoReprojectionCost::Evaluate(double const* const* parameters, double* r
       right_ ? Eigen::Matrix<double, 2, 3>(d_proj * rotation_rl_) : d_proj;
 
   if (jacobians[0] != nullptr) {
+    // Row-major 2x7: [d/dq (2x4) | d/dt (2x3)].
     // f(u, w) = v + 2w (u x v) + 2 u x (u x v), v = point_in_world. With s = 2 u x v:
-    //   df/dw = s,   df/du = -2w [v]x - [s]x - 2 [u]x [v]x.
+    //   df/dw = s,   df/du = -2w [v]x - [s]x - 2 [u]x [v]x;   d p_left / dt = I.
     const Eigen::Vector3d u = rotation.vec();
     const double w = rotation.w();
     const Eigen::Vector3d s = 2.0 * u.cross(point_in_world);
@@ -56,16 +57,13 @@ bool StereoReprojectionCost::Evaluate(double const* const* parameters, double* r
     Eigen::Matrix<double, 3, 4> d_rotated;
     d_rotated.leftCols<3>() = -2.0 * w * skew_v - Skew(s) - 2.0 * Skew(u) * skew_v;
     d_rotated.col(3) = s;
-    Eigen::Map<Eigen::Matrix<double, 2, 4, Eigen::RowMajor>> d_q(jacobians[0]);
-    d_q = d_left * d_rotated;
+    Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> d_pose(jacobians[0]);
+    d_pose.leftCols<4>() = d_left * d_rotated;
+    d_pose.rightCols<3>() = d_left;
   }
   if (jacobians[1] != nullptr) {
-    Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> d_t(jacobians[1]);
-    d_t = d_left;  // d p_left / dt = I
-  }
-  if (jacobians[2] != nullptr) {
     // d/dv of the same formula: I + 2w [u]x + 2 [u]x^2, which is Eigen's toRotationMatrix() formula.
-    Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> d_point(jacobians[2]);
+    Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> d_point(jacobians[1]);
     d_point = d_left * rotation.toRotationMatrix();
   }
   return true;
