@@ -5,8 +5,6 @@
 
 #include <array>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <deque>
 #include <map>
 #include <memory>
@@ -213,19 +211,16 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
     }
     solver_options.linear_solver_ordering = ordering;
     solver_options.max_num_iterations = options.max_iterations;
-    solver_options.num_threads = 1;  // deterministic
-    if (const char* e = std::getenv("VISMAP_BA_THREADS")) solver_options.num_threads = std::atoi(e);
-    if (std::getenv("VISMAP_BA_SPARSE")) solver_options.linear_solver_type = ceres::SPARSE_SCHUR;
-    if (std::getenv("VISMAP_BA_ITERATIVE")) {
-      solver_options.linear_solver_type = ceres::ITERATIVE_SCHUR;
-      solver_options.preconditioner_type =
-          std::string(std::getenv("VISMAP_BA_ITERATIVE")) == "jacobi" ? ceres::SCHUR_JACOBI : ceres::JACOBI;
-    }
+    // One thread: with two, Ceres's Schur elimination adds blocks in a varying order and two
+    // runs differ in the last bits (measured on the benchmark window).
+    solver_options.num_threads = 1;
+    // Levenberg-Marquardt damps with diag(J^T J) either way, so scaling the columns to unit
+    // norm first gives the same steps in exact arithmetic (the final RMS agreed to 1e-14 px on
+    // the KITTI window); without it Ceres saves two passes over the Jacobian per iteration.
+    solver_options.jacobi_scaling = false;
     solver_options.logging_type = ceres::SILENT;
     ceres::Solver::Summary solver_summary;
     ceres::Solve(solver_options, problem.get(), &solver_summary);
-    if (std::getenv("VISMAP_BA_REPORT"))
-      std::fprintf(stderr, "TEMP\n%s\n", solver_summary.FullReport().c_str());
     summary.iterations += static_cast<int>(solver_summary.iterations.size());
     if (!solver_summary.IsSolutionUsable()) {
       summary.success = false;
