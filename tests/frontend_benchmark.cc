@@ -2,8 +2,6 @@
 // local BA of a 10-keyframe window, on the KITTI slice when present, else skipped.
 #include <benchmark/benchmark.h>
 
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 
 #include "datasets/dataset.h"
@@ -81,23 +79,6 @@ void BM_LocalBaWindow(benchmark::State& state) {
     map = p.tracker->map();
     state.ResumeTiming();
     s = frontend::RunLocalBundleAdjustment(config, p.variant.track.local_ba, &map);
-  }
-  if (const char* dump = std::getenv("VISMAP_BA_DUMP")) {  // TEMP: before/after comparison
-    FILE* f = std::fopen(dump, "w");
-    std::fprintf(f, "summary %d %d %.17g %.17g %.17g %d %d\n", s.observations, s.iterations, s.initial_rms_px,
-                 s.final_rms_px, s.sigma_px, s.observations_removed, s.points_removed);
-    for (const auto& [id, kf] : map.keyframes()) {
-      const Eigen::Vector3d t = kf.world_from_left.translation;
-      const Eigen::Vector4d q = kf.world_from_left.rotation.coeffs();
-      std::fprintf(f, "kf %lld %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", static_cast<long long>(id.value),
-                   t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
-    }
-    for (const auto& [id, mp] : map.points()) {
-      const Eigen::Vector3d x = mp.position_in_world;
-      std::fprintf(f, "pt %lld %.17g %.17g %.17g %zu\n", static_cast<long long>(id.value), x.x(), x.y(),
-                   x.z(), mp.observations.size());
-    }
-    std::fclose(f);
   }
   state.counters["observations"] = s.observations;
   state.counters["free_keyframes"] = static_cast<double>(config.free_keyframes.size());

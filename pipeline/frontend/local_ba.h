@@ -12,8 +12,15 @@
 // the same rotation error costs different steps in different directions. We store each
 // keyframe's left_from_world as a unit quaternion with Ceres's EigenQuaternionManifold: a
 // 3-parameter tangent update R <- Exp(delta) R at every iteration, minimal, singularity-free
-// and isotropic, plus the 3-vector translation. Points are 3 Euclidean coordinates as in the
-// thesis.
+// and isotropic, plus the 3-vector translation; both in one 7-parameter block per keyframe
+// under the product of that manifold and R^3 (so the Schur complement has one 6x6 block per
+// keyframe pair). Points are 3 Euclidean coordinates as in the thesis.
+//
+// Jacobians are hand-written (reprojection_cost.h; checked against automatic and numeric
+// differentiation in reprojection_cost_test.cc). Ceres: DENSE_SCHUR with the points
+// eliminated (ordering given, not searched for), one thread (two are not byte-deterministic),
+// no Jacobi column scaling (the same LM steps in exact arithmetic); the problem is built once
+// and reused by the second robust round with the new Tukey scale.
 #pragma once
 
 #include <set>

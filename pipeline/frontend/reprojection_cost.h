@@ -1,17 +1,22 @@
-// The reprojection residual of one stereo-keyframe observation (thesis Eq. 3.16 on the left
-// or the right camera) with hand-written Jacobians, for the local BA (local_ba.h).
+// The reprojection residual of one stereo-keyframe observation (one term of the bundle
+// adjustment cost, thesis Eq. 3.9, in the left or the right camera, the right one through the
+// fixed stereo extrinsic of Eq. 3.4) with hand-written Jacobians (the blocks A and B of
+// Eq. 3.19), for the local BA (local_ba.h).
 //
 // Parameters: the keyframe's left_from_world as one 7-vector, a unit quaternion q = (x, y, z, w)
 // in Eigen's storage order followed by the translation t (the BA puts the product of
-// ceres::EigenQuaternionManifold and the Euclidean 3-space on it); the point in world
-// coordinates. Residual in ideal (undistorted) pixels:
-//   p_left  = R(q) p_world + t,              p = p_left  (left camera)
-//                                             p = R_rl p_left + t_rl  (right camera, fixed extrinsic)
-//   r       = (fx X/Z + cx - u, fy Y/Z + cy - v),  (X, Y, Z) = p.
-// The Jacobian with respect to q is the ambient 2x4 one of the rotation formula Eigen (and
-// the former automatic-differentiation cost) evaluates, R(q) v = v + 2w (u x v) + 2 u x (u x v)
-// with u = (x, y, z); Ceres chains it with the manifold's 4x3 PlusJacobian, exactly as it did
-// for the automatic derivatives.
+// ceres::EigenQuaternionManifold and R^3 on it); the point v in world coordinates.
+//   p_left = R(q) v + t;   p = p_left (left camera) or p = R_rl p_left + t_rl (right camera)
+//   r      = (fx X/Z + cx - u,  fy Y/Z + cy - v_px),   (X, Y, Z) = p, (u, v_px) ideal pixels
+// Jacobians, with P = dr/dp = [fx/Z 0 -fx X/Z^2; 0 fy/Z -fy Y/Z^2] and C = I (left) or R_rl
+// (right):
+//   dr/dv = P C R(q),   dr/dt = P C,   dr/dq = P C df/dq,
+// where f(q) = v + 2w (u x v) + 2 u x (u x v), u = (x, y, z), is the rotation formula Eigen
+// (and the former automatic-differentiation cost) evaluates: with s = 2 u x v,
+//   df/dw = s,   df/du = -2w [v]x - [s]x - 2 [u]x [v]x   ([a]x: the cross-product matrix).
+// This is the ambient 2x4 Jacobian; Ceres chains it with the manifold's PlusJacobian, which
+// gives the tangent Jacobian P C (-2 [R v]x) (Ceres's quaternion update Exp(delta) rotates by
+// 2 |delta|), exactly as it did for the automatic derivatives.
 #pragma once
 
 #include <ceres/sized_cost_function.h>
