@@ -145,6 +145,42 @@ TEST(LocalBa, RecoversPerturbedWindowAndRemovesOutliers) {
   EXPECT_LT(good_removed_bound, summary.observations / 100);
 }
 
+// A point moved behind the newest keyframe's cameras cannot be linearized there: those
+// observations stay out of the problem, the rest of the window still converges, and the
+// point's observations are removed afterwards (beyond k wherever it is seen from).
+TEST(LocalBa, PointBehindACameraIsLeftOutAndRemoved) {
+  BaScene s;
+  MakeBaScene(&s, /*first_perturbed=*/4, 43);
+  const LocalBaConfig config = SelectLocalWindow(s.map, 10);
+  const KeyframeId newest = *config.free_keyframes.rbegin();
+  MapPointId moved;
+  for (MapPointId id : s.map.PointsObservedBy(newest)) {
+    if (s.map.point(id).observations.size() >= 6) {
+      moved = id;
+      break;
+    }
+  }
+  ASSERT_TRUE(s.map.HasPoint(moved));
+  // Mirror the point through the newest left camera's image plane: z -> -z in that camera.
+  const Rigid3d world_from_left = s.map.keyframe(newest).world_from_left;
+  Eigen::Vector3d in_left = world_from_left.Inverse() * s.map.point(moved).position_in_world;
+  in_left.z() = -in_left.z();
+  s.map.mutable_point(moved).position_in_world = world_from_left * in_left;
+
+  const LocalBaSummary summary = RunLocalBundleAdjustment(config, LocalBaOptions(), &s.map);
+  ASSERT_TRUE(summary.success);
+  bool seen_from_newest = false;
+  if (s.map.HasPoint(moved)) {
+    for (const Observation& o : s.map.point(moved).observations) seen_from_newest |= o.keyframe == newest;
+  }
+  EXPECT_FALSE(seen_from_newest);
+  double error_after = 0.0;
+  for (KeyframeId id : config.free_keyframes) {
+    error_after += PoseError(s.map.keyframe(id).world_from_left, s.true_world_from_left[id.value]);
+  }
+  EXPECT_LT(error_after / 10.0, 0.002);  // the same bound as the clean window above
+}
+
 TEST(LocalBa, IsDeterministic) {
   BaScene a, b;
   MakeBaScene(&a, 4, 42);
