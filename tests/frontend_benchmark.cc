@@ -88,17 +88,18 @@ void BM_LocalBaWindow(benchmark::State& state) {
     return;
   }
   const frontend::LocalBaConfig config = frontend::SelectLocalWindow(p.tracker->map(), 10);
-  int observations = 0;
+  frontend::LocalBaSummary s;
+  frontend::Map map = p.tracker->map();
   for (auto _ : state) {
     state.PauseTiming();
-    frontend::Map map = p.tracker->map();
+    map = p.tracker->map();
     state.ResumeTiming();
-    const frontend::LocalBaSummary s =
-        frontend::RunLocalBundleAdjustment(config, p.variant.track.local_ba, &map);
-    observations = s.observations;
+    s = frontend::RunLocalBundleAdjustment(config, p.variant.track.local_ba, &map);
   }
-  state.counters["observations"] = observations;
+  state.counters["observations"] = s.observations;
   state.counters["free_keyframes"] = static_cast<double>(config.free_keyframes.size());
+  state.counters["iterations"] = s.iterations;
+  state.counters["final_rms_px"] = s.final_rms_px;
 }
 BENCHMARK(BM_LocalBaWindow)->Unit(benchmark::kMillisecond)->Iterations(5);
 
