@@ -38,7 +38,7 @@ TEST(FrontendSynth, TinyPresetEndToEnd) {
 // follows where a turn starts and stops.
 // The coarse fallback (last pose / wider window) and the navigation rotation rule of the
 // SURF PTAM variant carry the run through; without them the same frames are lost.
-TEST(FrontendSynth, TightTurnsAtHalfRate) {
+TEST(FrontendSynth, TightTurnsAtFiveHertz) {
   synth::SynthConfig config = synth::PresetConfig("tiny");
   config.rate_hz = 5.0;
   config.max_frames = 100;  // ~9.5 m, both corners of the first long side

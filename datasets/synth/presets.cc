@@ -46,7 +46,7 @@ SynthConfig Icg() {
   c.motion.overlap_m = 0.0;
   c.motion.corner_radius = 0.45;
   // 4,600 frames at 7.5 Hz for 272.8 m (SPEC.md) is 0.445 m/s on average for a robot that drives
-  // 0.5 m/s: it slows in the curves. 23 deg/s there gives the thesis's frame count (4,597).
+  // 0.5 m/s: it slows in the curves. 23 deg/s there gives 4,586 frames, the thesis's count.
   c.motion.max_yaw_rate_deg_s = 23.0;
   c.motion.jerk_amplitude = 0.006;
   c.motion.jerks_per_100m = 4.0;

@@ -116,32 +116,6 @@ bool Tracker::StartMap(const StereoFrame& frame, const Rigid3d& world_from_left,
   return true;
 }
 
-namespace {
-
-// At most n of the projected points, spread over the image: round-robin over 8 x 6 cells,
-// each cell's newest points first (highest id: seen last, at the most similar scale and
-// viewpoint; deterministic).
-std::vector<ProjectedPoint> SpreadSubset(const std::vector<ProjectedPoint>& projected, int n, int width,
-                                         int height) {
-  if (n <= 0 || static_cast<int>(projected.size()) <= n) return projected;
-  constexpr int kCellsX = 8, kCellsY = 6;
-  std::vector<std::vector<const ProjectedPoint*>> cells(kCellsX * kCellsY);
-  for (const ProjectedPoint& p : projected) {
-    const int cx = std::clamp(static_cast<int>(p.pixel.x() * kCellsX / width), 0, kCellsX - 1);
-    const int cy = std::clamp(static_cast<int>(p.pixel.y() * kCellsY / height), 0, kCellsY - 1);
-    cells[cy * kCellsX + cx].push_back(&p);
-  }
-  std::vector<ProjectedPoint> subset;
-  for (size_t round = 0; static_cast<int>(subset.size()) < n; ++round) {
-    for (const auto& cell : cells) {
-      if (round < cell.size() && static_cast<int>(subset.size()) < n) subset.push_back(*cell[cell.size() - 1 - round]);
-    }
-  }
-  return subset;
-}
-
-}  // namespace
-
 // Descriptor matches within radius_px of each projection, then P3P-RANSAC: the inliers.
 bool Tracker::SurfRansac(const std::vector<ProjectedPoint>& projected, const features::SurfFeatures& surf,
                          const PointGrid& grid, double radius_px, Rigid3d* cam_from_world,
@@ -175,22 +149,6 @@ Tracker::CoarseHypothesis Tracker::CoarseBySurf(const features::SurfFeatures& su
   h.cam_from_world = prior_cam_from_world;
   // Descriptor matches over a wide window hold many outliers: RANSAC first, then only its
   // inliers go to the robust refinement.
-  const int subset_size = options_.patches.coarse_points;
-  if (subset_size > 0 && static_cast<int>(projected.size()) > subset_size) {
-    Rigid3d subset_pose = prior_cam_from_world;
-    std::vector<Association> subset_inliers;
-    if (SurfRansac(SpreadSubset(projected, subset_size, camera.width, camera.height), surf, grid, radius_px,
-                   &subset_pose, &subset_inliers)) {
-      const std::vector<ProjectedPoint> again =
-          ProjectPoints(map_, TrackingSet(), subset_pose, camera, border);
-      Rigid3d pose = subset_pose;
-      if (SurfRansac(again, surf, grid, options_.patches.coarse_second_radius_px, &pose, &h.matches)) {
-        h.cam_from_world = pose;
-        h.ok = true;
-        return h;
-      }
-    }
-  }
   h.ok = SurfRansac(projected, surf, grid, radius_px, &h.cam_from_world, &h.matches);
   if (!h.ok) h.cam_from_world = prior_cam_from_world;
   return h;

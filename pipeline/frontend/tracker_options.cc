@@ -61,8 +61,6 @@ void Visit(V& v, TrackerOptions& o) {
     m("patch_size", &o.patches.patch_size);
     m("coarse_radius_px", &o.patches.coarse_radius_px);
     m("coarse_fallback_radius_px", &o.patches.coarse_fallback_radius_px);
-    m("coarse_points", &o.patches.coarse_points);
-    m("coarse_second_radius_px", &o.patches.coarse_second_radius_px);
     m("fine_radius_px", &o.patches.fine_radius_px);
     m("max_mean_zmssd", &o.patches.max_mean_zmssd);
   });
@@ -150,11 +148,8 @@ bool TrackerOptions::Check(std::string* error) const {
     return false;
   }
   if (patches.patch_size < 4 || !(patches.coarse_radius_px > 0) || !(patches.fine_radius_px > 0) ||
-      !(patches.max_mean_zmssd > 0) || !(patches.coarse_fallback_radius_px >= 0) || patches.coarse_points < 0 ||
-      !(patches.coarse_second_radius_px > 0)) {
-    *error =
-        "track.patch_tracking: patch_size >= 4, positive radii and threshold, fallback radius >= 0, "
-        "coarse_points >= 0";
+      !(patches.max_mean_zmssd > 0) || !(patches.coarse_fallback_radius_px >= 0)) {
+    *error = "track.patch_tracking: patch_size >= 4, positive radii and threshold, fallback radius >= 0";
     return false;
   }
   if (map_points.suppression_px < 0 || map_points.max_new_points_per_keyframe < 1) {

@@ -29,12 +29,6 @@ struct PatchTrackingOptions {
   // this wider radius (the motion changed faster than the decaying velocity follows, e.g. the
   // start and end of a tight turn); the hypothesis with most RANSAC inliers wins. 0: no retry.
   double coarse_fallback_radius_px = 0;
-  // PTAM's coarse-to-fine (Klein & Murray 2007, §5): the SURF coarse pass first matches at
-  // most this many projected points, spread over the image, in the wide window; their RANSAC
-  // pose then predicts all points, matched within coarse_second_radius_px. 0: all points in
-  // the wide window at once. When the subset finds no pose, all points are tried.
-  int coarse_points = 0;
-  double coarse_second_radius_px = 15;
   double fine_radius_px = 4;     // second search around the pose of the first refinement
   double max_mean_zmssd = 400;   // accept when ZMSSD / n^2 is below (RMS 20 grey levels)
 };
