@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "pipeline/core/errors.h"
+#include "pipeline/features/harris_response.h"
 #include "pipeline/features/image_checks.h"
 
 namespace vismap::features {
@@ -16,28 +17,44 @@ struct Candidate {
   float score;
 };
 
-// Per grid cell, the strongest `max_per_cell` candidates (ties: row-major position).
-void SpreadByGrid(std::vector<Candidate> candidates, int width, int height, const CornerOptions& options,
+// Per grid cell, the strongest `max_per_cell` candidates (ties: row-major position). The
+// candidates are bucketed by a counting sort into one reused array (no per-cell vectors),
+// then only the top few of each cell are ordered.
+void SpreadByGrid(const std::vector<Candidate>& candidates, int width, int height, const CornerOptions& options,
                   int level, std::vector<Corner>* out) {
   const int cell = options.grid_cell;
   const int cells_x = (width + cell - 1) / cell, cells_y = (height + cell - 1) / cell;
-  std::vector<std::vector<Candidate>> grid(static_cast<size_t>(cells_x) * cells_y);
-  for (const Candidate& c : candidates) grid[(c.y / cell) * cells_x + (c.x / cell)].push_back(c);
+  thread_local std::vector<int> cell_start;
+  thread_local std::vector<Candidate> bucketed;
+  cell_start.assign(static_cast<size_t>(cells_x) * cells_y + 1, 0);
+  for (const Candidate& c : candidates) ++cell_start[(c.y / cell) * cells_x + (c.x / cell) + 1];
+  for (size_t i = 1; i < cell_start.size(); ++i) cell_start[i] += cell_start[i - 1];
+  bucketed.resize(candidates.size());
+  {
+    thread_local std::vector<int> fill;
+    fill.assign(cell_start.begin(), cell_start.end() - 1);
+    for (const Candidate& c : candidates) bucketed[fill[(c.y / cell) * cells_x + (c.x / cell)]++] = c;
+  }
   const float to_level0 = static_cast<float>(1 << level);
-  for (auto& bucket : grid) {
-    std::stable_sort(bucket.begin(), bucket.end(), [](const Candidate& a, const Candidate& b) {
-      if (a.score != b.score) return a.score > b.score;
-      return a.y != b.y ? a.y < b.y : a.x < b.x;
-    });
-    const int keep = std::min<int>(options.max_per_cell, static_cast<int>(bucket.size()));
+  auto stronger = [](const Candidate& a, const Candidate& b) {
+    if (a.score != b.score) return a.score > b.score;
+    return a.y != b.y ? a.y < b.y : a.x < b.x;
+  };
+  for (size_t g = 0; g + 1 < cell_start.size(); ++g) {
+    Candidate* begin = bucketed.data() + cell_start[g];
+    Candidate* end = bucketed.data() + cell_start[g + 1];
+    const int keep = std::min<int>(options.max_per_cell, static_cast<int>(end - begin));
+    // `stronger` is a total order (positions are unique), so the kept set and its order are
+    // those of a full stable sort.
+    std::partial_sort(begin, begin + keep, end, stronger);
     for (int i = 0; i < keep; ++i) {
       Corner c;
-      c.level_x = bucket[i].x;
-      c.level_y = bucket[i].y;
+      c.level_x = begin[i].x;
+      c.level_y = begin[i].y;
       c.level = level;
-      c.score = bucket[i].score;
-      c.x = (bucket[i].x + 0.5f) * to_level0 - 0.5f;
-      c.y = (bucket[i].y + 0.5f) * to_level0 - 0.5f;
+      c.score = begin[i].score;
+      c.x = (begin[i].x + 0.5f) * to_level0 - 0.5f;
+      c.y = (begin[i].y + 0.5f) * to_level0 - 0.5f;
       out->push_back(c);
     }
   }
@@ -58,59 +75,13 @@ std::vector<Candidate> FastCandidates(const cv::Mat& image, const CornerOptions&
   return out;
 }
 
-// Harris & Stephens (1988): R = det(M) - k trace(M)^2, M the block x block sum of the
-// structure tensor of central-difference gradients. Written here because OpenCV's
-// cornerHarris (Sobel in float) was several times slower on the benchmark image.
-// The response lives in per-thread scratch reused between calls: fresh multi-megabyte
-// buffers each call cost more in page faults than the arithmetic (measured 3x).
-cv::Mat HarrisResponse(const cv::Mat& image, int block, double k) {
-  const int w = image.cols, h = image.rows;
-  thread_local std::vector<float> scratch;
-  const size_t plane = static_cast<size_t>(w) * h;
-  if (scratch.size() < 4 * plane) scratch.resize(4 * plane);
-  cv::Mat xx(h, w, CV_32F, scratch.data()), yy(h, w, CV_32F, scratch.data() + plane);
-  cv::Mat xy(h, w, CV_32F, scratch.data() + 2 * plane), response(h, w, CV_32F, scratch.data() + 3 * plane);
-  xx.row(0).setTo(0), yy.row(0).setTo(0), xy.row(0).setTo(0);
-  xx.row(h - 1).setTo(0), yy.row(h - 1).setTo(0), xy.row(h - 1).setTo(0);
-  for (int y = 1; y + 1 < h; ++y) {
-    const uint8_t* up = image.ptr<uint8_t>(y - 1);
-    const uint8_t* row = image.ptr<uint8_t>(y);
-    const uint8_t* down = image.ptr<uint8_t>(y + 1);
-    float* pxx = xx.ptr<float>(y);
-    float* pyy = yy.ptr<float>(y);
-    float* pxy = xy.ptr<float>(y);
-    pxx[0] = pyy[0] = pxy[0] = pxx[w - 1] = pyy[w - 1] = pxy[w - 1] = 0.f;
-    for (int x = 1; x + 1 < w; ++x) {
-      const float gx = static_cast<float>(row[x + 1] - row[x - 1]);
-      const float gy = static_cast<float>(down[x] - up[x]);
-      pxx[x] = gx * gx;
-      pyy[x] = gy * gy;
-      pxy[x] = gx * gy;
-    }
-  }
-  const cv::Size window(block, block);
-  cv::boxFilter(xx, xx, CV_32F, window, cv::Point(-1, -1), /*normalize=*/false, cv::BORDER_CONSTANT);
-  cv::boxFilter(yy, yy, CV_32F, window, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
-  cv::boxFilter(xy, xy, CV_32F, window, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
-  const float kf = static_cast<float>(k);
-  for (int y = 0; y < h; ++y) {
-    const float* a = xx.ptr<float>(y);
-    const float* b = yy.ptr<float>(y);
-    const float* c = xy.ptr<float>(y);
-    float* r = response.ptr<float>(y);
-    for (int x = 0; x < w; ++x) r[x] = a[x] * b[x] - c[x] * c[x] - kf * (a[x] + b[x]) * (a[x] + b[x]);
-  }
-  return response;
-}
-
 std::vector<Candidate> HarrisCandidates(const cv::Mat& image, const CornerOptions& options) {
   // Per-thread scratch: valid until the next HarrisResponse call on this thread.
-  const cv::Mat response = HarrisResponse(image, options.harris_block, options.harris_k);
-  double max_response = 0.0;
-  cv::minMaxLoc(response, nullptr, &max_response);
+  float max_response = 0.f;
+  const cv::Mat response = HarrisResponse(image, options.harris_block, options.harris_k, &max_response);
   std::vector<Candidate> out;
   if (!(max_response > 0.0)) return out;
-  const float threshold = static_cast<float>(options.harris_quality * max_response);
+  const float threshold = static_cast<float>(options.harris_quality * static_cast<double>(max_response));
   const int b = std::max(options.border, 1);
   for (int y = b; y < image.rows - b; ++y) {
     const float* above = response.ptr<float>(y - 1);
@@ -173,7 +144,7 @@ std::vector<Corner> DetectCorners(const ImagePyramid& pyramid, const CornerOptio
     std::vector<Candidate> candidates = options.detector == CornerDetector::kFast
                                             ? FastCandidates(image, options)
                                             : HarrisCandidates(image, options);
-    SpreadByGrid(std::move(candidates), image.cols, image.rows, options, level, &corners);
+    SpreadByGrid(candidates, image.cols, image.rows, options, level, &corners);
   }
   return corners;
 }
