@@ -73,28 +73,66 @@ BENCHMARK(BM_HarrisPatches)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FastPatches)->Unit(benchmark::kMillisecond);
 
 // 1,000 x 1,000 SURF descriptors of two overlapping crops, ratio + mutual + Laplacian.
-void Matching(benchmark::State& state, vf::MatcherType type) {
-  vf::SurfOptions opt = BenchSurfOptions();
-  opt.max_keypoints = 1000;
-  const vf::SurfFeatures a = vf::DetectAndDescribeSurf(Image()(cv::Rect(0, 0, 600, 480)).clone(), opt);
-  const vf::SurfFeatures b = vf::DetectAndDescribeSurf(Image()(cv::Rect(40, 0, 600, 480)).clone(), opt);
+// Besides the time: recall1 = the fraction of queries whose nearest neighbour (same
+// Laplacian sign, no ratio or mutual filter) is brute force's, and same_matches = the
+// fraction of brute force's filtered matches the matcher returns too.
+struct MatchSets {
+  vf::SurfFeatures a, b;
   std::vector<int8_t> la, lb;
-  for (const auto& k : a.keypoints) la.push_back(k.laplacian);
-  for (const auto& k : b.keypoints) lb.push_back(k.laplacian);
+};
+const MatchSets& Sets() {
+  static const MatchSets sets = [] {
+    MatchSets s;
+    vf::SurfOptions opt = BenchSurfOptions();
+    opt.max_keypoints = 1000;
+    s.a = vf::DetectAndDescribeSurf(Image()(cv::Rect(0, 0, 600, 480)).clone(), opt);
+    s.b = vf::DetectAndDescribeSurf(Image()(cv::Rect(40, 0, 600, 480)).clone(), opt);
+    for (const auto& k : s.a.keypoints) s.la.push_back(k.laplacian);
+    for (const auto& k : s.b.keypoints) s.lb.push_back(k.laplacian);
+    return s;
+  }();
+  return sets;
+}
+
+// Fraction of `reference` (query, train) pairs found in `found`.
+double Agreement(const std::vector<vf::DescriptorMatch>& found, const std::vector<vf::DescriptorMatch>& reference) {
+  std::vector<int> train_of(Sets().a.descriptors.rows, -1);
+  for (const vf::DescriptorMatch& m : found) train_of[m.query] = m.train;
+  size_t same = 0;
+  for (const vf::DescriptorMatch& m : reference) same += train_of[m.query] == m.train;
+  return reference.empty() ? 1.0 : static_cast<double>(same) / reference.size();
+}
+
+void Matching(benchmark::State& state, vf::MatcherType type) {
+  const MatchSets& s = Sets();
   vf::MatchOptions mo;
   mo.matcher = type;
+  if (state.range(0) > 0) mo.flann_checks = static_cast<int>(state.range(0));
   size_t n = 0;
-  for (auto _ : state) n = vf::MatchDescriptors(a.descriptors, b.descriptors, mo, &la, &lb).size();
-  state.counters["query"] = a.descriptors.rows;
-  state.counters["train"] = b.descriptors.rows;
+  for (auto _ : state) n = vf::MatchDescriptors(s.a.descriptors, s.b.descriptors, mo, &s.la, &s.lb).size();
+  state.counters["query"] = s.a.descriptors.rows;
+  state.counters["train"] = s.b.descriptors.rows;
   state.counters["matches"] = static_cast<double>(n);
+  vf::MatchOptions exact = mo;
+  exact.matcher = vf::MatcherType::kBruteForce;
+  state.counters["same_matches"] =
+      Agreement(vf::MatchDescriptors(s.a.descriptors, s.b.descriptors, mo, &s.la, &s.lb),
+                vf::MatchDescriptors(s.a.descriptors, s.b.descriptors, exact, &s.la, &s.lb));
+  vf::MatchOptions nearest = mo;
+  nearest.ratio = 1.0;
+  nearest.mutual = false;
+  exact = nearest;
+  exact.matcher = vf::MatcherType::kBruteForce;
+  state.counters["recall1"] = Agreement(vf::MatchDescriptors(s.a.descriptors, s.b.descriptors, nearest, &s.la, &s.lb),
+                                        vf::MatchDescriptors(s.a.descriptors, s.b.descriptors, exact, &s.la, &s.lb));
 }
 void BM_MatchKdForest(benchmark::State& state) { Matching(state, vf::MatcherType::kKdForest); }
 void BM_MatchFlann(benchmark::State& state) { Matching(state, vf::MatcherType::kFlann); }
 void BM_MatchBruteForce(benchmark::State& state) { Matching(state, vf::MatcherType::kBruteForce); }
-BENCHMARK(BM_MatchKdForest)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_MatchFlann)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_MatchBruteForce)->Unit(benchmark::kMillisecond);
+// Argument: checks (0 = the default, 64); the other values show the recall/time trade-off.
+BENCHMARK(BM_MatchKdForest)->Arg(0)->Arg(32)->Arg(48)->Arg(96)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MatchFlann)->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MatchBruteForce)->Arg(0)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -22,6 +22,48 @@ uint32_t NextRandom(uint32_t* state) {
 constexpr int kSampleForMean = 100;  // FLANN's SAMPLE_MEAN
 constexpr int kTopDimensions = 5;    // FLANN's RAND_DIM
 
+using Branch = KdForest::Scratch::Branch;
+
+// (bound, code) lexicographic: a total order (codes are unique within a query), so the pop
+// sequence does not depend on how the heap is implemented. Bitwise operators: one
+// unpredictable branch at the caller instead of up to three here.
+inline bool Before(const Branch& a, const Branch& b) {
+  return (a.bound < b.bound) | ((a.bound == b.bound) & (a.code < b.code));
+}
+
+void PushBranch(std::vector<Branch>* heap, Branch branch) {
+  heap->push_back(branch);
+  Branch* h = heap->data();
+  size_t i = heap->size() - 1;
+  while (i > 0) {
+    const size_t parent = (i - 1) / 2;
+    if (!Before(branch, h[parent])) break;
+    h[i] = h[parent];
+    i = parent;
+  }
+  h[i] = branch;
+}
+
+Branch PopBranch(std::vector<Branch>* heap) {
+  Branch* h = heap->data();
+  const Branch top = h[0];
+  const Branch last = heap->back();
+  heap->pop_back();
+  const size_t n = heap->size();
+  if (n == 0) return top;
+  size_t i = 0;
+  for (;;) {
+    size_t child = 2 * i + 1;
+    if (child >= n) break;
+    if (child + 1 < n && Before(h[child + 1], h[child])) ++child;
+    if (!Before(h[child], last)) break;
+    h[i] = h[child];
+    i = child;
+  }
+  h[i] = last;
+  return top;
+}
+
 }  // namespace
 
 KdForest::KdForest(const cv::Mat& data, int trees, uint32_t seed, int leaf_size)
@@ -64,13 +106,20 @@ int KdForest::Build(int tree, int begin, int end, uint32_t* rng_state) {
     const float* p = data_.ptr<float>(order[begin + i]);
     for (int d = 0; d < dims; ++d) var[d] += (p[d] - mean[d]) * (p[d] - mean[d]);
   }
-  std::vector<int>& by_var = dim_scratch_;
-  by_var.resize(dims);
-  std::iota(by_var.begin(), by_var.end(), 0);
+  // The `top` dimensions of highest variance, highest first (ties: lower index), by
+  // insertion into a short sorted list.
+  int by_var[kTopDimensions];
   const int top = std::min(kTopDimensions, dims);
-  std::partial_sort(by_var.begin(), by_var.begin() + top, by_var.end(), [&](int a, int b) {
-    return var[a] != var[b] ? var[a] > var[b] : a < b;
-  });
+  int filled = 0;
+  for (int d = 0; d < dims; ++d) {
+    if (filled == top && !(var[d] > var[by_var[top - 1]])) continue;
+    int at = filled < top ? filled++ : top - 1;
+    while (at > 0 && var[d] > var[by_var[at - 1]]) {
+      by_var[at] = by_var[at - 1];
+      --at;
+    }
+    by_var[at] = d;
+  }
   const int dim = by_var[NextRandom(rng_state) % top];
   float split = mean[dim];
   auto middle = std::partition(order.begin() + begin, order.begin() + end,
@@ -93,58 +142,54 @@ int KdForest::Build(int tree, int begin, int end, uint32_t* rng_state) {
 }
 
 void KdForest::Knn(const float* query, int k, int checks, std::vector<KdForestNeighbor>* out,
-                   std::vector<uint32_t>* stamp, uint32_t* stamp_id) const {
+                   Scratch* scratch) const {
   out->clear();
   if (k <= 0 || data_.rows == 0) return;
-  if (stamp->size() != static_cast<size_t>(data_.rows)) stamp->assign(data_.rows, 0u);
-  if (++*stamp_id == 0) {  // wrapped: clear so old stamps cannot collide
-    std::fill(stamp->begin(), stamp->end(), 0u);
-    *stamp_id = 1;
+  std::vector<uint32_t>& stamp = scratch->stamp;
+  if (stamp.size() != static_cast<size_t>(data_.rows)) stamp.assign(data_.rows, 0u);
+  if (++scratch->stamp_id == 0) {  // wrapped: clear so old stamps cannot collide
+    std::fill(stamp.begin(), stamp.end(), 0u);
+    scratch->stamp_id = 1;
   }
-  const uint32_t current = *stamp_id;
+  const uint32_t current = scratch->stamp_id;
   const int dims = data_.cols;
-  // Branches waiting to be explored: (bound, node), smallest bound first; ties by node id.
-  std::vector<std::pair<float, int>> heap;
-  heap.reserve(64);
-  auto greater = [](const std::pair<float, int>& a, const std::pair<float, int>& b) { return a > b; };
+  // Branches waiting to be explored, smallest bound first; ties by code.
+  std::vector<Branch>& heap = scratch->branches;
+  heap.clear();
   int compared = 0;
-  auto worst = [&] { return static_cast<int>(out->size()) < k ? 3.4e38f : out->back().squared_distance; };
+  float worst = 3.4e38f;  // the k-th distance so far (a huge value until there are k)
   auto descend = [&](int tree, int node_id, float bound) {
     while (nodes_[node_id].dim >= 0) {
       const Node& node = nodes_[node_id];
       const float diff = query[node.dim] - node.split;
       const int near = diff < 0.f ? 0 : 1;
       const float far_bound = bound + diff * diff;  // FLANN's accumulated plane distance
-      if (far_bound < worst()) {
-        heap.emplace_back(far_bound, node.child[1 - near] * 64 + tree);
-        std::push_heap(heap.begin(), heap.end(), greater);
-      }
+      if (far_bound < worst) PushBranch(&heap, {far_bound, node.child[1 - near] * 64 + tree});
       node_id = node.child[near];
     }
     const Node& leaf = nodes_[node_id];
-    const std::vector<int>& order = order_[tree];
+    const int* order = order_[tree].data();
     for (int i = leaf.begin; i < leaf.end; ++i) {
       const int row = order[i];
-      if ((*stamp)[row] == current) continue;
-      (*stamp)[row] = current;
+      if (stamp[row] == current) continue;
+      stamp[row] = current;
       ++compared;
       const float d = SquaredL2(query, data_.ptr<float>(row), dims);
-      if (d >= worst()) continue;
-      KdForestNeighbor n{row, d};
+      if (d >= worst) continue;
+      const KdForestNeighbor n{row, d};
       auto it = std::upper_bound(out->begin(), out->end(), n, [](const KdForestNeighbor& a, const KdForestNeighbor& b) {
         return a.squared_distance != b.squared_distance ? a.squared_distance < b.squared_distance : a.index < b.index;
       });
       out->insert(it, n);
       if (static_cast<int>(out->size()) > k) out->pop_back();
+      if (static_cast<int>(out->size()) == k) worst = out->back().squared_distance;
     }
   };
   for (int t = 0; t < static_cast<int>(roots_.size()); ++t) descend(t, roots_[t], 0.f);
   while (!heap.empty() && (compared < checks || static_cast<int>(out->size()) < k)) {
-    std::pop_heap(heap.begin(), heap.end(), greater);
-    const auto [bound, code] = heap.back();
-    heap.pop_back();
-    if (bound >= worst()) continue;
-    descend(code % 64, code / 64, bound);
+    const Branch next = PopBranch(&heap);
+    if (next.bound >= worst) continue;
+    descend(next.code % 64, next.code / 64, next.bound);
   }
 }
 

@@ -26,10 +26,20 @@ class KdForest {
   // `data`: CV_32F continuous rows (kept by reference: it must outlive the forest).
   KdForest(const cv::Mat& data, int trees, uint32_t seed, int leaf_size = 8);
 
+  // Per-caller buffers reused between queries (so the forest itself stays const and a
+  // query allocates nothing once they have grown).
+  struct Scratch {
+    std::vector<uint32_t> stamp;  // per row: the id of the last query that compared it
+    uint32_t stamp_id = 0;
+    struct Branch {
+      float bound;  // accumulated squared distance to the splitting planes
+      int code;     // node * 64 + tree
+    };
+    std::vector<Branch> branches;  // binary min-heap of unexplored branches
+  };
+
   // Up to k neighbours, nearest first; at most `checks` points compared (checks > 0).
-  // `stamp` is per-caller scratch (reused between calls) so the forest itself stays const.
-  void Knn(const float* query, int k, int checks, std::vector<KdForestNeighbor>* out,
-           std::vector<uint32_t>* stamp, uint32_t* stamp_id) const;
+  void Knn(const float* query, int k, int checks, std::vector<KdForestNeighbor>* out, Scratch* scratch) const;
 
  private:
   struct Node {
@@ -46,7 +56,6 @@ class KdForest {
   std::vector<int> roots_;
   std::vector<std::vector<int>> order_;  // per tree, a permutation of the rows
   std::vector<float> mean_scratch_, var_scratch_;  // build-time buffers, reused per node
-  std::vector<int> dim_scratch_;
 };
 
 }  // namespace vismap::features

@@ -156,10 +156,9 @@ std::vector<Neighbor> DescriptorIndex::Knn(const float* query, int k) const {
   k = std::min(k, data_.rows);
   if (k <= 0) return out;
   if (forest_) {
-    std::vector<uint32_t> stamp;
-    uint32_t stamp_id = 0;
+    KdForest::Scratch scratch;
     std::vector<KdForestNeighbor> nn;
-    forest_->Knn(query, k, options_.flann_checks, &nn, &stamp, &stamp_id);
+    forest_->Knn(query, k, options_.flann_checks, &nn, &scratch);
     for (const KdForestNeighbor& n : nn) out.push_back({n.index, std::sqrt(n.squared_distance)});
     return out;
   }
@@ -197,11 +196,10 @@ std::vector<std::vector<Neighbor>> DescriptorIndex::KnnBatch(const cv::Mat& quer
   if (k <= 0 || queries.rows == 0) return out;
   VISMAP_CHECK(queries.cols == data_.cols, "query length " << queries.cols << " != " << data_.cols);
   if (forest_) {
-    std::vector<uint32_t> stamp;  // scratch shared by the batch
-    uint32_t stamp_id = 0;
+    KdForest::Scratch scratch;  // shared by the batch
     std::vector<KdForestNeighbor> nn;
     for (int i = 0; i < queries.rows; ++i) {
-      forest_->Knn(queries.ptr<float>(i), k, options_.flann_checks, &nn, &stamp, &stamp_id);
+      forest_->Knn(queries.ptr<float>(i), k, options_.flann_checks, &nn, &scratch);
       for (const KdForestNeighbor& n : nn) out[i].push_back({n.index, std::sqrt(n.squared_distance)});
     }
     return out;
