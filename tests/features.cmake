@@ -6,6 +6,8 @@ if(VISMAP_FEATURES_INTEGRATION)
   if(TARGET vismap_stages)
     list(APPEND VISMAP_FEATURES_INTEGRATION_DEPS vismap_stages)
   endif()
+  # The synthetic stereo pairs are rendered through the datasets module's renderer.
+  list(APPEND VISMAP_FEATURES_INTEGRATION_DEPS vismap_datasets)
   vismap_add_test(features_integration_test SOURCES ${VISMAP_FEATURES_INTEGRATION}
     DEPS ${VISMAP_FEATURES_INTEGRATION_DEPS} TIMEOUT 180)
 endif()

@@ -1,5 +1,6 @@
 #include "pipeline/features/stereo_eval.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <opencv2/calib3d.hpp>
@@ -46,7 +47,66 @@ void CheckAgainstSgbm(const std::vector<StereoMatch>& matches, const StereoSide&
   }
 }
 
+// Error of every match against the truth; `distorted_*` are the points as detected.
+TruthStereoFigures CheckAgainstTruth(const std::vector<StereoMatch>& matches, const std::vector<cv::Point2f>& distorted_left,
+                                     const std::vector<cv::Point2f>& distorted_right, const TrueRightPixel& truth,
+                                     double outlier_px) {
+  TruthStereoFigures figures;
+  figures.matches = static_cast<int>(matches.size());
+  std::vector<double> errors;
+  for (const StereoMatch& m : matches) {
+    const cv::Point2f& l = distorted_left[m.left];
+    const std::optional<cv::Point2d> expected = truth(cv::Point2d(l.x, l.y));
+    if (!expected) continue;
+    const cv::Point2f& r = distorted_right[m.right];
+    const double error = std::hypot(r.x - expected->x, r.y - expected->y);
+    errors.push_back(error);
+    if (error <= 1.0) ++figures.within_1px;
+    if (error > outlier_px) ++figures.outliers;
+  }
+  figures.with_truth = static_cast<int>(errors.size());
+  if (!errors.empty()) {
+    std::nth_element(errors.begin(), errors.begin() + errors.size() / 2, errors.end());
+    figures.median_error = errors[errors.size() / 2];
+  }
+  return figures;
+}
+
 }  // namespace
+
+CalibratedStereoEval EvaluateCalibratedStereo(const cv::Mat& left, const cv::Mat& right, const PinholeCamera& left_camera,
+                                              const PinholeCamera& right_camera, const Rigid3d& right_from_left,
+                                              const TrueRightPixel& truth,
+                                              const CalibratedStereoEvalOptions& options) {
+  CalibratedStereoEval eval;
+  const StereoGeometry geometry =
+      StereoGeometry::FromCalibration(left_camera.Ideal(), right_camera.Ideal(), right_from_left);
+  // Matching runs on undistorted points; the truth is checked on the points as detected.
+  auto undistorted = [](StereoSide side, const PinholeCamera& camera) {
+    side.points = UndistortPixels(side.points, camera);
+    return side;
+  };
+  const SurfFeatures fl = DetectAndDescribeSurf(left, options.surf);
+  const SurfFeatures fr = DetectAndDescribeSurf(right, options.surf);
+  eval.left_keypoints = static_cast<int>(fl.keypoints.size());
+  eval.right_keypoints = static_cast<int>(fr.keypoints.size());
+  const StereoSide sl = SurfSide(fl), sr = SurfSide(fr);
+  StereoMatchOptions by_descriptor = options.stereo;
+  by_descriptor.cost = StereoCost::kDescriptor;
+  eval.surf = CheckAgainstTruth(
+      MatchStereo(undistorted(sl, left_camera), undistorted(sr, right_camera), geometry, by_descriptor), sl.points,
+      sr.points, truth, options.outlier_px);
+
+  const StereoSide pl = PatchSide(left, options.corners), pr = PatchSide(right, options.corners);
+  eval.left_corners = static_cast<int>(pl.points.size());
+  eval.right_corners = static_cast<int>(pr.points.size());
+  StereoMatchOptions by_patch = options.stereo;
+  by_patch.cost = StereoCost::kPatch;
+  eval.patch = CheckAgainstTruth(
+      MatchStereo(undistorted(pl, left_camera), undistorted(pr, right_camera), geometry, by_patch), pl.points,
+      pr.points, truth, options.outlier_px);
+  return eval;
+}
 
 RectifiedStereoEval EvaluateRectifiedStereo(const cv::Mat& left, const cv::Mat& right,
                                             const RectifiedStereoEvalOptions& options) {
