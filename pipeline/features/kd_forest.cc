@@ -4,6 +4,10 @@
 #include <numeric>
 #include <utility>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "pipeline/features/descriptor_distance.h"
 
 namespace vismap::features {
@@ -92,19 +96,61 @@ int KdForest::Build(int tree, int begin, int end, uint32_t* rng_state) {
   const int dims = data_.cols;
   // Mean and variance per dimension over (up to) the first 100 points of this node.
   const int sample = std::min(end - begin, kSampleForMean);
-  // Float sums over the dimension (inner loop) vectorize; 100 samples keep them accurate.
+  // Float sums, each dimension's over the samples in order (100 samples keep them accurate).
+  // Blocks of 16 dimensions are summed over all samples at once so the 16 running sums stay
+  // in registers; the order of every sum is that of a sample-by-sample loop.
   std::vector<float>& mean = mean_scratch_;
   std::vector<float>& var = var_scratch_;
   mean.assign(dims, 0.f);
   var.assign(dims, 0.f);
-  for (int i = 0; i < sample; ++i) {
-    const float* p = data_.ptr<float>(order[begin + i]);
-    for (int d = 0; d < dims; ++d) mean[d] += p[d];
+  const float* base = data_.ptr<float>();
+  const size_t stride = data_.step1();
+  const int* rows = order.data() + begin;
+  constexpr int kBlock = 16;
+  int d0 = 0;
+#if defined(__SSE2__)
+  // (The compiler does not keep the block's sums in registers by itself.)
+  const __m128 count = _mm_set1_ps(static_cast<float>(sample));
+  for (; d0 + kBlock <= dims; d0 += kBlock) {
+    __m128 sum[4] = {_mm_setzero_ps(), _mm_setzero_ps(), _mm_setzero_ps(), _mm_setzero_ps()};
+    for (int i = 0; i < sample; ++i) {
+      const float* p = base + rows[i] * stride + d0;
+      for (int j = 0; j < 4; ++j) sum[j] = _mm_add_ps(sum[j], _mm_loadu_ps(p + 4 * j));
+    }
+    __m128 m[4], sq[4];
+    for (int j = 0; j < 4; ++j) m[j] = _mm_div_ps(sum[j], count), sq[j] = _mm_setzero_ps();
+    for (int i = 0; i < sample; ++i) {
+      const float* p = base + rows[i] * stride + d0;
+      for (int j = 0; j < 4; ++j) {
+        const __m128 x = _mm_sub_ps(_mm_loadu_ps(p + 4 * j), m[j]);
+        sq[j] = _mm_add_ps(sq[j], _mm_mul_ps(x, x));
+      }
+    }
+    for (int j = 0; j < 4; ++j) _mm_storeu_ps(&mean[d0 + 4 * j], m[j]), _mm_storeu_ps(&var[d0 + 4 * j], sq[j]);
   }
-  for (float& m : mean) m /= static_cast<float>(sample);
-  for (int i = 0; i < sample; ++i) {
-    const float* p = data_.ptr<float>(order[begin + i]);
-    for (int d = 0; d < dims; ++d) var[d] += (p[d] - mean[d]) * (p[d] - mean[d]);
+#else
+  for (; d0 + kBlock <= dims; d0 += kBlock) {
+    float sum[kBlock] = {};
+    for (int i = 0; i < sample; ++i) {
+      const float* p = base + rows[i] * stride + d0;
+      for (int j = 0; j < kBlock; ++j) sum[j] += p[j];
+    }
+    float m[kBlock], sq[kBlock] = {};
+    for (int j = 0; j < kBlock; ++j) m[j] = sum[j] / static_cast<float>(sample);
+    for (int i = 0; i < sample; ++i) {
+      const float* p = base + rows[i] * stride + d0;
+      for (int j = 0; j < kBlock; ++j) sq[j] += (p[j] - m[j]) * (p[j] - m[j]);
+    }
+    for (int j = 0; j < kBlock; ++j) mean[d0 + j] = m[j], var[d0 + j] = sq[j];
+  }
+#endif
+  for (int d = d0; d < dims; ++d) {  // the dimensions past the last whole block
+    for (int i = 0; i < sample; ++i) mean[d] += base[rows[i] * stride + d];
+    mean[d] /= static_cast<float>(sample);
+    for (int i = 0; i < sample; ++i) {
+      const float x = base[rows[i] * stride + d] - mean[d];
+      var[d] += x * x;
+    }
   }
   // The `top` dimensions of highest variance, highest first (ties: lower index), by
   // insertion into a short sorted list.
