@@ -83,19 +83,23 @@ std::vector<Candidate> HarrisCandidates(const cv::Mat& image, const CornerOption
   if (!(max_response > 0.0)) return out;
   const float threshold = static_cast<float>(options.harris_quality * static_cast<double>(max_response));
   const int b = std::max(options.border, 1);
+  // One row of keep flags computed without branches (vectorizes; most pixels above the
+  // threshold are not maxima, so a branch per comparison mispredicts), then a scan for the
+  // few set ones.
+  thread_local std::vector<uint8_t> keep;
+  keep.resize(image.cols);
   for (int y = b; y < image.rows - b; ++y) {
     const float* above = response.ptr<float>(y - 1);
     const float* row = response.ptr<float>(y);
     const float* below = response.ptr<float>(y + 1);
     for (int x = b; x < image.cols - b; ++x) {
       const float v = row[x];
-      if (!(v > threshold)) continue;
-      // 3x3 non-maximum suppression; >= on one side so plateaus keep exactly one pixel.
-      if (v < above[x - 1] || v < above[x] || v < above[x + 1] || v < row[x - 1] || v <= row[x + 1] ||
-          v <= below[x - 1] || v <= below[x] || v <= below[x + 1])
-        continue;
-      out.push_back({x, y, v});
+      // Above the threshold and a 3x3 maximum; >= on one side so plateaus keep exactly one pixel.
+      keep[x] = (v > threshold) & (v >= above[x - 1]) & (v >= above[x]) & (v >= above[x + 1]) & (v >= row[x - 1]) &
+                (v > row[x + 1]) & (v > below[x - 1]) & (v > below[x]) & (v > below[x + 1]);
     }
+    for (int x = b; x < image.cols - b; ++x)
+      if (keep[x]) out.push_back({x, y, row[x]});
   }
   return out;
 }
