@@ -2,6 +2,7 @@
 // SURF detect + describe (~1,000 keypoints), Harris + 8x8 patches, 1,000 x 1,000 matching
 // (our seeded kd-forest, the FLANN library, brute force; 4 trees, 64 checks).
 #include <benchmark/benchmark.h>
+
 #include <opencv2/core.hpp>
 
 #include "pipeline/features/corners.h"
@@ -61,13 +62,16 @@ void HarrisOrFastWithPatches(benchmark::State& state, vf::CornerDetector detecto
     const std::vector<vf::Corner> corners = vf::DetectCorners(pyramid, opt);
     std::vector<vf::Patch> patches(corners.size());
     for (size_t i = 0; i < corners.size(); ++i)
-      vf::ExtractPatch(pyramid.levels[corners[i].level], corners[i].level_x, corners[i].level_y, 8, &patches[i]);
+      vf::ExtractPatch(pyramid.levels[corners[i].level], corners[i].level_x, corners[i].level_y, 8,
+                       &patches[i]);
     n = corners.size();
     benchmark::DoNotOptimize(patches.data());
   }
   state.counters["corners"] = static_cast<double>(n);
 }
-void BM_HarrisPatches(benchmark::State& state) { HarrisOrFastWithPatches(state, vf::CornerDetector::kHarris); }
+void BM_HarrisPatches(benchmark::State& state) {
+  HarrisOrFastWithPatches(state, vf::CornerDetector::kHarris);
+}
 void BM_FastPatches(benchmark::State& state) { HarrisOrFastWithPatches(state, vf::CornerDetector::kFast); }
 BENCHMARK(BM_HarrisPatches)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FastPatches)->Unit(benchmark::kMillisecond);
@@ -95,7 +99,8 @@ const MatchSets& Sets() {
 }
 
 // Fraction of `reference` (query, train) pairs found in `found`.
-double Agreement(const std::vector<vf::DescriptorMatch>& found, const std::vector<vf::DescriptorMatch>& reference) {
+double Agreement(const std::vector<vf::DescriptorMatch>& found,
+                 const std::vector<vf::DescriptorMatch>& reference) {
   std::vector<int> train_of(Sets().a.descriptors.rows, -1);
   for (const vf::DescriptorMatch& m : found) train_of[m.query] = m.train;
   size_t same = 0;
@@ -123,8 +128,9 @@ void Matching(benchmark::State& state, vf::MatcherType type) {
   nearest.mutual = false;
   exact = nearest;
   exact.matcher = vf::MatcherType::kBruteForce;
-  state.counters["recall1"] = Agreement(vf::MatchDescriptors(s.a.descriptors, s.b.descriptors, nearest, &s.la, &s.lb),
-                                        vf::MatchDescriptors(s.a.descriptors, s.b.descriptors, exact, &s.la, &s.lb));
+  state.counters["recall1"] =
+      Agreement(vf::MatchDescriptors(s.a.descriptors, s.b.descriptors, nearest, &s.la, &s.lb),
+                vf::MatchDescriptors(s.a.descriptors, s.b.descriptors, exact, &s.la, &s.lb));
 }
 void BM_MatchKdForest(benchmark::State& state) { Matching(state, vf::MatcherType::kKdForest); }
 void BM_MatchFlann(benchmark::State& state) { Matching(state, vf::MatcherType::kFlann); }

@@ -6,12 +6,12 @@
 // point, which is projected into the right camera when the right camera sees it (no wall in
 // between). A match is within 1 px / an outlier when the matched right point is <= 1 px /
 // > 3 px from that true right pixel, in the distorted right image.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
 #include <limits>
 #include <optional>
-
-#include <gtest/gtest.h>
 
 #include "datasets/synth/synth.h"
 #include "pipeline/features/stereo_eval.h"
@@ -90,8 +90,8 @@ const Totals& Measured() {
     for (int k = 0; k < 80; k += 8) {
       const double seconds = synth::FrameTimeUs(config, k) * 1e-6;
       const Rigid3d world_from_left = synth::WorldFromLeft(scene, seconds);
-      const cv::Mat left = synth::Render(*scene.world, left_rays, world_from_left,
-                                         synth::FrameRenderOptions(scene, k, false));
+      const cv::Mat left =
+          synth::Render(*scene.world, left_rays, world_from_left, synth::FrameRenderOptions(scene, k, false));
       const cv::Mat right = synth::Render(*scene.world, right_rays, world_from_left * left_from_right,
                                           synth::FrameRenderOptions(scene, k, true));
       const CalibratedStereoEval e = EvaluateCalibratedStereo(
@@ -104,18 +104,19 @@ const Totals& Measured() {
       Add(e.patch, &t.patch);
       t.surf_median_sum += e.surf.median_error;
       t.patch_median_sum += e.patch.median_error;
-      std::printf("frame %2d: SURF %3d matches (%3d with truth, %3d <= 1 px, %2d > 3 px, median %.2f px); "
-                  "patch %3d (%3d, %3d, %2d, median %.2f px)\n",
-                  k, e.surf.matches, e.surf.with_truth, e.surf.within_1px, e.surf.outliers, e.surf.median_error,
-                  e.patch.matches, e.patch.with_truth, e.patch.within_1px, e.patch.outliers, e.patch.median_error);
+      std::printf(
+          "frame %2d: SURF %3d matches (%3d with truth, %3d <= 1 px, %2d > 3 px, median %.2f px); "
+          "patch %3d (%3d, %3d, %2d, median %.2f px)\n",
+          k, e.surf.matches, e.surf.with_truth, e.surf.within_1px, e.surf.outliers, e.surf.median_error,
+          e.patch.matches, e.patch.with_truth, e.patch.within_1px, e.patch.outliers, e.patch.median_error);
     }
     std::printf("%d pairs, %d SURF keypoints and %d corners in the left images\n", t.pairs, t.left_keypoints,
                 t.left_corners);
     for (const auto& [name, f] : {std::pair<const char*, const TruthStereoFigures&>("SURF", t.surf),
                                   std::pair<const char*, const TruthStereoFigures&>("patch", t.patch)})
-      std::printf("%s: %d matches (%.1f / pair), %d with truth: %.3f within 1 px, %.3f outliers (> 3 px)\n", name,
-                  f.matches, double(f.matches) / t.pairs, f.with_truth, double(f.within_1px) / f.with_truth,
-                  double(f.outliers) / f.with_truth);
+      std::printf("%s: %d matches (%.1f / pair), %d with truth: %.3f within 1 px, %.3f outliers (> 3 px)\n",
+                  name, f.matches, double(f.matches) / t.pairs, f.with_truth,
+                  double(f.within_1px) / f.with_truth, double(f.outliers) / f.with_truth);
     return t;
   }();
   return totals;
@@ -137,7 +138,8 @@ TEST(SynthStereo, TruthOfTheRendererIsConsistent) {
   int seen = 0;
   for (int v = 20; v < c.left.height; v += 40)
     for (int u = 20; u < c.left.width; u += 40) {
-      const std::optional<cv::Point2d> r = TrueRightPixel(*scene.world, c, world_from_left, cv::Point2d(u, v));
+      const std::optional<cv::Point2d> r =
+          TrueRightPixel(*scene.world, c, world_from_left, cv::Point2d(u, v));
       if (!r) continue;
       ++seen;
       const std::optional<cv::Point2d> back =
@@ -161,15 +163,16 @@ TEST(SynthStereo, AWrongBaselineInTheTruthBreaksTheCheck) {
   const Rigid3d world_from_left = synth::WorldFromLeft(scene, 0.0);
   const cv::Mat left = synth::Render(*scene.world, synth::CameraRays(c.left), world_from_left,
                                      synth::FrameRenderOptions(scene, 0, false));
-  const cv::Mat right = synth::Render(*scene.world, synth::CameraRays(c.right),
-                                      world_from_left * c.right_from_left.Inverse(),
-                                      synth::FrameRenderOptions(scene, 0, true));
+  const cv::Mat right =
+      synth::Render(*scene.world, synth::CameraRays(c.right), world_from_left * c.right_from_left.Inverse(),
+                    synth::FrameRenderOptions(scene, 0, true));
   const CalibratedStereoEval e = EvaluateCalibratedStereo(
       left, right, c.left, c.right, c.right_from_left,
       [&](const cv::Point2d& p) { return TrueRightPixel(*scene.world, wrong, world_from_left, p); },
       CalibratedStereoEvalOptions());
   ASSERT_GT(e.surf.with_truth, 100);
-  std::printf("against the 10 %% longer baseline: %.3f within 1 px\n", double(e.surf.within_1px) / e.surf.with_truth);
+  std::printf("against the 10 %% longer baseline: %.3f within 1 px\n",
+              double(e.surf.within_1px) / e.surf.with_truth);
   EXPECT_LT(double(e.surf.within_1px) / e.surf.with_truth, 0.4);
 }
 
@@ -185,8 +188,8 @@ TEST(SynthStereo, MatchesLandOnTheTrueRightPixel) {
   // deterministic, so these margins (about the spread between single frames: SURF 76-92 %
   // within 1 px, 2-7 % outliers) guard against real regressions of the matcher, the
   // detectors or the renderer, not against noise.
-  std::printf("SURF %.3f within 1 px, %.3f outliers; patch %.3f, %.3f\n", surf_within, surf_outliers, patch_within,
-              patch_outliers);
+  std::printf("SURF %.3f within 1 px, %.3f outliers; patch %.3f, %.3f\n", surf_within, surf_outliers,
+              patch_within, patch_outliers);
   EXPECT_GT(t.surf.matches, 2400);
   EXPECT_GT(t.patch.matches, 1600);
   // Nearly every match has a truth (the rest see a point the right camera does not).

@@ -1,7 +1,6 @@
 #include "pipeline/features/corners.h"
 
 #include <algorithm>
-
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -20,8 +19,8 @@ struct Candidate {
 // Per grid cell, the strongest `max_per_cell` candidates (ties: row-major position). The
 // candidates are bucketed by a counting sort into one reused array (no per-cell vectors),
 // then only the top few of each cell are ordered.
-void SpreadByGrid(const std::vector<Candidate>& candidates, int width, int height, const CornerOptions& options,
-                  int level, std::vector<Corner>* out) {
+void SpreadByGrid(const std::vector<Candidate>& candidates, int width, int height,
+                  const CornerOptions& options, int level, std::vector<Corner>* out) {
   const int cell = options.grid_cell;
   const int cells_x = (width + cell - 1) / cell, cells_y = (height + cell - 1) / cell;
   thread_local std::vector<int> cell_start;
@@ -62,7 +61,8 @@ void SpreadByGrid(const std::vector<Candidate>& candidates, int width, int heigh
 
 std::vector<Candidate> FastCandidates(const cv::Mat& image, const CornerOptions& options) {
   std::vector<cv::KeyPoint> keypoints;
-  cv::FAST(image, keypoints, options.fast_threshold, /*nonmaxSuppression=*/true, cv::FastFeatureDetector::TYPE_9_16);
+  cv::FAST(image, keypoints, options.fast_threshold, /*nonmaxSuppression=*/true,
+           cv::FastFeatureDetector::TYPE_9_16);
   std::vector<Candidate> out;
   out.reserve(keypoints.size());
   for (const cv::KeyPoint& kp : keypoints) {
@@ -95,8 +95,9 @@ std::vector<Candidate> HarrisCandidates(const cv::Mat& image, const CornerOption
     for (int x = b; x < image.cols - b; ++x) {
       const float v = row[x];
       // Above the threshold and a 3x3 maximum; >= on one side so plateaus keep exactly one pixel.
-      keep[x] = (v > threshold) & (v >= above[x - 1]) & (v >= above[x]) & (v >= above[x + 1]) & (v >= row[x - 1]) &
-                (v > row[x + 1]) & (v > below[x - 1]) & (v > below[x]) & (v > below[x + 1]);
+      keep[x] = (v > threshold) & (v >= above[x - 1]) & (v >= above[x]) & (v >= above[x + 1]) &
+                (v >= row[x - 1]) & (v > row[x + 1]) & (v > below[x - 1]) & (v > below[x]) &
+                (v > below[x + 1]);
     }
     for (int x = b; x < image.cols - b; ++x)
       if (keep[x]) out.push_back({x, y, row[x]});
@@ -114,7 +115,8 @@ bool CornerOptions::Check(std::string* error) const {
   if (pyramid_levels < 1 || pyramid_levels > 8) return fail("corners.pyramid_levels must be in 1..8");
   if (fast_threshold < 1 || fast_threshold > 255) return fail("corners.fast_threshold must be in 1..255");
   if (harris_block < 2 || harris_block > 15) return fail("corners.harris_block must be in 2..15");
-  if (!(harris_quality > 0.0 && harris_quality < 1.0)) return fail("corners.harris_quality must be in (0, 1)");
+  if (!(harris_quality > 0.0 && harris_quality < 1.0))
+    return fail("corners.harris_quality must be in (0, 1)");
   if (grid_cell < 4) return fail("corners.grid_cell must be >= 4");
   if (max_per_cell < 1) return fail("corners.max_per_cell must be >= 1");
   if (border < 3) return fail("corners.border must be >= 3 (FAST's circle)");

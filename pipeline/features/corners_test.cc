@@ -1,12 +1,12 @@
 #include "pipeline/features/corners.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cstring>
 #include <map>
-#include <tuple>
-
-#include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
+#include <tuple>
 
 #include "pipeline/core/errors.h"
 #include "pipeline/features/harris_response.h"
@@ -31,12 +31,13 @@ TEST(Corners, FastAndHarrisFindTheSquareCorners) {
     opt.detector = detector;
     opt.pyramid_levels = 1;
     const std::vector<Corner> corners = DetectCorners(Squares(), opt);
-    const std::vector<cv::Point2f> truth = {{40, 40}, {69, 40}, {40, 69}, {69, 69},
+    const std::vector<cv::Point2f> truth = {{40, 40},  {69, 40},  {40, 69},   {69, 69},
                                             {120, 80}, {159, 80}, {120, 119}, {159, 119}};
     for (const cv::Point2f& t : truth) {
       bool found = false;
       for (const Corner& c : corners) found |= std::hypot(c.x - t.x, c.y - t.y) <= 2.0;
-      EXPECT_TRUE(found) << "corner at " << t << (detector == CornerDetector::kFast ? " (FAST)" : " (Harris)");
+      EXPECT_TRUE(found) << "corner at " << t
+                         << (detector == CornerDetector::kFast ? " (FAST)" : " (Harris)");
     }
     // Nothing far from the squares' corners.
     for (const Corner& c : corners) {
@@ -86,7 +87,8 @@ cv::Mat ReferenceHarris(const cv::Mat& image, int block, double k) {
       xy.at<float>(y, x) = gx * gy;
     }
   const cv::Size window(block, block);
-  for (cv::Mat* m : {&xx, &yy, &xy}) cv::boxFilter(*m, *m, CV_32F, window, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+  for (cv::Mat* m : {&xx, &yy, &xy})
+    cv::boxFilter(*m, *m, CV_32F, window, cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
   cv::Mat response(h, w, CV_32F);
   const float kf = static_cast<float>(k);
   for (int y = 0; y < h; ++y)
@@ -103,8 +105,8 @@ TEST(Corners, FusedHarrisResponseEqualsBoxFiltersBitForBit) {
   cv::Mat checker(61, 47, CV_8U);
   for (int y = 0; y < checker.rows; ++y)
     for (int x = 0; x < checker.cols; ++x) checker.at<uint8_t>(y, x) = ((x / 2 + y / 2) % 2) ? 255 : 0;
-  const std::vector<cv::Mat> images = {TexturedTestImage(640, 480, 42), TexturedTestImage(123, 77, 5), checker,
-                                       TexturedTestImage(20, 20, 3)(cv::Rect(0, 0, 4, 3)).clone(),
+  const std::vector<cv::Mat> images = {TexturedTestImage(640, 480, 42), TexturedTestImage(123, 77, 5),
+                                       checker, TexturedTestImage(20, 20, 3)(cv::Rect(0, 0, 4, 3)).clone(),
                                        cv::Mat(1, 9, CV_8U, cv::Scalar(200))};
   for (const cv::Mat& image : images)
     for (int block : {2, 3, 4, 5, 8, 15}) {
@@ -119,7 +121,8 @@ TEST(Corners, FusedHarrisResponseEqualsBoxFiltersBitForBit) {
       EXPECT_EQ(differing, 0) << image.size() << " block " << block;
       double reference_max = 0.0;
       cv::minMaxLoc(reference, nullptr, &reference_max);
-      EXPECT_EQ(max_response, static_cast<float>(std::max(0.0, reference_max))) << image.size() << " block " << block;
+      EXPECT_EQ(max_response, static_cast<float>(std::max(0.0, reference_max)))
+          << image.size() << " block " << block;
     }
 }
 
@@ -138,7 +141,8 @@ TEST(Corners, GridKeepsTheStrongestPerCellInCellOrder) {
     const std::vector<Corner> kept = DetectCorners(image, few);
     // Expected: group by (level, cell row, cell column), order by score desc, y, x; keep 3.
     std::map<std::tuple<int, int, int>, std::vector<Corner>> cells;
-    for (const Corner& c : every) cells[{c.level, c.level_y / all.grid_cell, c.level_x / all.grid_cell}].push_back(c);
+    for (const Corner& c : every)
+      cells[{c.level, c.level_y / all.grid_cell, c.level_x / all.grid_cell}].push_back(c);
     std::vector<Corner> expected;
     for (auto& [key, list] : cells) {
       std::sort(list.begin(), list.end(), [](const Corner& a, const Corner& b) {

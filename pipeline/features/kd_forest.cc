@@ -126,7 +126,8 @@ int KdForest::Build(int tree, int begin, int end, uint32_t* rng_state) {
         sq[j] = _mm_add_ps(sq[j], _mm_mul_ps(x, x));
       }
     }
-    for (int j = 0; j < 4; ++j) _mm_storeu_ps(&mean[d0 + 4 * j], m[j]), _mm_storeu_ps(&var[d0 + 4 * j], sq[j]);
+    for (int j = 0; j < 4; ++j)
+      _mm_storeu_ps(&mean[d0 + 4 * j], m[j]), _mm_storeu_ps(&var[d0 + 4 * j], sq[j]);
   }
 #else
   for (; d0 + kBlock <= dims; d0 += kBlock) {
@@ -223,9 +224,11 @@ void KdForest::Knn(const float* query, int k, int checks, std::vector<KdForestNe
       const float d = SquaredL2(query, data_.ptr<float>(row), dims);
       if (d >= worst) continue;
       const KdForestNeighbor n{row, d};
-      auto it = std::upper_bound(out->begin(), out->end(), n, [](const KdForestNeighbor& a, const KdForestNeighbor& b) {
-        return a.squared_distance != b.squared_distance ? a.squared_distance < b.squared_distance : a.index < b.index;
-      });
+      auto it = std::upper_bound(
+          out->begin(), out->end(), n, [](const KdForestNeighbor& a, const KdForestNeighbor& b) {
+            return a.squared_distance != b.squared_distance ? a.squared_distance < b.squared_distance
+                                                            : a.index < b.index;
+          });
       out->insert(it, n);
       if (static_cast<int>(out->size()) > k) out->pop_back();
       if (static_cast<int>(out->size()) == k) worst = out->back().squared_distance;

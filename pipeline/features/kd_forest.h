@@ -10,9 +10,8 @@
 #pragma once
 
 #include <cstdint>
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 namespace vismap::features {
 
@@ -43,7 +42,7 @@ class KdForest {
 
  private:
   struct Node {
-    int dim = -1;       // -1: leaf
+    int dim = -1;  // -1: leaf
     float split = 0.f;
     int child[2] = {-1, -1};
     int begin = 0, end = 0;  // leaf: points order_[tree][begin, end)
@@ -54,7 +53,7 @@ class KdForest {
   int leaf_size_;
   std::vector<Node> nodes_;
   std::vector<int> roots_;
-  std::vector<std::vector<int>> order_;  // per tree, a permutation of the rows
+  std::vector<std::vector<int>> order_;            // per tree, a permutation of the rows
   std::vector<float> mean_scratch_, var_scratch_;  // build-time buffers, reused per node
 };
 

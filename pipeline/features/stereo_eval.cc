@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <opencv2/calib3d.hpp>
 
 #include "pipeline/features/patch.h"
@@ -33,8 +32,8 @@ StereoSide PatchSide(const cv::Mat& image, const CornerOptions& options) {
   return side;
 }
 
-void CheckAgainstSgbm(const std::vector<StereoMatch>& matches, const StereoSide& left, const cv::Mat& disparity16,
-                      double tolerance, ConstrainedStereoFigures* figures) {
+void CheckAgainstSgbm(const std::vector<StereoMatch>& matches, const StereoSide& left,
+                      const cv::Mat& disparity16, double tolerance, ConstrainedStereoFigures* figures) {
   figures->matches = static_cast<int>(matches.size());
   for (const StereoMatch& m : matches) {
     const cv::Point2f& p = left.points[m.left];
@@ -48,9 +47,10 @@ void CheckAgainstSgbm(const std::vector<StereoMatch>& matches, const StereoSide&
 }
 
 // Error of every match against the truth; `distorted_*` are the points as detected.
-TruthStereoFigures CheckAgainstTruth(const std::vector<StereoMatch>& matches, const std::vector<cv::Point2f>& distorted_left,
-                                     const std::vector<cv::Point2f>& distorted_right, const TrueRightPixel& truth,
-                                     double outlier_px) {
+TruthStereoFigures CheckAgainstTruth(const std::vector<StereoMatch>& matches,
+                                     const std::vector<cv::Point2f>& distorted_left,
+                                     const std::vector<cv::Point2f>& distorted_right,
+                                     const TrueRightPixel& truth, double outlier_px) {
   TruthStereoFigures figures;
   figures.matches = static_cast<int>(matches.size());
   std::vector<double> errors;
@@ -74,9 +74,10 @@ TruthStereoFigures CheckAgainstTruth(const std::vector<StereoMatch>& matches, co
 
 }  // namespace
 
-CalibratedStereoEval EvaluateCalibratedStereo(const cv::Mat& left, const cv::Mat& right, const PinholeCamera& left_camera,
-                                              const PinholeCamera& right_camera, const Rigid3d& right_from_left,
-                                              const TrueRightPixel& truth,
+CalibratedStereoEval EvaluateCalibratedStereo(const cv::Mat& left, const cv::Mat& right,
+                                              const PinholeCamera& left_camera,
+                                              const PinholeCamera& right_camera,
+                                              const Rigid3d& right_from_left, const TrueRightPixel& truth,
                                               const CalibratedStereoEvalOptions& options) {
   CalibratedStereoEval eval;
   const StereoGeometry geometry =
@@ -94,8 +95,8 @@ CalibratedStereoEval EvaluateCalibratedStereo(const cv::Mat& left, const cv::Mat
   StereoMatchOptions by_descriptor = options.stereo;
   by_descriptor.cost = StereoCost::kDescriptor;
   eval.surf = CheckAgainstTruth(
-      MatchStereo(undistorted(sl, left_camera), undistorted(sr, right_camera), geometry, by_descriptor), sl.points,
-      sr.points, truth, options.outlier_px);
+      MatchStereo(undistorted(sl, left_camera), undistorted(sr, right_camera), geometry, by_descriptor),
+      sl.points, sr.points, truth, options.outlier_px);
 
   const StereoSide pl = PatchSide(left, options.corners), pr = PatchSide(right, options.corners);
   eval.left_corners = static_cast<int>(pl.points.size());
@@ -118,7 +119,8 @@ RectifiedStereoEval EvaluateRectifiedStereo(const cv::Mat& left, const cv::Mat& 
   std::vector<int8_t> ll, lr;
   for (const SurfKeypoint& k : fl.keypoints) ll.push_back(k.laplacian);
   for (const SurfKeypoint& k : fr.keypoints) lr.push_back(k.laplacian);
-  for (const DescriptorMatch& m : MatchDescriptors(fl.descriptors, fr.descriptors, options.unconstrained, &ll, &lr)) {
+  for (const DescriptorMatch& m :
+       MatchDescriptors(fl.descriptors, fr.descriptors, options.unconstrained, &ll, &lr)) {
     const SurfKeypoint& a = fl.keypoints[m.query];
     const SurfKeypoint& b = fr.keypoints[m.train];
     const double dy = std::abs(a.y - b.y), d = a.x - b.x;
@@ -127,8 +129,8 @@ RectifiedStereoEval EvaluateRectifiedStereo(const cv::Mat& left, const cv::Mat& 
     if (dy > 2.0 || d < 0.0) ++eval.unconstrained_outliers;
   }
 
-  cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(0, options.sgbm_disparities, 5, 8 * 25, 32 * 25, 1, 0, 10,
-                                                        100, 2, cv::StereoSGBM::MODE_SGBM);
+  cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(0, options.sgbm_disparities, 5, 8 * 25, 32 * 25, 1, 0,
+                                                        10, 100, 2, cv::StereoSGBM::MODE_SGBM);
   cv::Mat disparity16;
   sgbm->compute(left, right, disparity16);
 
@@ -142,7 +144,8 @@ RectifiedStereoEval EvaluateRectifiedStereo(const cv::Mat& left, const cv::Mat& 
   StereoMatchOptions by_patch = options.stereo;
   by_patch.cost = StereoCost::kPatch;
   const StereoSide pl = PatchSide(left, options.corners), pr = PatchSide(right, options.corners);
-  CheckAgainstSgbm(MatchStereo(pl, pr, rectified, by_patch), pl, disparity16, options.sgbm_tolerance, &eval.patch);
+  CheckAgainstSgbm(MatchStereo(pl, pr, rectified, by_patch), pl, disparity16, options.sgbm_tolerance,
+                   &eval.patch);
   return eval;
 }
 

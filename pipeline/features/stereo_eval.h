@@ -17,13 +17,11 @@
 #pragma once
 
 #include <functional>
-#include <optional>
-
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "pipeline/core/camera.h"
 #include "pipeline/core/geometry.h"
-
 #include "pipeline/features/corners.h"
 #include "pipeline/features/matching.h"
 #include "pipeline/features/stereo_matching.h"
@@ -60,9 +58,9 @@ RectifiedStereoEval EvaluateRectifiedStereo(const cv::Mat& left, const cv::Mat& 
 
 struct TruthStereoFigures {
   int matches = 0;
-  int with_truth = 0;   // matches whose left point has a true right pixel (visible in both)
-  int within_1px = 0;   // error <= 1 px, among with_truth
-  int outliers = 0;     // error > outlier_px, among with_truth
+  int with_truth = 0;         // matches whose left point has a true right pixel (visible in both)
+  int within_1px = 0;         // error <= 1 px, among with_truth
+  int outliers = 0;           // error > outlier_px, among with_truth
   double median_error = 0.0;  // px, among with_truth
 };
 
@@ -84,9 +82,10 @@ struct CalibratedStereoEvalOptions {
 // not seen by the right camera (occluded, behind it or outside the image).
 using TrueRightPixel = std::function<std::optional<cv::Point2d>(const cv::Point2d& left_pixel)>;
 
-CalibratedStereoEval EvaluateCalibratedStereo(const cv::Mat& left, const cv::Mat& right, const PinholeCamera& left_camera,
-                                              const PinholeCamera& right_camera, const Rigid3d& right_from_left,
-                                              const TrueRightPixel& truth,
+CalibratedStereoEval EvaluateCalibratedStereo(const cv::Mat& left, const cv::Mat& right,
+                                              const PinholeCamera& left_camera,
+                                              const PinholeCamera& right_camera,
+                                              const Rigid3d& right_from_left, const TrueRightPixel& truth,
                                               const CalibratedStereoEvalOptions& options);
 
 }  // namespace vismap::features
