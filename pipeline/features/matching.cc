@@ -1,9 +1,9 @@
 #include "pipeline/features/matching.h"
 
+#include <algorithm>
 #include <cmath>
-#include <limits>
-
 #include <flann/flann.hpp>
+#include <limits>
 
 #include "pipeline/core/errors.h"
 #include "pipeline/features/descriptor_distance.h"
@@ -17,7 +17,8 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 void CheckDescriptors(const cv::Mat& d, const char* what) {
   if (d.empty()) return;
   if (d.type() != CV_32F || !d.isContinuous())
-    throw InputError(std::string("MatchDescriptors: ") + what + " descriptors must be a continuous CV_32F matrix");
+    throw InputError(std::string("MatchDescriptors: ") + what +
+                     " descriptors must be a continuous CV_32F matrix");
 }
 
 struct TwoNearest {
@@ -46,8 +47,8 @@ cv::Mat SelectRows(const cv::Mat& m, const std::vector<int>& rows) {
 // Exact: every query-train distance of the same group once, giving both the query's two
 // nearest (forward) and each train row's nearest query (backward, for the mutual check).
 void BruteForceBoth(const cv::Mat& query, const cv::Mat& train, const std::vector<int8_t>* q_lap,
-                    const std::vector<int8_t>* t_lap, const MatchOptions& options, std::vector<TwoNearest>* forward,
-                    std::vector<TwoNearest>* backward) {
+                    const std::vector<int8_t>* t_lap, const MatchOptions& options,
+                    std::vector<TwoNearest>* forward, std::vector<TwoNearest>* backward) {
   forward->assign(query.rows, TwoNearest());
   backward->assign(train.rows, TwoNearest());
   const bool use = options.laplacian && q_lap && t_lap;
@@ -76,13 +77,19 @@ void BruteForceBoth(const cv::Mat& query, const cv::Mat& train, const std::vecto
   for (TwoNearest& f : *forward) f.d1 = std::sqrt(f.d1), f.d2 = std::sqrt(f.d2);
 }
 
-// For every row of `query`, its two nearest rows of `train` of the same group.
-std::vector<TwoNearest> NearestTwo(const cv::Mat& query, const cv::Mat& train, const std::vector<int8_t>* q_lap,
-                                   const std::vector<int8_t>* t_lap, const MatchOptions& options) {
+// For every row of `query` (or only those flagged in `wanted`, when given; the others keep
+// index -1), its two nearest rows of `train` of the same group.
+std::vector<TwoNearest> NearestTwo(const cv::Mat& query, const cv::Mat& train,
+                                   const std::vector<int8_t>* q_lap, const std::vector<int8_t>* t_lap,
+                                   const MatchOptions& options, const std::vector<char>* wanted = nullptr) {
   std::vector<TwoNearest> result(query.rows);
   const bool use = options.laplacian && q_lap && t_lap;
-  const auto q_groups = Groups(query.rows, q_lap, use);
+  auto q_groups = Groups(query.rows, q_lap, use);
   const auto t_groups = Groups(train.rows, t_lap, use);
+  if (wanted)
+    for (std::vector<int>& group : q_groups)
+      group.erase(std::remove_if(group.begin(), group.end(), [&](int row) { return !(*wanted)[row]; }),
+                  group.end());
   for (size_t g = 0; g < q_groups.size(); ++g) {
     if (q_groups[g].empty() || t_groups[g].empty()) continue;
     if (options.matcher == MatcherType::kBruteForce) {
@@ -119,6 +126,12 @@ std::vector<TwoNearest> NearestTwo(const cv::Mat& query, const cv::Mat& train, c
   return result;
 }
 
+// The filters of one query's match on its own: a neighbour, the distance bound, Lowe's ratio.
+bool PassesOwnFilters(const TwoNearest& f, const MatchOptions& options) {
+  if (f.index < 0 || f.d1 > options.max_distance) return false;
+  return !(options.ratio < 1.0 && std::isfinite(f.d2) && !(f.d1 < options.ratio * f.d2));
+}
+
 }  // namespace
 
 struct DescriptorIndex::Flann {
@@ -139,7 +152,8 @@ bool MatchOptions::Check(std::string* error) const {
   return true;
 }
 
-DescriptorIndex::DescriptorIndex(const cv::Mat& descriptors, const MatchOptions& options) : options_(options) {
+DescriptorIndex::DescriptorIndex(const cv::Mat& descriptors, const MatchOptions& options)
+    : options_(options) {
   CheckDescriptors(descriptors, "indexed");
   data_ = descriptors.clone();  // FLANN keeps a pointer to the rows
   if (options_.matcher == MatcherType::kFlann && data_.rows > 0)
@@ -220,12 +234,14 @@ std::vector<std::vector<Neighbor>> DescriptorIndex::KnnBatch(const cv::Mat& quer
     for (int j = 0; j < k; ++j) {
       const size_t idx = indices[static_cast<size_t>(i) * k + j];
       if (idx < static_cast<size_t>(data_.rows))
-        out[i].push_back({static_cast<int>(idx), std::sqrt(std::max(0.f, dists[static_cast<size_t>(i) * k + j]))});
+        out[i].push_back(
+            {static_cast<int>(idx), std::sqrt(std::max(0.f, dists[static_cast<size_t>(i) * k + j]))});
     }
   return out;
 }
 
-std::vector<DescriptorMatch> MatchDescriptors(const cv::Mat& query, const cv::Mat& train, const MatchOptions& options,
+std::vector<DescriptorMatch> MatchDescriptors(const cv::Mat& query, const cv::Mat& train,
+                                              const MatchOptions& options,
                                               const std::vector<int8_t>* query_laplacian,
                                               const std::vector<int8_t>* train_laplacian) {
   std::string error;
@@ -237,19 +253,27 @@ std::vector<DescriptorMatch> MatchDescriptors(const cv::Mat& query, const cv::Ma
   if (query.cols != train.cols)
     throw InputError("MatchDescriptors: descriptor lengths differ (" + std::to_string(query.cols) + " vs " +
                      std::to_string(train.cols) + ")");
-  VISMAP_CHECK(!query_laplacian || static_cast<int>(query_laplacian->size()) == query.rows, "query Laplacian size");
-  VISMAP_CHECK(!train_laplacian || static_cast<int>(train_laplacian->size()) == train.rows, "train Laplacian size");
+  VISMAP_CHECK(!query_laplacian || static_cast<int>(query_laplacian->size()) == query.rows,
+               "query Laplacian size");
+  VISMAP_CHECK(!train_laplacian || static_cast<int>(train_laplacian->size()) == train.rows,
+               "train Laplacian size");
   std::vector<TwoNearest> forward, backward;
   if (options.matcher == MatcherType::kBruteForce) {
     BruteForceBoth(query, train, query_laplacian, train_laplacian, options, &forward, &backward);
   } else {
     forward = NearestTwo(query, train, query_laplacian, train_laplacian, options);
-    if (options.mutual) backward = NearestTwo(train, query, train_laplacian, query_laplacian, options);
+    if (options.mutual) {
+      // The mutual check reads the backward neighbour only of train rows that some query's
+      // match (after its own filters) points to: search only from those.
+      std::vector<char> wanted(train.rows, 0);
+      for (const TwoNearest& f : forward)
+        if (PassesOwnFilters(f, options)) wanted[f.index] = 1;
+      backward = NearestTwo(train, query, train_laplacian, query_laplacian, options, &wanted);
+    }
   }
   for (int q = 0; q < query.rows; ++q) {
     const TwoNearest& f = forward[q];
-    if (f.index < 0 || f.d1 > options.max_distance) continue;
-    if (options.ratio < 1.0 && std::isfinite(f.d2) && !(f.d1 < options.ratio * f.d2)) continue;
+    if (!PassesOwnFilters(f, options)) continue;
     if (options.mutual && backward[f.index].index != q) continue;
     matches.push_back({q, f.index, f.d1, f.d2});
   }
