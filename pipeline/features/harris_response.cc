@@ -102,7 +102,8 @@ cv::Mat HarrisResponse(const cv::Mat& grey, int block, double k, float* max_resp
     const float* __restrict c = sum[2];
     float* __restrict r = response.ptr<float>(y);
     for (int x = 0; x < w; ++x) r[x] = a[x] * b[x] - c[x] * c[x] - kf * (a[x] + b[x]) * (a[x] + b[x]);
-    // Four running maxima (the order of a max does not matter) so this vectorizes too.
+    // Four independent running maxima (the order of a max does not matter): a shorter
+    // dependency chain than one.
     int x = 0;
     for (; x + 4 <= w; x += 4)
       for (int j = 0; j < 4; ++j) lane_max[j] = lane_max[j] < r[x + j] ? r[x + j] : lane_max[j];

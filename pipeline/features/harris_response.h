@@ -2,7 +2,8 @@
 // M the block x block sum of the structure tensor of central-difference gradients
 // (gx = I(x+1,y) - I(x-1,y), gy = I(x,y+1) - I(x,y-1); zero on the outermost rows/columns;
 // the window is [p - block/2, p - block/2 + block) as cv::boxFilter's default anchor, zero
-// outside the image).
+// outside the image). Written here: OpenCV's cornerHarris (Sobel in float) was about 3x
+// slower on the benchmark image, and this one pass is faster again than box filters.
 //
 // API note:
 //   float max_r;  cv::Mat r = HarrisResponse(grey, 3, 0.04, &max_r);   // CV_32F, grey's size
