@@ -26,7 +26,9 @@ build: configure
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
-demo: build
+# The demo needs only the executable: build that target, not the tests and benchmarks.
+demo: configure
+	cmake --build $(BUILD) -j $(JOBS) --target vismap
 	@bash scripts/demo.sh $(VISMAP)
 
 bench: build

@@ -1,118 +1,138 @@
 #!/usr/bin/env bash
 # make demo: the main job on generated data (thesis Table 6.2), then the evaluator on the real
 # Rawseeds files (Table 6.1).
-#  1. `vismap synth --preset icg` and `--preset bicocca`, shortened (README "make demo": which
-#     part of each path is shown): synthetic buildings seen by a stereo robot, in the Rawseeds
-#     layout (no download, no real data needed);
+#  1. `vismap synth --preset icg` and `--preset bicocca`, shortened (README "make demo" says
+#     which part of each path is shown): synthetic buildings seen by a stereo robot, in the
+#     Rawseeds layout (no download, no real data needed);
 #  2. on each, both variants (Stereo PTAM, SURF PTAM) through `vismap run`: features -> track
-#     (local BA) -> eval. The features stage is computed once per dataset and handed to the
-#     second variant's run folder as hard links (both variants use the same feature options;
-#     `vismap run` re-checks the manifest and recomputes if they ever differ); the two track
-#     stages, single-threaded each, then run side by side on two cores;
+#     (local BA) -> eval. The features stage is computed once per dataset (`vismap features`,
+#     all cores) and handed to the other variant's run folder as hard links: both variants use
+#     the same feature options, and `vismap run` checks the features manifest and recomputes if
+#     they ever differ. The two track stages (single-threaded each) then run side by side, and
+#     the bicocca rendering runs beside icg's track stages;
 #  3. the Table 6.2 rows (scripts/table62.py, also written to runs/demo/table62.md) and the
 #     plots of scripts/plot_eval.py for every run;
 #  4. when ../shared/datasets (or $VISMAP_DATA) is there: the published CI-Graph, H-SLAM and
 #     laser trajectories of Bicocca 2009-02-25b against the real ground truth (Table 6.1).
 # Idempotent: generated data and finished stages are skipped on a re-run (`vismap run` is
-# resumable); a different frame count is a different folder.
-# Environment: ICG_FRAMES (default 500), BICOCCA_FRAMES (default 1200), DEMO_OUT (runs/demo).
+# resumable); another frame count is another folder. Every figure printed is what the runs
+# wrote: nothing is filtered.
+# Environment: ICG_FRAMES (default 500), BICOCCA_FRAMES (default 1500), DEMO_OUT (runs/demo).
 set -euo pipefail
 VISMAP=${1:-build/vismap}
 export VISMAP
 OUT=${DEMO_OUT:-runs/demo}
 ICG_FRAMES=${ICG_FRAMES:-500}
-BICOCCA_FRAMES=${BICOCCA_FRAMES:-1200}
+BICOCCA_FRAMES=${BICOCCA_FRAMES:-1500}
 PY=/usr/bin/python3
 VARIANTS=(stereo_ptam surf_ptam)
-declare -A VARIANT_LABEL=([stereo_ptam]="Stereo PTAM" [surf_ptam]="SURF PTAM")
+declare -A LABEL=([stereo_ptam]="Stereo PTAM" [surf_ptam]="SURF PTAM")
 "$VISMAP" --version
 mkdir -p "$OUT"
 DEMO_START=$SECONDS
 
-step_time() { echo "   ($1: $((SECONDS - $2)) s)"; }
+took() { echo "   ($1: $((SECONDS - $2)) s since its start)"; }
 
-# run_variants PRESET DATASET_DIR: both variants on one dataset; the run folders are
-# $OUT/<dataset folder name>_<variant>.
-run_variants() {
-  local preset=$1 data=$2 name t0
-  name=$(basename "$data")
-  t0=$SECONDS
-  echo "== $preset: features once for both variants (vismap features, all cores)"
-  "$VISMAP" features --dataset "$data/dataset.json" --config "pipeline/variants/${VARIANTS[0]}.json" \
-    --out "$OUT/${name}_${VARIANTS[0]}"
+# synth_start PRESET FRAMES: renders $OUT/<preset>_<frames>f in the background (log in
+# $OUT/<preset>_<frames>f.synth.log) unless it is there; synth_wait PRESET FRAMES waits for it.
+declare -A SYNTH_PID SYNTH_T0
+synth_start() {
+  local data=$OUT/${1}_${2}f
+  SYNTH_T0[$1]=$SECONDS
+  echo "== $1: vismap synth --preset $1 --seed 1 --max-frames $2 --out $data"
+  if [ -f "$data/dataset.json" ]; then
+    echo "   already there"
+    return
+  fi
+  "$VISMAP" synth --preset "$1" --seed 1 --max-frames "$2" --out "$data" >"$data.synth.log" 2>&1 &
+  SYNTH_PID[$1]=$!
+}
+synth_wait() {
+  local data=$OUT/${1}_${2}f
+  [ -n "${SYNTH_PID[$1]:-}" ] || return 0
+  local rc=0
+  wait "${SYNTH_PID[$1]}" || rc=$?
+  sed 's/^/   /' "$data.synth.log"
+  [ "$rc" = 0 ] || { echo "demo: vismap synth --preset $1 failed (exit $rc)" >&2; exit 1; }
+  took "$1 synth" "${SYNTH_T0[$1]}"
+}
+
+# features PRESET DATA: the features stage once, hard-linked into the other variants' folders.
+features() {
+  local name t0=$SECONDS v
+  name=$(basename "$2")
   local first=$OUT/${name}_${VARIANTS[0]}
+  echo "== $1: vismap features (once for both variants, all cores)"
+  "$VISMAP" features --dataset "$2/dataset.json" --config "pipeline/variants/${VARIANTS[0]}.json" --out "$first"
   for v in "${VARIANTS[@]:1}"; do
-    local run=$OUT/${name}_$v
-    if [ ! -d "$run/features" ]; then
-      mkdir -p "$run"
-      cp -al "$first/features" "$run/features"
+    if [ ! -d "$OUT/${name}_$v/features" ]; then
+      mkdir -p "$OUT/${name}_$v"
+      cp -al "$first/features" "$OUT/${name}_$v/features"
     fi
   done
-  step_time "features" "$t0"
+  took "$1 features" "$t0"
+}
 
-  t0=$SECONDS
-  echo "== $preset: vismap run (features -> track -> eval), ${VARIANTS[*]} side by side"
-  local pids=() rcs=() v i
-  for i in "${!VARIANTS[@]}"; do
-    v=${VARIANTS[$i]}
-    local run=$OUT/${name}_$v
+# tracks_start PRESET DATA: `vismap run` of every variant in the background (one track stage
+# per core; with one core, one after the other); tracks_wait PRESET DATA prints their logs.
+declare -A RUN_PID RUN_RC RUN_T0
+tracks_start() {
+  local name v run
+  name=$(basename "$2")
+  RUN_T0[$1]=$SECONDS
+  echo "== $1: vismap run (features -> track -> eval): ${VARIANTS[*]} side by side"
+  for v in "${VARIANTS[@]}"; do
+    run=$OUT/${name}_$v
     mkdir -p "$run"
-    "$VISMAP" run --dataset "$data/dataset.json" --variant "pipeline/variants/$v.json" --out "$run" \
-      >"$run/run.log" 2>&1 &
-    pids[$i]=$!
-    # One track stage per core; with a single core they run one after the other.
+    "$VISMAP" run --dataset "$2/dataset.json" --variant "pipeline/variants/$v.json" --out "$run" >"$run/run.log" 2>&1 &
+    RUN_PID[$name/$v]=$!
     if [ "$(nproc)" -lt 2 ]; then
-      rcs[$i]=0
-      wait "${pids[$i]}" || rcs[$i]=$?
+      RUN_RC[$name/$v]=0
+      wait "${RUN_PID[$name/$v]}" || RUN_RC[$name/$v]=$?
     fi
   done
-  local failed=0
-  for i in "${!VARIANTS[@]}"; do
-    v=${VARIANTS[$i]}
-    if [ -z "${rcs[$i]:-}" ]; then
-      rcs[$i]=0
-      wait "${pids[$i]}" || rcs[$i]=$?
+}
+tracks_wait() {
+  local name v run failed=0
+  name=$(basename "$2")
+  for v in "${VARIANTS[@]}"; do
+    run=$OUT/${name}_$v
+    if [ -z "${RUN_RC[$name/$v]:-}" ]; then
+      RUN_RC[$name/$v]=0
+      wait "${RUN_PID[$name/$v]}" || RUN_RC[$name/$v]=$?
     fi
-    [ "${rcs[$i]}" = 0 ] || failed=1
-    echo "-- ${VARIANT_LABEL[$v]} ($OUT/${name}_$v/run.log, exit ${rcs[$i]}):"
-    sed 's/^/   /' "$OUT/${name}_$v/run.log"
+    echo "-- $1 ${LABEL[$v]} ($run/run.log, exit ${RUN_RC[$name/$v]}):"
+    sed 's/^/   /' "$run/run.log"
+    [ "${RUN_RC[$name/$v]}" = 0 ] || failed=1
   done
   [ "$failed" = 0 ] || { echo "demo: a run failed (its log is above)" >&2; exit 1; }
-  step_time "track + eval" "$t0"
+  took "$1 track + eval, both variants" "${RUN_T0[$1]}"
   for v in "${VARIANTS[@]}"; do
-    $PY scripts/plot_eval.py "$OUT/${name}_$v/eval" --title "${VARIANT_LABEL[$v]}, synthetic $preset ($name)"
+    $PY scripts/plot_eval.py "$OUT/${name}_$v/eval" --title "${LABEL[$v]}, synthetic $1 ($name)"
   done
 }
 
-# synth PRESET FRAMES: the shortened preset in $OUT/<preset>_<frames>f (skipped when there).
-synth() {
-  local preset=$1 frames=$2 data=$OUT/${1}_${2}f t0=$SECONDS
-  echo "== $preset: vismap synth --preset $preset --seed 1 --max-frames $frames"
-  if [ -f "$data/dataset.json" ]; then
-    echo "   already there: $data"
-  else
-    "$VISMAP" synth --preset "$preset" --seed 1 --max-frames "$frames" --out "$data"
-  fi
-  step_time "synth" "$t0"
-}
-
-synth icg "$ICG_FRAMES"
-run_variants icg "$OUT/icg_${ICG_FRAMES}f"
-synth bicocca "$BICOCCA_FRAMES"
-run_variants bicocca "$OUT/bicocca_${BICOCCA_FRAMES}f"
+ICG=$OUT/icg_${ICG_FRAMES}f
+BICOCCA=$OUT/bicocca_${BICOCCA_FRAMES}f
+synth_start icg "$ICG_FRAMES"
+synth_wait icg "$ICG_FRAMES"
+features icg "$ICG"
+tracks_start icg "$ICG"
+synth_start bicocca "$BICOCCA_FRAMES"  # renders while icg is tracked
+synth_wait bicocca "$BICOCCA_FRAMES"
+tracks_wait icg "$ICG"
+features bicocca "$BICOCCA"
+tracks_start bicocca "$BICOCCA"
+tracks_wait bicocca "$BICOCCA"
 
 echo
-echo "== Table 6.2 form (synthetic icg: first $ICG_FRAMES frames, bicocca: first $BICOCCA_FRAMES frames)"
+echo "== Table 6.2 form (synthetic icg: first $ICG_FRAMES frames, bicocca: first $BICOCCA_FRAMES frames; seed 1)"
 ROWS=()
-for preset in icg bicocca; do
-  frames_var=${preset^^}_FRAMES
-  for v in "${VARIANTS[@]}"; do
-    ROWS+=("$preset ${VARIANT_LABEL[$v]}=$OUT/${preset}_${!frames_var}f_$v")
-  done
-done
+for v in "${VARIANTS[@]}"; do ROWS+=("icg ${LABEL[$v]}=${ICG}_$v"); done
+for v in "${VARIANTS[@]}"; do ROWS+=("bicocca ${LABEL[$v]}=${BICOCCA}_$v"); done
 $PY scripts/table62.py "${ROWS[@]}" --markdown "$OUT/table62.md"
 echo "table: $OUT/table62.md; plots: $OUT/<dataset>_<variant>/eval/{topview,histogram}.png"
-step_time "synthetic part" "$DEMO_START"
+took "synthetic part" "$DEMO_START"
 
 DATA=${VISMAP_DATA:-../shared/datasets}
 if [ -d "$DATA/rawseeds/Bicocca_2009-02-25b" ]; then
@@ -123,4 +143,4 @@ if [ -d "$DATA/rawseeds/Bicocca_2009-02-25b" ]; then
 else
   echo "(skipping the Rawseeds part: $DATA/rawseeds/Bicocca_2009-02-25b is not there; set VISMAP_DATA)"
 fi
-step_time "demo" "$DEMO_START"
+took "demo" "$DEMO_START"
