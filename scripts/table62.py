@@ -50,7 +50,8 @@ def lookup(doc, path, dotted, fmt):
         value = value[part]
     integral = fmt == "{:,}"
     if isinstance(value, bool) or not isinstance(value, (int, float)) or (integral and not isinstance(value, int)):
-        raise TableError(f"{path}: key '{dotted}' is {json.dumps(value)}, not {'an integer' if integral else 'a number'}")
+        wanted = "an integer" if integral else "a number"
+        raise TableError(f"{path}: key '{dotted}' is {json.dumps(value)}, not {wanted}")
     return fmt.format(value)
 
 
@@ -89,7 +90,10 @@ def parse_args(argv):
 
 def format_text(header, rows):
     widths = [max(len(r[c]) for r in [header] + rows) for c in range(len(header))]
-    line = lambda r: "  ".join(r[0].ljust(widths[0]) if c == 0 else r[c].rjust(widths[c]) for c in range(len(r)))  # noqa: E731
+
+    def line(cells):  # label left-aligned, figures right-aligned
+        return "  ".join(cell.ljust(w) if c == 0 else cell.rjust(w) for c, (cell, w) in enumerate(zip(cells, widths)))
+
     return "\n".join([line(header), "  ".join("-" * w for w in widths)] + [line(r) for r in rows])
 
 
