@@ -30,6 +30,9 @@ declare -A LABEL=([stereo_ptam]="Stereo PTAM" [surf_ptam]="SURF PTAM")
 "$VISMAP" --version
 mkdir -p "$OUT"
 DEMO_START=$SECONDS
+# On a failure or Ctrl-C, stop the runs this script started in the background (by their ids).
+trap 'pids=$(jobs -p); [ -z "$pids" ] || kill $pids 2>/dev/null || true' EXIT
+trap 'exit 130' INT TERM
 
 took() { echo "   ($1: $((SECONDS - $2)) s since its start)"; }
 
