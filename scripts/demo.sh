@@ -5,11 +5,10 @@
 #     which part of each path is shown): synthetic buildings seen by a stereo robot, in the
 #     Rawseeds layout (no download, no real data needed);
 #  2. on each, both variants (Stereo PTAM, SURF PTAM) through `vismap run`: features -> track
-#     (local BA) -> eval. The features stage is computed once per dataset (`vismap features`,
-#     all cores) and handed to the other variant's run folder as hard links: both variants use
-#     the same feature options, and `vismap run` checks the features manifest and recomputes if
-#     they ever differ. The two track stages (single-threaded each) then run side by side, and
-#     the bicocca rendering runs beside icg's track stages;
+#     (local BA) -> eval. The features stage runs first (`vismap features`, all cores), shared
+#     by hard links between variants whose feature options are the same; the two track stages
+#     (single-threaded each) then run side by side, and the bicocca rendering runs beside icg's
+#     track stages;
 #  3. the Table 6.2 rows (scripts/table62.py, also written to runs/demo/table62.md) and the
 #     plots of scripts/plot_eval.py for every run;
 #  4. when ../shared/datasets (or $VISMAP_DATA) is there: the published CI-Graph, H-SLAM and
@@ -17,12 +16,12 @@
 # Idempotent: generated data and finished stages are skipped on a re-run (`vismap run` is
 # resumable); another frame count is another folder. Every figure printed is what the runs
 # wrote: nothing is filtered.
-# Environment: ICG_FRAMES (default 500), BICOCCA_FRAMES (default 1500), DEMO_OUT (runs/demo).
+# Environment: ICG_FRAMES (default 550), BICOCCA_FRAMES (default 1500), DEMO_OUT (runs/demo).
 set -euo pipefail
 VISMAP=${1:-build/vismap}
 export VISMAP
 OUT=${DEMO_OUT:-runs/demo}
-ICG_FRAMES=${ICG_FRAMES:-500}
+ICG_FRAMES=${ICG_FRAMES:-550}
 BICOCCA_FRAMES=${BICOCCA_FRAMES:-1500}
 PY=/usr/bin/python3
 VARIANTS=(stereo_ptam surf_ptam)
@@ -60,18 +59,21 @@ synth_wait() {
   took "$1 synth" "${SYNTH_T0[$1]}"
 }
 
-# features PRESET DATA: the features stage once, hard-linked into the other variants' folders.
+# features PRESET DATA: the features stage of every variant (all cores each). The first one's
+# result is handed to the others as hard links first, so a variant with the same feature
+# options finds a matching manifest and skips; one with other options recomputes (the stage
+# writes new files and renames, never in place).
 features() {
   local name t0=$SECONDS v
   name=$(basename "$2")
   local first=$OUT/${name}_${VARIANTS[0]}
-  echo "== $1: vismap features (once for both variants, all cores)"
-  "$VISMAP" features --dataset "$2/dataset.json" --config "pipeline/variants/${VARIANTS[0]}.json" --out "$first"
-  for v in "${VARIANTS[@]:1}"; do
-    if [ ! -d "$OUT/${name}_$v/features" ]; then
+  echo "== $1: vismap features for each variant (shared when the options are the same)"
+  for v in "${VARIANTS[@]}"; do
+    if [ "$v" != "${VARIANTS[0]}" ] && [ ! -d "$OUT/${name}_$v/features" ]; then
       mkdir -p "$OUT/${name}_$v"
       cp -al "$first/features" "$OUT/${name}_$v/features"
     fi
+    "$VISMAP" features --dataset "$2/dataset.json" --config "pipeline/variants/$v.json" --out "$OUT/${name}_$v"
   done
   took "$1 features" "$t0"
 }
