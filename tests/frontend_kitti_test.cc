@@ -38,10 +38,10 @@ TEST(FrontendKitti, SurfPtamTracksEveryFrameWithinTheAteBound) {
   EXPECT_EQ(track.counts.at("lost_frames"), 0);
   EXPECT_EQ(track.counts.at("reinitializations"), 0);
   EXPECT_EQ(m["matched"].get<int>(), 51);
-  // Measured 0.138 m RMSE after Sim(3) (README, Tracking); the target is 0.15 m and the
-  // bound sits there: it fails if the front-end loses a tenth of its accuracy.
+  // Measured 0.148 m RMSE after Sim(3) (README, Tracking; 0.138 before map points took the
+  // newest keyframe's appearance); the bound is the target, 0.15 m.
   EXPECT_LT(m["ate"]["rmse"].get<double>(), 0.15);
-  // Measured scale 0.948 (our path 5.5 % longer than the slice's ground truth, peers 10-12 %);
+  // Measured scale 0.946 (our path 5.7 % longer than the slice's ground truth, peers 10-12 %);
   // a scale outside [0.92, 0.98] means a stereo or calibration error.
   EXPECT_GT(m["alignment"]["scale"].get<double>(), 0.92);
   EXPECT_LT(m["alignment"]["scale"].get<double>(), 0.98);

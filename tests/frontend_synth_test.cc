@@ -26,9 +26,10 @@ TEST(FrontendSynth, TinyPresetEndToEnd) {
   EXPECT_EQ(track.counts.at("frames"), 80);
   EXPECT_EQ(track.counts.at("lost_frames"), 0);
   EXPECT_GT(m["matched"].get<int>(), 40);
-  // Measured (seed 1): mean ATE 4.7 mm, std 2.9 mm, length 4.965 m vs 4.956 m (ratio 1.0019),
-  // after SE(2) with the plane fit. Bounds: 15 mm (3x the mean; a 1 % scale error alone would
-  // reach ~12 mm over 5 m) and the length within 1 % (5x the measured 0.19 %).
+  // Measured (seed 1): mean ATE 3.3 mm, std 2.0 mm, length 4.956 m vs 4.956 m (ratio 1.000),
+  // after SE(2) with the plane fit (4.7 mm and 1.0019 before the appearance update). Bounds:
+  // 15 mm (3x the larger mean; a 1 % scale error alone would reach ~12 mm over 5 m) and the
+  // length within 1 % (5x the larger 0.19 %).
   EXPECT_LT(m["ate"]["mean"].get<double>(), 0.015);
   EXPECT_NEAR(m["length"]["ratio"].get<double>(), 1.0, 0.01);
 }
@@ -57,9 +58,9 @@ TEST(FrontendSynth, TightTurnsAtFiveHertz) {
   const Manifest track = ReadManifest(in.out_dir + "/local_ba", "local_ba", 1);
   EXPECT_EQ(track.counts.at("frames"), 100);
   EXPECT_EQ(track.counts.at("reinitializations"), 0);
-  // Measured (seed 1): 1 lost frame (the first of the second corner), mean ATE 0.047 m, length
-  // 9.36 vs 9.55 m (ratio 0.980); without the two additions 12 lost frames, 2 re-initializations
-  // and 0.60 m. Bounds: 2 lost frames, 3x the mean ATE, twice the length error.
+  // Measured (seed 1): 0 lost frames, mean ATE 0.040 m, length 9.38 vs 9.55 m (ratio 0.982);
+  // without the two additions 8 lost frames, 2 re-initializations and 0.24 m. Bounds: 2 lost
+  // frames, 3.5x the mean ATE, twice the length error.
   EXPECT_LE(track.counts.at("lost_frames"), 2);
   EXPECT_LT(m["ate"]["mean"].get<double>(), 0.14);
   EXPECT_NEAR(m["length"]["ratio"].get<double>(), 1.0, 0.04);

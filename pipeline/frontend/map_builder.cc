@@ -143,7 +143,7 @@ ReobservationSummary ReobserveInKeyframe(const KeyframeFeatures& features, Keyfr
                                          const std::vector<Association>& patch_matches,
                                          const std::vector<MapPointId>& candidates,
                                          const ReobservationOptions& options, bool have_descriptors,
-                                         Map* map) {
+                                         const cv::Mat& left_image, int patch_size, Map* map) {
   ReobservationSummary summary;
   const StereoRig& rig = map->rig();
   const Rigid3d cam_from_world = map->CameraFromWorld(keyframe_id, CameraSide::kLeft);
@@ -175,15 +175,30 @@ ReobservationSummary ReobserveInKeyframe(const KeyframeFeatures& features, Keyfr
     summary.patches_used = true;
   }
   std::set<MapPointId> added;
+  auto refresh = [&](const Association& a) {
+    if (!options.update_appearance) return;
+    MapPoint& point = map->mutable_point(a.id);
+    const cv::Mat& descriptors = features.descriptors[0];
+    if (!point.descriptor.empty() && !descriptors.empty() && a.feature >= 0 && a.feature < descriptors.rows &&
+        descriptors.cols == static_cast<int>(point.descriptor.size())) {
+      point.descriptor.assign(descriptors.ptr<float>(a.feature), descriptors.ptr<float>(a.feature) + descriptors.cols);
+    }
+    std::vector<uint8_t> patch = PatchAt(left_image, a.pixel, patch_size);
+    if (!patch.empty()) point.patch = std::move(patch);
+  };
   for (const Association& a : surf_matches) {
     if (map->HasPoint(a.id) && map->AddObservation(a.id, {keyframe_id, CameraSide::kLeft, a.pixel})) {
       added.insert(a.id);
+      refresh(a);
     }
   }
   if (summary.patches_used) {
     for (const Association& a : patch_matches) {
       if (added.count(a.id) || !map->HasPoint(a.id)) continue;
-      if (map->AddObservation(a.id, {keyframe_id, CameraSide::kLeft, a.pixel})) added.insert(a.id);
+      if (map->AddObservation(a.id, {keyframe_id, CameraSide::kLeft, a.pixel})) {
+        added.insert(a.id);
+        refresh(a);
+      }
     }
   }
   summary.observations_added = static_cast<int>(added.size());

@@ -54,10 +54,12 @@ struct ReobservationSummary {
 // Adds left-image observations of existing points to the new keyframe: the patch matches of
 // tracking (`patch_matches`, already robustly filtered) and SURF matches of `candidates`
 // (map point ids) against the keyframe's descriptors, per options.mode.
+// With options.update_appearance, each re-observed point's descriptor and patch become the
+// keyframe's at the matched corner (`left_image` is the keyframe's left image).
 ReobservationSummary ReobserveInKeyframe(const KeyframeFeatures& features, KeyframeId keyframe,
                                          const std::vector<Association>& patch_matches,
                                          const std::vector<MapPointId>& candidates,
                                          const ReobservationOptions& options, bool have_descriptors,
-                                         Map* map);
+                                         const cv::Mat& left_image, int patch_size, Map* map);
 
 }  // namespace vismap::frontend

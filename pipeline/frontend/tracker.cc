@@ -254,7 +254,8 @@ void Tracker::AddKeyframe(const StereoFrame& frame, const std::vector<Associatio
   const bool descriptors = options_.map_points.source == "surf";
   const KeyframeFeatures features = DescribeKeyframe(frame, descriptors, options_.map_points.surf_scale);
   const ReobservationSummary reobserved =
-      ReobserveInKeyframe(features, id, inliers, TrackingSet(), options_.reobservation, descriptors, &map_);
+      ReobserveInKeyframe(features, id, inliers, TrackingSet(), options_.reobservation, descriptors,
+                          frame.image[0], options_.patches.patch_size, &map_);
   std::vector<Eigen::Vector2d> occupied;
   for (MapPointId p : map_.PointsObservedBy(id)) {
     for (const Observation& o : map_.point(p).observations) {

@@ -112,6 +112,7 @@ void Visit(V& v, TrackerOptions& o) {
     m("surf_max_distance", &o.reobservation.surf_max_distance);
     m("surf_ratio", &o.reobservation.surf_ratio);
     m("median_ratio", &o.reobservation.median_ratio);
+    m("update_appearance", &o.reobservation.update_appearance);
   });
   v.Object("local_ba", [&](auto& m) {
     m("window_keyframes", &o.local_ba.window_keyframes);

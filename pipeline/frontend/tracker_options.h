@@ -54,6 +54,10 @@ struct ReobservationOptions {
   double surf_max_distance = 0.35;  // descriptor distance (unit-length SURF)
   double surf_ratio = 0.8;
   double median_ratio = 1.5;  // patches used when median_patch <= ratio * median_surf
+  // A re-observed point takes its descriptor and patch from this newest keyframe, so its
+  // appearance follows the viewpoint (PTAM picks the source keyframe closest in scale and view;
+  // the newest is that for a robot driving on). false: the creating keyframe's, as created.
+  bool update_appearance = false;
 };
 
 struct TrackerOptions {
