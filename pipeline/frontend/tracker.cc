@@ -116,41 +116,31 @@ bool Tracker::StartMap(const StereoFrame& frame, const Rigid3d& world_from_left,
   return true;
 }
 
-// Descriptor matches within radius_px of each projection, then P3P-RANSAC: the inliers.
-bool Tracker::SurfRansac(const std::vector<ProjectedPoint>& projected, const features::SurfFeatures& surf,
-                         const PointGrid& grid, double radius_px, Rigid3d* cam_from_world,
-                         std::vector<Association>* inliers) {
-  const std::vector<Association> matches = AssociateBySurf(map_, projected, surf, grid, radius_px,
-                                                           options_.reobservation.surf_max_distance,
-                                                           options_.reobservation.surf_ratio);
-  std::vector<Correspondence2d3d> correspondences;
-  for (const Association& a : matches) correspondences.push_back({map_.point(a.id).position_in_world, a.pixel});
-  std::vector<bool> ransac_inlier;
-  CoarsePoseOptions coarse;
-  coarse.min_inliers = options_.quality.min_inliers_tracked;
-  Rigid3d pose = *cam_from_world;
-  inliers->clear();
-  if (!CoarsePoseRansac(map_.rig().left, correspondences, coarse, &pose, &ransac_inlier)) return false;
-  for (size_t i = 0; i < matches.size(); ++i) {
-    if (ransac_inlier[i]) inliers->push_back(matches[i]);
-  }
-  *cam_from_world = pose;
-  return true;
-}
-
 Tracker::CoarseHypothesis Tracker::CoarseBySurf(const features::SurfFeatures& surf, const PointGrid& grid,
                                                 const Rigid3d& prior_cam_from_world, double radius_px,
                                                 double border) {
   const PinholeCamera& camera = map_.rig().left;
   CoarseHypothesis h;
+  h.cam_from_world = prior_cam_from_world;
   const std::vector<ProjectedPoint> projected =
       ProjectPoints(map_, TrackingSet(), prior_cam_from_world, camera, border);
   h.projected = static_cast<int>(projected.size());
-  h.cam_from_world = prior_cam_from_world;
+  const std::vector<Association> matches = AssociateBySurf(map_, projected, surf, grid, radius_px,
+                                                           options_.reobservation.surf_max_distance,
+                                                           options_.reobservation.surf_ratio);
+  std::vector<Correspondence2d3d> correspondences;
+  for (const Association& a : matches) correspondences.push_back({map_.point(a.id).position_in_world, a.pixel});
   // Descriptor matches over a wide window hold many outliers: RANSAC first, then only its
   // inliers go to the robust refinement.
-  h.ok = SurfRansac(projected, surf, grid, radius_px, &h.cam_from_world, &h.matches);
-  if (!h.ok) h.cam_from_world = prior_cam_from_world;
+  std::vector<bool> ransac_inlier;
+  CoarsePoseOptions coarse;
+  coarse.min_inliers = options_.quality.min_inliers_tracked;
+  Rigid3d pose = prior_cam_from_world;
+  if (!CoarsePoseRansac(camera, correspondences, coarse, &pose, &ransac_inlier)) return h;
+  for (size_t i = 0; i < matches.size(); ++i) {
+    if (ransac_inlier[i]) h.matches.push_back(matches[i]);
+  }
+  h.cam_from_world = pose;
   return h;
 }
 

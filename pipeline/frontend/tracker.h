@@ -79,16 +79,13 @@ class Tracker {
   bool StartMap(const StereoFrame& frame, const Rigid3d& world_from_left, FrameResult* result);
   void StoreKeyframeFeatures(KeyframeId id, const KeyframeFeatures& features);
   // One SURF coarse hypothesis: the tracking set projected with a prior pose, descriptor
-  // matches within radius_px of each projection, P3P-RANSAC; `matches` are its inliers.
+  // matches within radius_px of each projection, P3P-RANSAC; `matches` are its inliers (empty,
+  // and the prior kept, when RANSAC finds no pose).
   struct CoarseHypothesis {
-    bool ok = false;
     int projected = 0;
     Rigid3d cam_from_world;
     std::vector<Association> matches;
   };
-  bool SurfRansac(const std::vector<ProjectedPoint>& projected, const features::SurfFeatures& surf,
-                  const PointGrid& grid, double radius_px, Rigid3d* cam_from_world,
-                  std::vector<Association>* inliers);
   CoarseHypothesis CoarseBySurf(const features::SurfFeatures& surf, const PointGrid& grid,
                                 const Rigid3d& prior_cam_from_world, double radius_px, double border);
   void Track(const StereoFrame& frame, const Rigid3d& world_from_predicted, FrameResult* result,
