@@ -96,10 +96,11 @@ std::vector<Association> AssociateByPatches(const Map& map, const std::vector<Pr
 }
 
 std::vector<Association> AssociateBySurf(const Map& map, const std::vector<ProjectedPoint>& projected,
-                                         const features::SurfFeatures& surf, const PointGrid& grid,
-                                         double radius_px, double max_distance, double ratio) {
+                                         const std::vector<Eigen::Vector2d>& pixels,
+                                         const cv::Mat& descriptors, const PointGrid& grid, double radius_px,
+                                         double max_distance, double ratio) {
   std::vector<Association> all;
-  const int dims = surf.descriptors.cols;
+  const int dims = descriptors.cols;
   for (const ProjectedPoint& pp : projected) {
     const MapPoint& mp = map.point(pp.id);
     if (static_cast<int>(mp.descriptor.size()) != dims || dims == 0) continue;
@@ -107,7 +108,7 @@ std::vector<Association> AssociateBySurf(const Map& map, const std::vector<Proje
     float best2 = std::numeric_limits<float>::infinity(), second2 = best2;
     int best_index = -1;
     grid.ForEachNear(pp.pixel, radius_px, [&](int i) {
-      const float d2 = features::SquaredL2(surf.descriptors.ptr<float>(i), mp.descriptor.data(), dims);
+      const float d2 = features::SquaredL2(descriptors.ptr<float>(i), mp.descriptor.data(), dims);
       if (d2 < best2 || (d2 == best2 && i < best_index)) {  // ties: the lower index, as in index order
         second2 = best2;
         best2 = d2;
@@ -116,10 +117,10 @@ std::vector<Association> AssociateBySurf(const Map& map, const std::vector<Proje
         second2 = d2;
       }
     });
-    const double best = std::sqrt(static_cast<double>(best2)), second = std::sqrt(static_cast<double>(second2));
+    const double best = std::sqrt(static_cast<double>(best2)),
+                 second = std::sqrt(static_cast<double>(second2));
     if (best_index < 0 || best > max_distance || (std::isfinite(second) && best > ratio * second)) continue;
-    const features::SurfKeypoint& k = surf.keypoints[best_index];
-    all.push_back({pp.id, Eigen::Vector2d(k.x, k.y), best, best_index});
+    all.push_back({pp.id, pixels[best_index], best, best_index});
   }
   return UniqueByFeature(all);
 }
@@ -128,13 +129,6 @@ std::vector<Eigen::Vector2d> CornerPixels(const std::vector<features::Corner>& c
   std::vector<Eigen::Vector2d> out;
   out.reserve(corners.size());
   for (const features::Corner& c : corners) out.emplace_back(c.x, c.y);
-  return out;
-}
-
-std::vector<Eigen::Vector2d> SurfPixels(const features::SurfFeatures& surf) {
-  std::vector<Eigen::Vector2d> out;
-  out.reserve(surf.keypoints.size());
-  for (const features::SurfKeypoint& k : surf.keypoints) out.emplace_back(k.x, k.y);
   return out;
 }
 

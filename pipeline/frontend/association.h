@@ -11,7 +11,6 @@
 #include <vector>
 
 #include "pipeline/features/corners.h"
-#include "pipeline/features/surf.h"
 #include "pipeline/frontend/map.h"
 
 namespace vismap::frontend {
@@ -72,14 +71,15 @@ std::vector<Association> AssociateByPatches(const Map& map, const std::vector<Pr
                                             const std::vector<Eigen::Vector2d>& corner_pixels,
                                             const PointGrid& grid, double radius_px, double max_mean_zmssd);
 
-// SURF association: nearest descriptor among the keypoints within the radius, with an
-// absolute bound and Lowe's ratio against the second nearest there.
+// SURF association: nearest descriptor (row i of `descriptors` belongs to `pixels[i]`, the
+// points `grid` was built on) within the radius, with an absolute bound and Lowe's ratio
+// against the second nearest there.
 std::vector<Association> AssociateBySurf(const Map& map, const std::vector<ProjectedPoint>& projected,
-                                         const features::SurfFeatures& surf, const PointGrid& grid,
-                                         double radius_px, double max_distance, double ratio);
+                                         const std::vector<Eigen::Vector2d>& pixels,
+                                         const cv::Mat& descriptors, const PointGrid& grid, double radius_px,
+                                         double max_distance, double ratio);
 
-// Level-0 pixels of corners / SURF keypoints.
+// Level-0 pixels of corners.
 std::vector<Eigen::Vector2d> CornerPixels(const std::vector<features::Corner>& corners);
-std::vector<Eigen::Vector2d> SurfPixels(const features::SurfFeatures& surf);
 
 }  // namespace vismap::frontend

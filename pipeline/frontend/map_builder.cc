@@ -25,8 +25,7 @@ KeyframeFeatures DescribeKeyframe(const StereoFrame& frame, bool with_descriptor
   KeyframeFeatures out;
   for (int side = 0; side < 2; ++side) {
     out.pixels[side] = CornerPixels(frame.corners[side]);
-    if (with_descriptors)
-      out.descriptors[side] = DescribeCorners(frame, side, surf_scale);
+    if (with_descriptors) out.descriptors[side] = DescribeCorners(frame, side, surf_scale);
   }
   return out;
 }
@@ -154,17 +153,9 @@ ReobservationSummary ReobserveInKeyframe(const KeyframeFeatures& features, Keyfr
   if (options.mode == "surf_with_patch_check" && have_descriptors && !features.descriptors[0].empty()) {
     const std::vector<ProjectedPoint> projected =
         ProjectPoints(*map, candidates, cam_from_world, rig.left, 8.0);
-    features::SurfFeatures surf;
-    surf.descriptors = features.descriptors[0];
-    for (const Eigen::Vector2d& p : features.pixels[0]) {
-      features::SurfKeypoint k;
-      k.x = static_cast<float>(p.x());
-      k.y = static_cast<float>(p.y());
-      surf.keypoints.push_back(k);
-    }
     const PointGrid grid(features.pixels[0], rig.left.width, rig.left.height);
-    surf_matches = AssociateBySurf(*map, projected, surf, grid, options.surf_radius_px,
-                                   options.surf_max_distance, options.surf_ratio);
+    surf_matches = AssociateBySurf(*map, projected, features.pixels[0], features.descriptors[0], grid,
+                                   options.surf_radius_px, options.surf_max_distance, options.surf_ratio);
     summary.surf_matches = static_cast<int>(surf_matches.size());
     summary.median_surf_px = MedianReprojection(*map, cam_from_world, surf_matches);
     // Fig. 5.5: patches only when their reprojection errors are in SURF's range.
@@ -181,7 +172,8 @@ ReobservationSummary ReobserveInKeyframe(const KeyframeFeatures& features, Keyfr
     const cv::Mat& descriptors = features.descriptors[0];
     if (!point.descriptor.empty() && !descriptors.empty() && a.feature >= 0 && a.feature < descriptors.rows &&
         descriptors.cols == static_cast<int>(point.descriptor.size())) {
-      point.descriptor.assign(descriptors.ptr<float>(a.feature), descriptors.ptr<float>(a.feature) + descriptors.cols);
+      point.descriptor.assign(descriptors.ptr<float>(a.feature),
+                              descriptors.ptr<float>(a.feature) + descriptors.cols);
     }
     std::vector<uint8_t> patch = PatchAt(left_image, a.pixel, patch_size);
     if (!patch.empty()) point.patch = std::move(patch);

@@ -50,7 +50,8 @@ const std::vector<MapPointId>& Tracker::TrackingSet() {
   return tracking_set_;
 }
 
-void Tracker::NearestKeyframe(const Rigid3d& world_from_left, double* distance_m, double* rotation_deg) const {
+void Tracker::NearestKeyframe(const Rigid3d& world_from_left, double* distance_m,
+                              double* rotation_deg) const {
   *distance_m = std::numeric_limits<double>::infinity();
   *rotation_deg = 0.0;
   for (const auto& [id, kf] : map_.keyframes()) {
@@ -58,7 +59,8 @@ void Tracker::NearestKeyframe(const Rigid3d& world_from_left, double* distance_m
     if (d < *distance_m) {
       *distance_m = d;
       *rotation_deg =
-          RotationAngle((kf.world_from_left.rotation.inverse() * world_from_left.rotation).toRotationMatrix()) *
+          RotationAngle(
+              (kf.world_from_left.rotation.inverse() * world_from_left.rotation).toRotationMatrix()) *
           180.0 / M_PI;
     }
   }
@@ -116,7 +118,8 @@ bool Tracker::StartMap(const StereoFrame& frame, const Rigid3d& world_from_left,
   return true;
 }
 
-Tracker::CoarseHypothesis Tracker::CoarseBySurf(const features::SurfFeatures& surf, const PointGrid& grid,
+Tracker::CoarseHypothesis Tracker::CoarseBySurf(const std::vector<Eigen::Vector2d>& corners,
+                                                const cv::Mat& descriptors, const PointGrid& grid,
                                                 const Rigid3d& prior_cam_from_world, double radius_px,
                                                 double border) {
   const PinholeCamera& camera = map_.rig().left;
@@ -125,11 +128,12 @@ Tracker::CoarseHypothesis Tracker::CoarseBySurf(const features::SurfFeatures& su
   const std::vector<ProjectedPoint> projected =
       ProjectPoints(map_, TrackingSet(), prior_cam_from_world, camera, border);
   h.projected = static_cast<int>(projected.size());
-  const std::vector<Association> matches = AssociateBySurf(map_, projected, surf, grid, radius_px,
-                                                           options_.reobservation.surf_max_distance,
-                                                           options_.reobservation.surf_ratio);
+  const std::vector<Association> matches =
+      AssociateBySurf(map_, projected, corners, descriptors, grid, radius_px,
+                      options_.reobservation.surf_max_distance, options_.reobservation.surf_ratio);
   std::vector<Correspondence2d3d> correspondences;
-  for (const Association& a : matches) correspondences.push_back({map_.point(a.id).position_in_world, a.pixel});
+  for (const Association& a : matches)
+    correspondences.push_back({map_.point(a.id).position_in_world, a.pixel});
   // Descriptor matches over a wide window hold many outliers: RANSAC first, then only its
   // inliers go to the robust refinement.
   std::vector<bool> ransac_inlier;
@@ -158,22 +162,16 @@ void Tracker::Track(const StereoFrame& frame, const Rigid3d& world_from_predicte
     Rigid3d candidate = cam_from_world;
     int projected_count = 0;
     if (pass == 0 && options_.patches.coarse == "surf") {
-      features::SurfFeatures surf;
-      surf.descriptors = DescribeCorners(frame, 0, options_.map_points.surf_scale);
-      for (const Eigen::Vector2d& c : corners) {
-        features::SurfKeypoint k;
-        k.x = static_cast<float>(c.x());
-        k.y = static_cast<float>(c.y());
-        surf.keypoints.push_back(k);
-      }
-      CoarseHypothesis best = CoarseBySurf(surf, grid, cam_from_world, options_.patches.coarse_radius_px, border);
+      const cv::Mat descriptors = DescribeCorners(frame, 0, options_.map_points.surf_scale);
+      CoarseHypothesis best =
+          CoarseBySurf(corners, descriptors, grid, cam_from_world, options_.patches.coarse_radius_px, border);
       const int enough = options_.quality.min_inliers_good;
       if (static_cast<int>(best.matches.size()) < enough && options_.patches.coarse_fallback_radius_px > 0) {
         // The decaying velocity lags behind sudden changes of motion (a tight turn starting or
         // ending): try "the motion stopped" and a wider window around the prediction.
-        const CoarseHypothesis held = CoarseBySurf(surf, grid, motion_.last_pose().Inverse(),
+        const CoarseHypothesis held = CoarseBySurf(corners, descriptors, grid, motion_.last_pose().Inverse(),
                                                    options_.patches.coarse_radius_px, border);
-        const CoarseHypothesis wide = CoarseBySurf(surf, grid, cam_from_world,
+        const CoarseHypothesis wide = CoarseBySurf(corners, descriptors, grid, cam_from_world,
                                                    options_.patches.coarse_fallback_radius_px, border);
         const int before = static_cast<int>(best.matches.size());
         if (held.matches.size() > best.matches.size()) best = held;

@@ -14,12 +14,11 @@
 #include <string>
 #include <vector>
 
-#include "pipeline/features/surf.h"
 #include "pipeline/frontend/association.h"
 #include "pipeline/frontend/frame.h"
 #include "pipeline/frontend/local_ba.h"
-#include "pipeline/frontend/map_builder.h"
 #include "pipeline/frontend/map.h"
+#include "pipeline/frontend/map_builder.h"
 #include "pipeline/frontend/motion_model.h"
 #include "pipeline/frontend/small_blurry_image.h"
 #include "pipeline/frontend/tracker_options.h"
@@ -86,8 +85,9 @@ class Tracker {
     Rigid3d cam_from_world;
     std::vector<Association> matches;
   };
-  CoarseHypothesis CoarseBySurf(const features::SurfFeatures& surf, const PointGrid& grid,
-                                const Rigid3d& prior_cam_from_world, double radius_px, double border);
+  CoarseHypothesis CoarseBySurf(const std::vector<Eigen::Vector2d>& corners, const cv::Mat& descriptors,
+                                const PointGrid& grid, const Rigid3d& prior_cam_from_world, double radius_px,
+                                double border);
   void Track(const StereoFrame& frame, const Rigid3d& world_from_predicted, FrameResult* result,
              std::vector<struct Association>* inliers);
   void AddKeyframe(const StereoFrame& frame, const std::vector<struct Association>& inliers,
