@@ -4,7 +4,7 @@ file(GLOB VISMAP_STAGE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c
 list(FILTER VISMAP_STAGE_SOURCES EXCLUDE REGEX "_(test|bench)\\.cc$")
 if(VISMAP_STAGE_SOURCES)
   set(VISMAP_STAGE_DEPS "")
-  foreach(lib vismap_frontend vismap_features vismap_datasets vismap_evaluation vismap_core)
+  foreach(lib vismap_loop vismap_fusion vismap_frontend vismap_features vismap_datasets vismap_evaluation vismap_core)
     if(TARGET ${lib})
       list(APPEND VISMAP_STAGE_DEPS ${lib})
     endif()
