@@ -5,9 +5,9 @@ if(TARGET vismap_features)
   list(APPEND VISMAP_FRONTEND_DEPS vismap_features)
 endif()
 vismap_add_library(vismap_frontend
-  SOURCES map.cc triangulation.cc pose_refinement.cc tracking_quality.cc motion_model.cc small_blurry_image.cc keyframe_policy.cc reprojection_cost.cc local_ba.cc tracker_options.cc association.cc coarse_pose.cc map_builder.cc tracker.cc
+  SOURCES map.cc triangulation.cc pose_refinement.cc tracking_quality.cc motion_model.cc small_blurry_image.cc keyframe_policy.cc reprojection_cost.cc relative_pose_cost.cc local_ba.cc tracker_options.cc association.cc coarse_pose.cc map_builder.cc tracker.cc
   DEPS ${VISMAP_FRONTEND_DEPS})
 
 vismap_add_test(frontend_test
-  SOURCES map_test.cc triangulation_test.cc pose_refinement_test.cc motion_model_test.cc small_blurry_image_test.cc keyframe_policy_test.cc reprojection_cost_test.cc local_ba_test.cc map_builder_test.cc
+  SOURCES map_test.cc triangulation_test.cc pose_refinement_test.cc motion_model_test.cc small_blurry_image_test.cc keyframe_policy_test.cc reprojection_cost_test.cc relative_pose_cost_test.cc local_ba_test.cc map_builder_test.cc
   DEPS vismap_frontend TIMEOUT 120)

@@ -144,11 +144,36 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
                              cam.NormalizedToPixelIdeal(cam.PixelToNormalized(o.pixel))});
     }
   }
+  // Relative-pose factors touching a free keyframe; their other keyframe enters fixed if it is
+  // not in the window.
+  std::vector<const RelativePoseFactor*> factors;
+  for (const RelativePoseFactor& f : config.relative_pose_factors) {
+    if (!config.free_keyframes.count(f.a) && !config.free_keyframes.count(f.b)) continue;
+    for (KeyframeId k : {f.a, f.b}) {
+      if (!pose_index.count(k)) add_pose(k, true);
+    }
+    factors.push_back(&f);
+  }
+  std::vector<std::unique_ptr<ceres::CostFunction>> factor_costs;
+  for (const RelativePoseFactor* f : factors)
+    factor_costs.push_back(MakeRelativePoseCost(f->a_from_b, f->sqrt_information));
+  auto factor_cost = [&]() {
+    double cost = 0.0;
+    for (const RelativePoseFactor* f : factors) {
+      cost +=
+          0.5 * RelativePoseResidual(s.poses[pose_index[f->a]].ToRigid(), s.poses[pose_index[f->b]].ToRigid(),
+                                     f->a_from_b, f->sqrt_information)
+                    .squaredNorm();
+    }
+    return cost;
+  };
+  summary.relative_pose_factors = static_cast<int>(factors.size());
+  summary.initial_factor_cost = factor_cost();
   summary.free_keyframes = static_cast<int>(config.free_keyframes.size());
-  summary.fixed_keyframes = static_cast<int>(config.fixed_keyframes.size());
+  summary.fixed_keyframes = static_cast<int>(s.poses.size()) - summary.free_keyframes;
   summary.points = static_cast<int>(s.points.size());
   summary.observations = static_cast<int>(s.residuals.size());
-  if (s.residuals.empty() || config.free_keyframes.empty()) {
+  if ((s.residuals.empty() && factors.empty()) || config.free_keyframes.empty()) {
     summary.seconds = watch.Seconds();
     return summary;
   }
@@ -176,6 +201,11 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
       if (!use[i]) continue;  // cannot be linearized; removed as an outlier below
       PoseBlock& b = s.poses[s.residuals[i].pose];
       problem->AddResidualBlock(&costs[i], &loss, b.pose.data(), s.points[s.residuals[i].point].data());
+    }
+    for (size_t i = 0; i < factors.size(); ++i) {
+      problem->AddResidualBlock(factor_costs[i].get(), nullptr,
+                                s.poses[pose_index[factors[i]->a]].pose.data(),
+                                s.poses[pose_index[factors[i]->b]].pose.data());
     }
     for (PoseBlock& b : s.poses) {
       if (!problem->HasParameterBlock(b.pose.data())) continue;
@@ -232,6 +262,7 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
     summary.sigma_px = RobustScale(norms, options.min_sigma_px);
     summary.tukey_k_px = options.tukey_c * summary.sigma_px;
     summary.final_rms_px = InlierRms(norms, summary.tukey_k_px);
+    summary.final_factor_cost = factor_cost();
     for (const PoseBlock& b : s.poses) {
       if (b.fixed) continue;
       map->mutable_keyframe(b.keyframe).world_from_left = b.ToRigid().Inverse();

@@ -25,9 +25,11 @@
 
 #include <set>
 #include <string>
+#include <vector>
 
 #include "pipeline/core/robust.h"
 #include "pipeline/frontend/map.h"
+#include "pipeline/frontend/relative_pose_cost.h"
 
 namespace vismap::frontend {
 
@@ -44,11 +46,23 @@ struct LocalBaOptions {
   bool Check(std::string* error) const;
 };
 
+// A measured relative pose between two keyframes' left cameras (relative_pose_cost.h), e.g.
+// wheel odometry: a_from_b = a_from_world * b_from_world^-1, weighted by sqrt_information
+// (tangent (rho, omega)); added to the problem without a robust loss.
+struct RelativePoseFactor {
+  KeyframeId a, b;
+  Rigid3d a_from_b;
+  Matrix6d sqrt_information = Matrix6d::Identity();
+};
+
 // What is free and what is fixed in one run (STYLE.md: per-call configuration).
 struct LocalBaConfig {
   std::set<KeyframeId> free_keyframes;
   std::set<KeyframeId> fixed_keyframes;
   std::set<MapPointId> points;
+  // Factors whose keyframes are both outside the free set are ignored; a keyframe of a factor
+  // that is in neither set enters the problem fixed.
+  std::vector<RelativePoseFactor> relative_pose_factors;
 };
 
 // The window of §5.3 for the map's last `window_keyframes` keyframes. When the window holds
@@ -63,6 +77,9 @@ struct LocalBaSummary {
   double final_rms_px = 0.0;
   double sigma_px = 0.0;  // the last robust round's sigma
   double tukey_k_px = 0.0;
+  int relative_pose_factors = 0;     // factors used
+  double initial_factor_cost = 0.0;  // 1/2 sum |residual|^2 of those factors, before and after
+  double final_factor_cost = 0.0;
   int observations_removed = 0;
   int points_removed = 0;
   double seconds = 0.0;

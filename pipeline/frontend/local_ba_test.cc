@@ -194,5 +194,47 @@ TEST(LocalBa, IsDeterministic) {
   ASSERT_EQ(a.map.points().size(), b.map.points().size());
 }
 
+// Keyframes without a single map point (a white wall): only relative-pose factors hold them.
+// The BA must bring each to the pose the factors measure from the fixed first one, and an
+// inverted factor (b_from_a passed as a_from_b) must not.
+TEST(LocalBa, RelativePoseFactorsAloneRecoverAChainOfKeyframes) {
+  for (const bool inverted : {false, true}) {
+    Map map(testing::MakeRig());
+    std::mt19937 rng(21);
+    const std::vector<Rigid3d> truth = testing::PathPoses(5, 0.4, 0.05);
+    std::vector<KeyframeId> k;
+    for (size_t i = 0; i < truth.size(); ++i) {
+      Keyframe kf;
+      kf.world_from_left = i == 0 ? truth[i] : truth[i] * Rigid3d::Exp(testing::RandomTwist(&rng, 0.1, 0.05));
+      k.push_back(map.AddKeyframe(kf));
+    }
+    LocalBaConfig config;
+    for (size_t i = 1; i < k.size(); ++i) config.free_keyframes.insert(k[i]);
+    // k[0] is in neither set: it enters fixed through the first factor.
+    for (size_t i = 1; i < k.size(); ++i) {
+      const Rigid3d a_from_b = truth[i - 1].Inverse() * truth[i];
+      config.relative_pose_factors.push_back(
+          {k[i - 1], k[i], inverted ? a_from_b.Inverse() : a_from_b, SqrtInformationFromSigmas(0.01, 0.005)});
+    }
+    LocalBaOptions options;
+    options.max_iterations = 50;
+    const LocalBaSummary summary = RunLocalBundleAdjustment(config, options, &map);
+    ASSERT_TRUE(summary.success);
+    EXPECT_EQ(summary.relative_pose_factors, 4);
+    EXPECT_EQ(summary.fixed_keyframes, 1);
+    EXPECT_GT(summary.initial_factor_cost, 1.0);
+    double worst = 0.0;
+    for (size_t i = 0; i < k.size(); ++i) {
+      worst = std::max(worst, PoseError(map.keyframe(k[i]).world_from_left, truth[i]));
+    }
+    if (inverted) {
+      EXPECT_GT(worst, 0.1);  // the chain bends the other way: decimetres off
+    } else {
+      EXPECT_LT(worst, 1e-6);  // a consistent chain is met exactly
+      EXPECT_LT(summary.final_factor_cost, 1e-10);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace vismap::frontend
