@@ -48,6 +48,30 @@ TEST(Variants, FilesNameEveryTrackAndFeaturesParameter) {
   EXPECT_EQ(LoadVariant(VariantPath("stereo_ptam.json")).track.map_points.source, "corners");
 }
 
+// The fusion variants: the track object as SURF PTAM's, every fusion parameter named in the
+// file, the two methods (synthetic points / odometry factors) one each.
+TEST(Variants, FusionVariantsNameEveryFusionParameter) {
+  const Variant base = LoadVariant(VariantPath("surf_ptam.json"));
+  for (const char* name : {"surf_ptam_fusion.json", "surf_ptam_fusion_odometry.json"}) {
+    const Variant v = LoadVariant(VariantPath(name));
+    EXPECT_EQ(v.TrackJson(), base.TrackJson()) << name;
+    const Json file = ReadJsonFile(VariantPath(name));
+    std::set<std::string> in_code, in_file;
+    Leaves(v.fusion.ToJson(), "fusion", &in_code);
+    Leaves(file["fusion"], "fusion", &in_file);
+    EXPECT_EQ(in_code, in_file) << name;
+    EXPECT_TRUE(v.fusion.enabled) << name;
+    fusion::FusionOptions again;
+    again.FromJson(v.fusion.ToJson(), "roundtrip");
+    EXPECT_EQ(again.ToJson(), v.fusion.ToJson());
+  }
+  const Variant points = LoadVariant(VariantPath("surf_ptam_fusion.json"));
+  const Variant factors = LoadVariant(VariantPath("surf_ptam_fusion_odometry.json"));
+  EXPECT_TRUE(points.fusion.synthetic_points.enabled && !points.fusion.odometry_factors);
+  EXPECT_TRUE(!factors.fusion.synthetic_points.enabled && factors.fusion.odometry_factors);
+  EXPECT_FALSE(base.fusion.enabled);  // no fusion object: vision only
+}
+
 TEST(Variants, BadKeysAreNamed) {
   const std::string dir = testing::ScratchDir("frontend_variants");
   auto write = [&](const std::string& text) {
@@ -72,6 +96,13 @@ TEST(Variants, BadKeysAreNamed) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("max_iterations"), std::string::npos) << e.what();
   }
+  try {
+    LoadVariant(write(R"({"fusion": {"synthetic_points": {"max_pionts": 80}}})"));
+    FAIL() << "unknown fusion key accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("max_pionts"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(LoadVariant(write(R"({"fusion": {"prediction": "magic"}})")), InputError);
   EXPECT_THROW(LoadVariant(write(R"({"trak": {}})")), InputError);
   EXPECT_THROW(LoadVariant(write(R"({"track": [1, 2]})")), InputError);
 }

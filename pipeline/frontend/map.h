@@ -73,6 +73,9 @@ struct MapPoint {
   std::vector<uint8_t> patch;     // the 8x8 patch around the source keypoint (may be empty)
   KeyframeId source_keyframe;
   std::vector<Observation> observations;  // sorted by (keyframe, camera)
+  // A synthetic map point (§5.5): placed at random in front of a weak keyframe, observed where
+  // odometry says it appears; never tracked or re-observed, only bundle-adjusted.
+  bool synthetic = false;
 };
 
 class Map {

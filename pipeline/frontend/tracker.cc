@@ -25,6 +25,8 @@ const char* FrameStatusName(FrameStatus status) {
       return "reinitialized";
     case FrameStatus::kSkipped:
       return "skipped";
+    case FrameStatus::kOdometry:
+      return "odometry";
   }
   return "?";
 }
@@ -39,10 +41,14 @@ const std::vector<MapPointId>& Tracker::TrackingSet() {
   if (tracking_set_valid_) return tracking_set_;
   std::set<MapPointId> ids;
   if (options_.tracking_set_keyframes == 0) {
-    for (const auto& [id, p] : map_.points()) ids.insert(id);
+    for (const auto& [id, p] : map_.points()) {
+      if (!p.synthetic) ids.insert(id);
+    }
   } else {
     for (KeyframeId k : map_.LastKeyframes(options_.tracking_set_keyframes)) {
-      for (MapPointId p : map_.PointsObservedBy(k)) ids.insert(p);
+      for (MapPointId p : map_.PointsObservedBy(k)) {
+        if (!map_.point(p).synthetic) ids.insert(p);  // synthetic points have no appearance
+      }
     }
   }
   tracking_set_.assign(ids.begin(), ids.end());
@@ -268,10 +274,12 @@ void Tracker::AddKeyframe(const StereoFrame& frame, const std::vector<Associatio
   result->time.map_building += watch.Seconds();
 
   watch.Restart();
+  if (hook_) hook_->OnKeyframe(id, &map_);
   LocalBaConfig config = SelectLocalWindow(map_, options_.local_ba.window_keyframes);
   for (KeyframeId a : anchors_) {
     if (config.free_keyframes.erase(a)) config.fixed_keyframes.insert(a);
   }
+  if (hook_) hook_->AddFactors(map_, &config);
   ba_summaries_.push_back(RunLocalBundleAdjustment(config, options_.local_ba, &map_));
   result->world_from_left = map_.keyframe(id).world_from_left;
   motion_.ReplaceLastPose(result->world_from_left);
@@ -314,10 +322,18 @@ const FrameResult& Tracker::ProcessFrame(const StereoFrame& frame) {
           Eigen::Quaterniond(motion_.last_pose().rotation.toRotationMatrix() * cur_from_prev.transpose());
     }
   }
+  if (hook_) hook_->Predict(motion_.last_timestamp(), motion_.last_pose(), frame.timestamp, &predicted);
   result.time.predict = watch.Seconds();
 
   std::vector<Association> inliers;
   Track(frame, predicted, &result, &inliers);
+  Rigid3d hook_pose;
+  if (hook_ && hook_->Fallback(motion_.last_timestamp(), motion_.last_pose(), frame.timestamp,
+                               result.quality == TrackingQuality::kLost ? 0 : result.inliers, &hook_pose)) {
+    result.world_from_left = hook_pose;
+    last_sbi_ = sbi;
+    return FinishOnHookPose(frame, inliers, result);
+  }
   if (result.quality == TrackingQuality::kLost) {
     ++consecutive_lost_;
     result.status = FrameStatus::kLost;
@@ -353,8 +369,22 @@ const FrameResult& Tracker::ProcessFrame(const StereoFrame& frame) {
   return Finish(result);
 }
 
+const FrameResult& Tracker::FinishOnHookPose(const StereoFrame& frame,
+                                             const std::vector<Association>& inliers, FrameResult result) {
+  consecutive_lost_ = 0;
+  result.status = FrameStatus::kOdometry;
+  motion_.Update(frame.timestamp, result.world_from_left);
+  double distance = 0.0, rotation = 0.0;
+  NearestKeyframe(result.world_from_left, &distance, &rotation);
+  const KeyframePolicyOptions& k = options_.keyframes;
+  if (distance >= k.navigation_distance_m ||
+      (k.navigation_rotation_deg > 0 && rotation >= k.navigation_rotation_deg))
+    AddKeyframe(frame, inliers, &result);
+  return Finish(result);
+}
+
 const FrameResult& Tracker::Finish(FrameResult result) {
-  if (!result.keyframe || result.status != FrameStatus::kTracked)
+  if (!result.keyframe || (result.status != FrameStatus::kTracked && result.status != FrameStatus::kOdometry))
     result.tracked_world_from_left = result.world_from_left;
   const std::vector<KeyframeId> last = map_.LastKeyframes(1);
   if (!last.empty() && result.status != FrameStatus::kSkipped) {

@@ -8,6 +8,11 @@
 // `lost_frames_before_reinit` of them in a row a fresh stereo keyframe at the predicted pose
 // continues the map (its first BA keeps it fixed). Frames whose timestamp is not after the
 // last processed one are skipped and reported.
+//
+// A TrackerHook (tracker_hook.h; odometry in pipeline/fusion) may replace the prediction,
+// give the pose of a frame with too few visual inliers ("odometry" frames: a keyframe still
+// after the navigation distance or rotation, no re-initialization), add points for a new
+// keyframe and add factors to its local BA.
 #pragma once
 
 #include <set>
@@ -21,11 +26,13 @@
 #include "pipeline/frontend/map_builder.h"
 #include "pipeline/frontend/motion_model.h"
 #include "pipeline/frontend/small_blurry_image.h"
+#include "pipeline/frontend/tracker_hook.h"
 #include "pipeline/frontend/tracker_options.h"
 
 namespace vismap::frontend {
 
-enum class FrameStatus { kInitialized, kTracked, kLost, kReinitialized, kSkipped };
+// kOdometry: the pose came from the hook (too few visual inliers).
+enum class FrameStatus { kInitialized, kTracked, kLost, kReinitialized, kSkipped, kOdometry };
 const char* FrameStatusName(FrameStatus status);
 
 // Wall time of each sub-step of one frame, seconds (Fig. 6.20 / 6.21).
@@ -63,6 +70,9 @@ class Tracker {
  public:
   Tracker(StereoRig rig, TrackerOptions options);
 
+  // Not owned; null (the default) = vision only.
+  void SetHook(TrackerHook* hook) { hook_ = hook; }
+
   const FrameResult& ProcessFrame(const StereoFrame& frame);
   // The per-frame pose after all BA so far: the reference keyframe's current pose composed
   // with the relative pose at tracking time.
@@ -96,8 +106,12 @@ class Tracker {
   // Distance to the nearest keyframe's centre and the rotation [deg] to that keyframe.
   void NearestKeyframe(const Rigid3d& world_from_left, double* distance_m, double* rotation_deg) const;
   const FrameResult& Finish(FrameResult result);
+  // A frame whose pose the hook gave: a keyframe after the navigation distance or rotation.
+  const FrameResult& FinishOnHookPose(const StereoFrame& frame,
+                                      const std::vector<struct Association>& inliers, FrameResult result);
 
   TrackerOptions options_;
+  TrackerHook* hook_ = nullptr;
   Map map_;
   DecayingVelocityModel motion_;
   SmallBlurryImage last_sbi_;

@@ -1,46 +1,13 @@
 #include "pipeline/frontend/tracker_options.h"
 
 #include "pipeline/core/errors.h"
+#include "pipeline/core/options_visitor.h"
 
 namespace vismap::frontend {
 
 namespace {
 
-// One description of the fields serves both directions, so reading and writing cannot drift.
-struct Reader {
-  JsonFields* fields;
-  template <typename T>
-  void operator()(const char* key, T* value) {
-    fields->Read(key, value);
-  }
-  void Choice(const char* key, const std::vector<std::string>& allowed, std::string* value) {
-    fields->ReadChoice(key, allowed, value);
-  }
-  template <typename Fn>
-  void Object(const char* key, Fn fn) {
-    JsonFields sub = fields->Object(key);
-    Reader r{&sub};
-    fn(r);
-    sub.Finish();
-  }
-};
-
-struct Writer {
-  Json* json;
-  template <typename T>
-  void operator()(const char* key, T* value) {
-    (*json)[key] = *value;
-  }
-  void Choice(const char* key, const std::vector<std::string>&, std::string* value) { (*json)[key] = *value; }
-  template <typename Fn>
-  void Object(const char* key, Fn fn) {
-    Json sub = Json::object();
-    Writer w{&sub};
-    fn(w);
-    (*json)[key] = sub;
-  }
-};
-
+// The fields, once, for reading and writing (core/options_visitor.h).
 template <typename V>
 void Visit(V& v, TrackerOptions& o) {
   v("tracking_set_keyframes", &o.tracking_set_keyframes);
@@ -129,7 +96,7 @@ void Visit(V& v, TrackerOptions& o) {
 
 void TrackerOptions::FromJson(const Json& track, const std::string& source) {
   JsonFields fields(track, source, "track");
-  Reader r{&fields};
+  OptionsReader r{&fields};
   Visit(r, *this);
   fields.Finish();
   std::string error;
@@ -138,7 +105,7 @@ void TrackerOptions::FromJson(const Json& track, const std::string& source) {
 
 Json TrackerOptions::ToJson() const {
   Json j = Json::object();
-  Writer w{&j};
+  OptionsWriter w{&j};
   Visit(w, const_cast<TrackerOptions&>(*this));
   return j;
 }

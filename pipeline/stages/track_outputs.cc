@@ -24,9 +24,11 @@ PoseSample Sample(double t, const Rigid3d& world_from_left) {
   return s;
 }
 
+constexpr uint32_t kMapBinaryVersion = 2;  // 2: the synthetic flag per point
+
 bool HasPose(const FrameResult& r) {
   return r.status == FrameStatus::kTracked || r.status == FrameStatus::kInitialized ||
-         r.status == FrameStatus::kReinitialized;
+         r.status == FrameStatus::kReinitialized || r.status == FrameStatus::kOdometry;
 }
 
 void PutPose(ByteWriter* w, const Rigid3d& pose) {
@@ -91,6 +93,12 @@ std::string TumOfFrames(const frontend::Tracker& tracker, PoseVersion version, b
   return FormatTum(t);
 }
 
+std::string TumOfPoses(const std::vector<std::pair<double, Rigid3d>>& poses) {
+  Trajectory t;
+  for (const auto& [time, pose] : poses) t.samples.push_back(Sample(time, pose));
+  return FormatTum(t);
+}
+
 std::string FramesCsv(const std::vector<FrameResult>& results) {
   std::ostringstream out;
   out << "index,timestamp,status,quality,keyframe,attempted,found,inliers,sigma_px,new_points,reobserved,"
@@ -127,13 +135,15 @@ std::string LocalBaCsv(const std::vector<frontend::LocalBaSummary>& summaries) {
 }
 
 std::string MapPly(const frontend::Map& map) {
+  size_t real = 0;
+  for (const auto& [id, p] : map.points()) real += !p.synthetic;
   std::ostringstream out;
   out << "ply\nformat ascii 1.0\ncomment vismap map points in the world frame (the first left camera)\n"
-      << "element vertex " << map.points().size()
-      << "\nproperty float x\nproperty float y\nproperty float z\n"
+      << "element vertex " << real << "\nproperty float x\nproperty float y\nproperty float z\n"
       << "property int observations\nend_header\n";
   char line[128];
   for (const auto& [id, p] : map.points()) {
+    if (p.synthetic) continue;
     std::snprintf(line, sizeof(line), "%.6f %.6f %.6f %zu\n", p.position_in_world.x(),
                   p.position_in_world.y(), p.position_in_world.z(), p.observations.size());
     out << line;
@@ -172,12 +182,13 @@ void WriteMapBinary(const std::string& path, const frontend::Map& map) {
       w.Put<double>(o.pixel.x());
       w.Put<double>(o.pixel.y());
     }
+    w.Put<uint8_t>(p.synthetic ? 1 : 0);
   }
-  WriteBinaryArtifact(path, "VMMAP001", 1, w.bytes());
+  WriteBinaryArtifact(path, "VMMAP001", kMapBinaryVersion, w.bytes());
 }
 
 frontend::Map ReadMapBinary(const std::string& path) {
-  const std::string payload = ReadBinaryArtifact(path, "VMMAP001", 1);
+  const std::string payload = ReadBinaryArtifact(path, "VMMAP001", kMapBinaryVersion);
   ByteReader r(payload, path);
   frontend::StereoRig rig;
   rig.left = GetCamera(&r);
@@ -220,6 +231,7 @@ frontend::Map ReadMapBinary(const std::string& path) {
       o.pixel.y() = r.Get<double>();
       p.observations.push_back(o);
     }
+    p.synthetic = r.Get<uint8_t>() != 0;
     map.AddPoint(std::move(p));
   }
   if (!r.AtEnd()) ThrowInputError(path, 0, "trailing bytes after the map");

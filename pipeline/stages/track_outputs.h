@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "pipeline/frontend/tracker.h"
@@ -14,11 +15,14 @@ namespace vismap {
 // current, bundle-adjusted pose: Tracker::AnchoredPose).
 enum class PoseVersion { kAsTracked, kAnchored };
 std::string TumOfFrames(const frontend::Tracker& tracker, PoseVersion version, bool keyframes_only);
+// TUM text of (time, world_from_left) poses.
+std::string TumOfPoses(const std::vector<std::pair<double, Rigid3d>>& poses);
 std::string FramesCsv(const std::vector<frontend::FrameResult>& results);
 std::string LocalBaCsv(const std::vector<frontend::LocalBaSummary>& summaries);
+// The real map points only: synthetic ones (odometry fusion, §5.5) are not seen in any image.
 std::string MapPly(const frontend::Map& map);
-// "VMMAP001" v1: rig, keyframes (pose, left keypoints and descriptors), points (position,
-// descriptor, patch, observations).
+// "VMMAP001" v2: rig, keyframes (pose, left keypoints and descriptors), points (position,
+// descriptor, patch, observations, synthetic flag; v2 added the flag).
 void WriteMapBinary(const std::string& path, const frontend::Map& map);
 // "VMKEYFR1" v1: keyframes as tracked: frame index, time, pose, keypoints, descriptors.
 void WriteKeyframesBinary(const std::string& path, const frontend::Tracker& tracker);

@@ -10,6 +10,7 @@
 #include "pipeline/core/log.h"
 #include "pipeline/core/version.h"
 #include "pipeline/frontend/tracker.h"
+#include "pipeline/fusion/fusion_run.h"
 #include "pipeline/stages/features_stage.h"
 #include "pipeline/stages/track_outputs.h"
 
@@ -34,6 +35,7 @@ Json EffectiveConfig(const TrackStageInputs& in) {
   j["variant"] = in.variant.name;
   j["features"] = in.variant.FeaturesJson();
   j["track"] = in.variant.TrackJson();
+  if (in.variant.fusion.enabled) j["fusion"] = in.variant.fusion.ToJson();  // absent: hashes as before
   j["segment"] = in.segment;
   j["max_frames"] = in.max_frames;
   return j;
@@ -81,6 +83,10 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   const int n = in.max_frames > 0 ? std::min<int>(in.max_frames, static_cast<int>(frames.size()))
                                   : static_cast<int>(frames.size());
   if (n == 0) ThrowInputError(in.dataset_descriptor, 0, "the dataset selection has no frames");
+  const fusion::FusionRun fusion_run =
+      fusion::PrepareFusion(in.variant.fusion, *dataset, n, in.dataset_descriptor);
+  if (fusion_run.hook) tracker.SetHook(fusion_run.hook.get());
+  LogInfo("track: " + fusion_run.mode);
   StageTotals totals;
   Progress progress("track", n);
   for (int i = 0; i < n; ++i) {
@@ -133,6 +139,13 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   counts["lost_frames"] = static_cast<int64_t>(lost.size());
   counts["skipped_frames"] = static_cast<int64_t>(skipped.size());
   counts["reinitializations"] = static_cast<int64_t>(reinit.size());
+  if (fusion_run.hook) {
+    const fusion::FusionSummary& f = fusion_run.hook->summary();
+    counts["frames_on_odometry"] = f.frames_on_odometry;
+    counts["weak_keyframes"] = f.weak_keyframes;
+    counts["synthetic_points"] = f.synthetic_points;
+    counts["odometry_factors"] = f.odometry_factors;
+  }
   counts["keyframes"] = static_cast<int64_t>(tracker.map().keyframes().size());
   counts["map_points"] = static_cast<int64_t>(tracker.map().points().size());
   counts["observations"] = tracker.map().num_observations();
@@ -150,6 +163,7 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
                       {"name", dataset->name()},
                       {"ground_truth", dataset->ground_truth_path()},
                       {"ground_truth_format", dataset->ground_truth_format()}};
+  extra["fusion"] = fusion::FusionReport(fusion_run);
   extra["features_source"] = have_features ? features_dir : "corners detected in the track stage";
 
   {
@@ -177,6 +191,15 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     AtomicWriteFile(staging.File("local_ba.csv"), LocalBaCsv(tracker.local_ba_summaries()));
     AtomicWriteFile(staging.File("map.ply"), MapPly(tracker.map()));
     WriteMapBinary(staging.File("map.bin"), tracker.map());
+    if (!fusion_run.track.empty()) {
+      std::vector<double> times;
+      for (int i = 0; i < n; ++i) times.push_back(frames[i].timestamp);
+      AtomicWriteFile(staging.File("trajectory_odometry.tum"),
+                      TumOfPoses(fusion::OdometryPoses(fusion_run.track, times)));
+    }
+    if (fusion_run.hook)
+      AtomicWriteFile(staging.File("odometry_factors.csv"),
+                      fusion::OdometryFactorsCsv(fusion_run.hook->factors()));
     Manifest m = wanted_ba;
     m.counts = counts;
     m.timings_s = timings;

@@ -24,6 +24,10 @@ Variant LoadVariant(const std::string& path) {
                     "features.corner_surf_scale must be 0 or equal track.map_points.surf_scale (" +
                         std::to_string(v.track.map_points.surf_scale) + ")");
   }
+  if (j.contains("fusion")) {
+    top.Object("fusion");  // checks it is an object and marks the key as known
+    v.fusion.FromJson(j["fusion"], path);
+  }
   v.eval_given = j.contains("eval");
   if (v.eval_given) {
     top.Object("eval");

@@ -1,8 +1,9 @@
 // A variant file (DESIGN.md, "Variants and configuration"): every parameter of SPEC.md's
 // table by name, in three objects, one per stage:
 //   {"name": ..., "comment": ..., "features": {"surf": {...}, "corners": {...}, "patch_size": n},
-//    "track": {...}, "eval": {...}}
-// ("features" is the features stage's FeatureOptions, "track" the TrackerOptions.)
+//    "track": {...}, "fusion": {...}, "eval": {...}}
+// ("features" is the features stage's FeatureOptions, "track" the TrackerOptions, "fusion"
+// the odometry fusion's FusionOptions, used by the track stage; absent = vision only.)
 // Defaults live in code; the effective values are written into each run's manifests.
 #pragma once
 
@@ -12,6 +13,7 @@
 #include "pipeline/core/config.h"
 #include "pipeline/features/frame_features.h"
 #include "pipeline/frontend/tracker_options.h"
+#include "pipeline/fusion/fusion_options.h"
 
 namespace vismap {
 
@@ -20,6 +22,7 @@ struct Variant {
   std::string source;  // the file it came from
   features::FeatureOptions features;
   frontend::TrackerOptions track;
+  fusion::FusionOptions fusion;
   EvalOptions eval;
   bool eval_given = false;  // the file has an "eval" object (else the dataset decides formats)
 

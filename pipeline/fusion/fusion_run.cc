@@ -1,0 +1,85 @@
+#include "pipeline/fusion/fusion_run.h"
+
+#include <cstdio>
+#include <sstream>
+
+namespace vismap::fusion {
+
+FusionRun PrepareFusion(const FusionOptions& options, const StereoDataset& dataset, int num_frames,
+                        const std::string& source) {
+  FusionRun run;
+  run.track = OdometryTrack(dataset.odometry(), dataset.calibration());
+  std::vector<double> times;
+  for (int i = 0; i < num_frames; ++i) times.push_back(dataset.frames()[i].timestamp);
+  if (!options.enabled) {
+    run.mode = "vision only (the variant does not enable fusion)";
+    return run;
+  }
+  if (run.track.empty()) {
+    run.mode = "vision only (the dataset has no odometry)";
+    return run;
+  }
+  run.covered_frames = CheckOverlap(run.track, times, source);
+  run.hook = std::make_unique<OdometryFusion>(options, run.track);
+  run.mode = "odometry fusion";
+  return run;
+}
+
+Json FusionReport(const FusionRun& run) {
+  Json j;
+  j["mode"] = run.mode;
+  j["odometry_samples"] = run.track.size();
+  j["covered_frames"] = run.covered_frames;
+  if (run.hook) {
+    const FusionSummary& s = run.hook->summary();
+    j["predictions_from_odometry"] = s.predictions_from_odometry;
+    j["frames_on_odometry"] = s.frames_on_odometry;
+    j["weak_keyframes"] = s.weak_keyframes;
+    j["synthetic_points"] = s.synthetic_points;
+    j["synthetic_observations"] = s.synthetic_observations;
+    j["odometry_factors"] = s.odometry_factors;
+  }
+  return j;
+}
+
+std::vector<std::pair<double, Rigid3d>> OdometryPoses(const OdometryTrack& track,
+                                                      const std::vector<double>& image_times) {
+  std::vector<std::pair<double, Rigid3d>> poses;
+  Rigid3d left0_from_odom;
+  for (double t : image_times) {
+    if (!track.Covers(t)) continue;
+    const Rigid3d odom_from_left = track.OdomFromLeft(t);
+    if (poses.empty()) left0_from_odom = odom_from_left.Inverse();
+    poses.emplace_back(t, left0_from_odom * odom_from_left);
+  }
+  return poses;
+}
+
+std::string OdometryFactorsCsv(const std::vector<frontend::RelativePoseFactor>& factors) {
+  std::ostringstream out;
+  out << "a,b,qx,qy,qz,qw,tx,ty,tz";
+  for (int r = 0; r < 6; ++r) {
+    for (int c = 0; c < 6; ++c) out << ",s" << r << c;
+  }
+  out << "\n";
+  char value[40];
+  for (const frontend::RelativePoseFactor& f : factors) {
+    out << f.a.value << "," << f.b.value;
+    const Eigen::Quaterniond& q = f.a_from_b.rotation;
+    for (double v : {q.x(), q.y(), q.z(), q.w(), f.a_from_b.translation.x(), f.a_from_b.translation.y(),
+                     f.a_from_b.translation.z()}) {
+      std::snprintf(value, sizeof(value), ",%.17g", v);
+      out << value;
+    }
+    for (int r = 0; r < 6; ++r) {
+      for (int c = 0; c < 6; ++c) {
+        std::snprintf(value, sizeof(value), ",%.17g", f.sqrt_information(r, c));
+        out << value;
+      }
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace vismap::fusion

@@ -1,0 +1,42 @@
+// What the track stage needs to run the odometry fusion on a dataset: decide whether it runs
+// (the variant enables it and the dataset has odometry overlapping the images; otherwise
+// vision only, said in the log and the manifest), build the tracker hook, and afterwards
+// report what it did and write the odometry-only baseline and the odometry factors.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "datasets/dataset.h"
+#include "pipeline/core/config.h"
+#include "pipeline/fusion/odometry_fusion.h"
+
+namespace vismap::fusion {
+
+struct FusionRun {
+  std::unique_ptr<OdometryFusion> hook;  // null: vision only
+  std::string mode;                      // "odometry fusion" or "vision only (<why>)"
+  OdometryTrack track;                   // the dataset's odometry (empty when it has none)
+  int covered_frames = 0;                // image times the odometry covers
+};
+
+// InputError (`source`) when the odometry does not overlap the first `num_frames` images.
+FusionRun PrepareFusion(const FusionOptions& options, const StereoDataset& dataset, int num_frames,
+                        const std::string& source);
+
+// {"mode", "odometry_samples", "covered_frames", and the hook's summary counts}.
+Json FusionReport(const FusionRun& run);
+
+// Odometry alone: the left camera's pose at the image times it covers, in the tracker's world
+// (the left camera of the first covered image), as (time, world_from_left): the baseline of
+// "what vision adds". Empty when there is no odometry.
+std::vector<std::pair<double, Rigid3d>> OdometryPoses(const OdometryTrack& track,
+                                                      const std::vector<double>& image_times);
+
+// The odometry factors: a, b (keyframe ids), a_from_b (qx qy qz qw tx ty tz), the 36 entries of
+// sqrt_information row by row; for the full-loop BA.
+std::string OdometryFactorsCsv(const std::vector<frontend::RelativePoseFactor>& factors);
+
+}  // namespace vismap::fusion
