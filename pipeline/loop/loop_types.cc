@@ -23,7 +23,8 @@ void WriteLoopsFile(const std::string& path, const std::vector<AcceptedLoop>& lo
   Json list = Json::array();
   for (const AcceptedLoop& loop : loops) {
     Json matches = Json::array();
-    for (const auto& [keypoint, point] : loop.inlier_matches) matches.push_back(Json::array({keypoint, point.value}));
+    for (const auto& [keypoint, point] : loop.inlier_matches)
+      matches.push_back(Json::array({keypoint, point.value}));
     list.push_back({{"query", loop.query.value},
                     {"match", loop.match.value},
                     {"score", loop.score},
@@ -36,13 +37,15 @@ void WriteLoopsFile(const std::string& path, const std::vector<AcceptedLoop>& lo
 }
 
 std::vector<AcceptedLoop> ReadLoopsFile(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) ThrowInputError(path, 0, "no loops file (run the loops stage first)");
+  if (!std::filesystem::is_regular_file(path))
+    ThrowInputError(path, 0, "no loops file (run the loops stage first)");
   const Json root = ReadJsonFile(path);
   if (!root.is_object() || !root.contains("format_version") || !root["format_version"].is_number_integer() ||
       root["format_version"].get<int>() != kLoopsFileVersion) {
     ThrowInputError(path, 0, "not a loops file of format_version " + std::to_string(kLoopsFileVersion));
   }
-  if (!root.contains("loops") || !root["loops"].is_array()) ThrowInputError(path, 0, "key 'loops': not an array");
+  if (!root.contains("loops") || !root["loops"].is_array())
+    ThrowInputError(path, 0, "key 'loops': not an array");
   std::vector<AcceptedLoop> loops;
   const Json& list = root["loops"];
   for (size_t i = 0; i < list.size(); ++i) {
@@ -61,14 +64,16 @@ std::vector<AcceptedLoop> ReadLoopsFile(const std::string& path) {
         if (!std::isfinite(v)) ThrowInputError(path, 0, where + ".match_from_query: not finite");
       }
       const Eigen::Quaterniond q(pose[6], pose[3], pose[4], pose[5]);
-      if (std::abs(q.norm() - 1.0) > 1e-6) ThrowInputError(path, 0, where + ".match_from_query: not a unit quaternion");
+      if (std::abs(q.norm() - 1.0) > 1e-6)
+        ThrowInputError(path, 0, where + ".match_from_query: not a unit quaternion");
       loop.match_from_query = Rigid3d(q, Eigen::Vector3d(pose[0], pose[1], pose[2]));
       for (const Json& pair : entry.at("inlier_matches")) {
         const std::vector<int64_t> ids = pair.get<std::vector<int64_t>>();
         if (ids.size() != 2) ThrowInputError(path, 0, where + ".inlier_matches: expected pairs");
         loop.inlier_matches.emplace_back(static_cast<int>(ids[0]), frontend::MapPointId(ids[1]));
       }
-      if (!loop.query.valid() || !loop.match.valid()) ThrowInputError(path, 0, where + ": negative keyframe id");
+      if (!loop.query.valid() || !loop.match.valid())
+        ThrowInputError(path, 0, where + ": negative keyframe id");
       loops.push_back(std::move(loop));
     } catch (const Json::exception& e) {
       ThrowInputError(path, 0, where + ": " + e.what());

@@ -1,0 +1,170 @@
+#include "pipeline/loop/loop_detector.h"
+
+#include <algorithm>
+#include <sstream>
+
+#include "pipeline/core/errors.h"
+#include "pipeline/core/log.h"
+
+namespace vismap::loop {
+
+bool LoopDetectorOptions::Check(std::string* error) const {
+  if (neighbours < 1) {
+    *error = "neighbours must be >= 1";
+  } else if (skip_latest < 0 || recent_keyframes < 0) {
+    *error = "skip_latest and recent_keyframes must be >= 0";
+  } else if (min_old_frames < 1) {
+    *error = "min_old_frames must be >= 1";
+  } else if (max_group_gap < 1) {
+    *error = "max_group_gap must be >= 1";
+  } else if (!(max_group_spread_m > 0.0)) {
+    *error = "max_group_spread_m must be > 0";
+  } else if (min_loop_separation < 0) {
+    *error = "min_loop_separation must be >= 0";
+  } else {
+    return verification.Check(error);
+  }
+  return false;
+}
+
+LoopDetectorOptions LoopDetectorOptions::FromJson(JsonFields f) {
+  LoopDetectorOptions o;
+  f.Read("neighbours", &o.neighbours);
+  f.Read("skip_latest", &o.skip_latest);
+  f.Read("recent_keyframes", &o.recent_keyframes);
+  f.Read("min_score", &o.min_score);
+  o.verification = VerificationOptions::FromJson(f.Object("verification"));
+  f.Read("min_old_frames", &o.min_old_frames);
+  f.Read("max_group_gap", &o.max_group_gap);
+  f.Read("max_group_spread_m", &o.max_group_spread_m);
+  f.Read("min_loop_separation", &o.min_loop_separation);
+  f.Finish();
+  std::string error;
+  if (!o.Check(&error)) f.Fail("", error);
+  return o;
+}
+
+Json LoopDetectorOptions::ToJson() const {
+  return {{"neighbours", neighbours},
+          {"skip_latest", skip_latest},
+          {"recent_keyframes", recent_keyframes},
+          {"min_score", min_score},
+          {"verification", verification.ToJson()},
+          {"min_old_frames", min_old_frames},
+          {"max_group_gap", max_group_gap},
+          {"max_group_spread_m", max_group_spread_m},
+          {"min_loop_separation", min_loop_separation}};
+}
+
+LoopDetector::LoopDetector(const VocabularyTree* tree, LoopDetectorOptions options)
+    : tree_(tree), options_(std::move(options)), database_(tree) {
+  std::string error;
+  VISMAP_CHECK(options_.Check(&error), error);
+}
+
+LoopQueryResult LoopDetector::AddKeyframe(const frontend::Map& map, frontend::KeyframeId keyframe) {
+  const Stopwatch watch;
+  LoopQueryResult result;
+  result.query = keyframe;
+  const frontend::Keyframe& kf = map.keyframe(keyframe);
+  const frontend::ImageFeatures& left = kf.features[static_cast<int>(frontend::CameraSide::kLeft)];
+  std::vector<float> descriptors;
+  if (left.descriptor_size == tree_->dims()) descriptors = left.descriptors;
+  std::vector<Eigen::Vector2d> keypoints =
+      descriptors.empty() ? std::vector<Eigen::Vector2d>() : left.keypoints;
+  const QueryImage query = MakeQueryImage(*tree_, std::move(keypoints), std::move(descriptors));
+
+  const int64_t order = inserted_;
+  const int64_t newest_admitted = order - 1 - options_.skip_latest;
+  const std::vector<DatabaseHit> hits = database_.Query(
+      query.words, options_.neighbours, [&](int64_t id) { return order_of_.at(id) <= newest_admitted; });
+  for (const DatabaseHit& hit : hits) {
+    LoopCandidate c;
+    c.keyframe = frontend::KeyframeId(hit.id);
+    c.score = hit.score;
+    c.recent = order - order_of_.at(hit.id) < options_.recent_keyframes;
+    if (hit.score >= options_.min_score && map.HasKeyframe(c.keyframe)) {
+      c.verification = VerifyAgainstKeyframe(*tree_, map, c.keyframe, query, options_.verification);
+    }
+    result.candidates.push_back(std::move(c));
+  }
+  ApplyHeuristics(map, &result);
+  if (result.accepted) {
+    accepted_.push_back(result.loop);
+    last_loop_order_ = order;
+  }
+  database_.Add(keyframe.value, query.words);
+  order_of_[keyframe.value] = order;
+  ++inserted_;
+  result.seconds = watch.Seconds();
+  return result;
+}
+
+void LoopDetector::ApplyHeuristics(const frontend::Map& map, LoopQueryResult* result) const {
+  std::vector<const LoopCandidate*> old;
+  for (const LoopCandidate& c : result->candidates) {
+    if (!c.recent && c.verification.verified) old.push_back(&c);
+  }
+  result->old_verified = static_cast<int>(old.size());
+  if (old.empty()) {
+    result->verdict = "no verified old keyframe";
+    return;
+  }
+  // Groups of consecutive ids (Fig. 5.7: the second line parallel to the diagonal).
+  std::sort(old.begin(), old.end(),
+            [](const LoopCandidate* a, const LoopCandidate* b) { return a->keyframe < b->keyframe; });
+  std::vector<std::vector<const LoopCandidate*>> groups;
+  for (const LoopCandidate* c : old) {
+    if (groups.empty() || c->keyframe.value - groups.back().back()->keyframe.value > options_.max_group_gap) {
+      groups.emplace_back();
+    }
+    groups.back().push_back(c);
+  }
+  auto inliers_of = [](const std::vector<const LoopCandidate*>& g) {
+    int n = 0;
+    for (const LoopCandidate* c : g) n += c->verification.inliers;
+    return n;
+  };
+  const std::vector<const LoopCandidate*>* best_group = &groups.front();
+  for (const auto& g : groups) {
+    if (g.size() > best_group->size() ||
+        (g.size() == best_group->size() && inliers_of(g) > inliers_of(*best_group))) {
+      best_group = &g;
+    }
+  }
+  const LoopCandidate* best = best_group->front();
+  for (const LoopCandidate* c : *best_group) {
+    if (c->verification.inliers > best->verification.inliers) best = c;
+  }
+  const Eigen::Vector3d centre = map.keyframe(best->keyframe).world_from_left.translation;
+  double spread = 0.0;
+  for (const LoopCandidate* c : *best_group) {
+    spread = std::max(spread, (map.keyframe(c->keyframe).world_from_left.translation - centre).norm());
+  }
+  result->group_size = static_cast<int>(best_group->size());
+  result->group_spread_m = spread;
+  std::ostringstream why;
+  if (result->group_size < options_.min_old_frames) {
+    why << "K_B group of " << result->group_size << " < " << options_.min_old_frames;
+  } else if (spread > options_.max_group_spread_m) {
+    why << "K_B group spread " << spread << " m > " << options_.max_group_spread_m;
+  } else if (last_loop_order_ >= 0 && inserted_ - last_loop_order_ < options_.min_loop_separation) {
+    why << "within " << options_.min_loop_separation << " keyframes of the last loop";
+  } else {
+    result->accepted = true;
+    why << "accepted";
+    AcceptedLoop& loop = result->loop;
+    loop.query = result->query;
+    loop.match = best->keyframe;
+    loop.score = best->score;
+    loop.surf_matches = best->verification.matches;
+    loop.inliers = best->verification.inliers;
+    // match_from_query = match_from_world * world_from_query (loop_types.h).
+    loop.match_from_query = map.CameraFromWorld(best->keyframe, frontend::CameraSide::kLeft) *
+                            best->verification.cam_from_world.Inverse();
+    loop.inlier_matches = best->verification.inlier_matches;
+  }
+  result->verdict = why.str();
+}
+
+}  // namespace vismap::loop

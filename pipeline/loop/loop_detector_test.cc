@@ -1,0 +1,159 @@
+#include "pipeline/loop/loop_detector.h"
+
+#include <gtest/gtest.h>
+
+#include "pipeline/core/errors.h"
+#include "pipeline/loop/loop_test_scene.h"
+
+namespace vismap::loop {
+namespace {
+
+using testing::kKeyframesPerLap;
+
+VocabularyTree TrainOnMap(const frontend::Map& map) {
+  std::vector<TrainingDocument> docs;
+  for (const auto& [id, kf] : map.keyframes()) docs.push_back({kf.features[0].descriptors});
+  VocabularyOptions o;
+  o.branching = 8;
+  o.depth = 3;
+  return VocabularyTree::Train(docs, testing::kSceneDims, o);
+}
+
+std::vector<LoopQueryResult> RunDetector(const frontend::Map& map, const VocabularyTree& tree,
+                                         const LoopDetectorOptions& options) {
+  LoopDetector detector(&tree, options);
+  std::vector<LoopQueryResult> results;
+  for (const auto& [id, kf] : map.keyframes()) results.push_back(detector.AddKeyframe(map, id));
+  return results;
+}
+
+// Keyframes apart on the circle, modulo a lap.
+int PlaceDistance(int64_t a, int64_t b) {
+  const int d = static_cast<int>(std::abs(a - b)) % kKeyframesPerLap;
+  return std::min(d, kKeyframesPerLap - d);
+}
+
+TEST(LoopDetector, ClosesTheLoopOnLapTwoWithTheTrueRelativePose) {
+  // Lap 2 drifted by 0.4 m and 3 degrees: the map poses alone would give a wrong relative pose.
+  const Rigid3d drift(So3Exp(Eigen::Vector3d(0, 0.05, 0)), Eigen::Vector3d(0.4, 0.0, -0.3));
+  const testing::LoopScene scene = testing::MakeLoopScene(45, drift, 1);
+  const VocabularyTree tree = TrainOnMap(scene.map);
+  const std::vector<LoopQueryResult> results = RunDetector(scene.map, tree, LoopDetectorOptions());
+  int accepted = 0;
+  for (const LoopQueryResult& r : results) {
+    if (r.query.value < kKeyframesPerLap) {
+      EXPECT_FALSE(r.accepted) << "lap 1 has no old keyframes, yet keyframe " << r.query.value << ": "
+                               << r.verdict;
+      for (const LoopCandidate& c : r.candidates) EXPECT_TRUE(c.recent);
+      continue;
+    }
+    if (!r.accepted) continue;
+    ++accepted;
+    EXPECT_LE(PlaceDistance(r.loop.query.value, r.loop.match.value), 2)
+        << r.loop.query.value << " -> " << r.loop.match.value;
+    EXPECT_GE(r.loop.inliers, 40);
+    EXPECT_EQ(static_cast<int>(r.loop.inlier_matches.size()), r.loop.inliers);
+    // The true relative pose of the two cameras.
+    const Rigid3d truth = scene.true_world_from_left[r.loop.match.value].Inverse() *
+                          scene.true_world_from_left[r.loop.query.value];
+    EXPECT_LT((r.loop.match_from_query.translation - truth.translation).norm(), 0.05);
+    EXPECT_LT(r.loop.match_from_query.rotation.angularDistance(truth.rotation), 0.01);
+    // ... which the drifted map poses do not give (the test would not see a wrong source).
+    const Rigid3d from_map = scene.map.keyframe(r.loop.match).world_from_left.Inverse() *
+                             scene.map.keyframe(r.loop.query).world_from_left;
+    EXPECT_GT((from_map.translation - truth.translation).norm(), 0.3);
+  }
+  // The first lap-2 keyframes close the loop, then the separation holds the rest back:
+  // 15 lap-2 keyframes, min_loop_separation 10 -> 1 or 2 loops.
+  EXPECT_GE(accepted, 1);
+  EXPECT_LE(accepted, 2);
+  EXPECT_TRUE(results[kKeyframesPerLap].accepted || results[kKeyframesPerLap + 1].accepted)
+      << results[kKeyframesPerLap].verdict;
+}
+
+TEST(LoopDetector, SimilarLookingPlaceElsewhereIsRejectedByVerification) {
+  std::vector<testing::ScenePoint> points;
+  testing::LoopScene scene = testing::MakeLoopScene(kKeyframesPerLap, Rigid3d(), 2, &points);
+  // Far away, a place that shows the descriptors of keyframe 10's points in another layout
+  // (the same posters in another corridor): each descriptor on a random point of another wall.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<testing::ScenePoint> lookalike;
+  const Rigid3d place = testing::WorldFromCameraOnCircle(2.0 * M_PI * 10 / kKeyframesPerLap);
+  for (frontend::MapPointId id : scene.map.PointsObservedBy(frontend::KeyframeId(10))) {
+    const Eigen::Vector3d in_cam(6.0 * (u(rng) - 0.5), 4.0 * (u(rng) - 0.5), 3.0 + 4.0 * u(rng));
+    lookalike.push_back({place * in_cam + Eigen::Vector3d(100, 0, 0), scene.map.point(id).descriptor});
+  }
+  std::map<int, frontend::MapPointId> fresh;
+  const Rigid3d elsewhere(place.rotation, place.translation + Eigen::Vector3d(100, 0, 0));
+  for (int k = 0; k < 3; ++k) {
+    const Rigid3d pose(elsewhere.rotation, elsewhere.translation + Eigen::Vector3d(0, 0, 0.2 * k));
+    testing::AddSceneKeyframe(&scene, lookalike, pose, pose, &fresh, &rng);
+  }
+  const VocabularyTree tree = TrainOnMap(scene.map);
+  LoopDetectorOptions options;
+  options.recent_keyframes = 5;  // so that keyframe 10 is "old" for the look-alikes
+  const std::vector<LoopQueryResult> results = RunDetector(scene.map, tree, options);
+  for (int q = kKeyframesPerLap; q < kKeyframesPerLap + 3; ++q) {
+    const LoopQueryResult& r = results[q];
+    ASSERT_FALSE(r.candidates.empty());
+    // The tree is fooled: the look-alike's best old candidate is keyframe 10 or a neighbour ...
+    bool saw_place = false;
+    for (const LoopCandidate& c : r.candidates) {
+      if (c.recent) continue;
+      saw_place |= std::abs(c.keyframe.value - 10) <= 1;
+      // ... with many descriptor matches, but no geometrically consistent pose.
+      if (c.keyframe.value == 10) {
+        EXPECT_GE(c.verification.matches, 40);
+      }
+      EXPECT_FALSE(c.verification.verified)
+          << q << " vs " << c.keyframe.value << ": " << c.verification.inliers;
+    }
+    EXPECT_TRUE(saw_place);
+    EXPECT_FALSE(r.accepted) << r.verdict;
+  }
+}
+
+TEST(LoopDetector, SingleOldMatchFailsTheKbHeuristic) {
+  const testing::LoopScene scene = testing::MakeLoopScene(kKeyframesPerLap + 2, Rigid3d(), 3);
+  const VocabularyTree tree = TrainOnMap(scene.map);
+  LoopDetectorOptions options;
+  options.min_old_frames = 4;  // the revisit shows 2-3 old keyframes of the place: not enough
+  options.neighbours = 4;
+  for (const LoopQueryResult& r : RunDetector(scene.map, tree, options)) {
+    EXPECT_FALSE(r.accepted);
+    if (r.query.value == kKeyframesPerLap) {
+      EXPECT_GE(r.old_verified, 1);
+      EXPECT_NE(r.verdict.find("K_B group of"), std::string::npos) << r.verdict;
+    }
+  }
+}
+
+TEST(LoopDetector, DeterministicResults) {
+  const testing::LoopScene scene = testing::MakeLoopScene(40, Rigid3d(), 4);
+  const VocabularyTree tree = TrainOnMap(scene.map);
+  const std::vector<LoopQueryResult> a = RunDetector(scene.map, tree, LoopDetectorOptions());
+  const std::vector<LoopQueryResult> b = RunDetector(scene.map, tree, LoopDetectorOptions());
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].candidates.size(), b[i].candidates.size());
+    EXPECT_EQ(a[i].verdict, b[i].verdict);
+    for (size_t j = 0; j < a[i].candidates.size(); ++j) {
+      EXPECT_EQ(a[i].candidates[j].keyframe, b[i].candidates[j].keyframe);
+      EXPECT_EQ(a[i].candidates[j].score, b[i].candidates[j].score);
+      EXPECT_EQ(a[i].candidates[j].verification.inliers, b[i].candidates[j].verification.inliers);
+    }
+  }
+}
+
+TEST(LoopDetectorOptions, UnknownKeysAndBadValuesAreErrors) {
+  EXPECT_THROW(LoopDetectorOptions::FromJson(JsonFields(Json{{"neighbors", 3}}, "v.json")), InputError);
+  EXPECT_THROW(LoopDetectorOptions::FromJson(JsonFields(Json{{"neighbours", 0}}, "v.json")), InputError);
+  const LoopDetectorOptions o = LoopDetectorOptions::FromJson(
+      JsonFields(Json{{"neighbours", 5}, {"verification", {{"min_inliers", 30}}}}, "v.json"));
+  EXPECT_EQ(o.neighbours, 5);
+  EXPECT_EQ(o.verification.min_inliers, 30);
+}
+
+}  // namespace
+}  // namespace vismap::loop
