@@ -9,6 +9,7 @@
 #include "pipeline/core/log.h"
 #include "pipeline/core/version.h"
 #include "pipeline/stages/features_stage.h"
+#include "pipeline/stages/loops_stage.h"
 #include "pipeline/stages/track_stage.h"
 #include "pipeline/stages/variant.h"
 
@@ -53,6 +54,13 @@ Json RunPipeline(const RunInputs& in) {
     track.max_frames = in.max_frames;
     const TrackStageResult tracked = RunTrackStage(track);
     stages["track"] = tracked.skipped ? "skipped (manifest matches)" : "done";
+    if (variant.loops.enabled) {
+      LoopsStageInputs loops;
+      loops.run_dir = in.out_dir;
+      loops.options = variant.loops;
+      loops.force = in.force;
+      stages["loops"] = RunLoopsStage(loops).skipped ? "skipped (manifest matches)" : "done";
+    }
 
     const std::unique_ptr<StereoDataset> dataset = OpenDataset(in.dataset_descriptor, in.segment);
     Json metrics;

@@ -1,4 +1,5 @@
-// `vismap run`: one dataset and one variant through features -> track -> eval, resumably.
+// `vismap run`: one dataset and one variant through features -> track [-> loops] -> eval,
+// resumably (loops when the variant's "loops" object is enabled: RUN/loop_candidates/).
 // Leaves DIR/features/, DIR/keyframes/, DIR/local_ba/, DIR/eval/metrics.json (the evaluator's keys) and
 // DIR/run.json (status "Done" or "Failed", the stages run or skipped, the variant). The track
 // stage is skipped when its manifests match; eval is cheap and always rerun.

@@ -30,6 +30,7 @@ Variant LoadVariant(const std::string& path) {
     v.eval.FromJson(j["eval"], path);
     if (!v.eval.Check(&error)) ThrowInputError(path, 0, "eval: " + error);
   }
+  if (j.contains("loops")) v.loops = loop::LoopClosingOptions::FromJson(top.Object("loops"));
   top.Finish();
   return v;
 }

@@ -1,8 +1,9 @@
 // A variant file (DESIGN.md, "Variants and configuration"): every parameter of SPEC.md's
 // table by name, in three objects, one per stage:
 //   {"name": ..., "comment": ..., "features": {"surf": {...}, "corners": {...}, "patch_size": n},
-//    "track": {...}, "eval": {...}}
-// ("features" is the features stage's FeatureOptions, "track" the TrackerOptions.)
+//    "track": {...}, "eval": {...}, "loops": {...}}
+// ("features" is the features stage's FeatureOptions, "track" the TrackerOptions, "loops" the
+// loops stage's LoopClosingOptions, pipeline/loop/loop_options.h; optional, off by default.)
 // Defaults live in code; the effective values are written into each run's manifests.
 #pragma once
 
@@ -12,6 +13,7 @@
 #include "pipeline/core/config.h"
 #include "pipeline/features/frame_features.h"
 #include "pipeline/frontend/tracker_options.h"
+#include "pipeline/loop/loop_options.h"
 
 namespace vismap {
 
@@ -22,6 +24,7 @@ struct Variant {
   frontend::TrackerOptions track;
   EvalOptions eval;
   bool eval_given = false;  // the file has an "eval" object (else the dataset decides formats)
+  loop::LoopClosingOptions loops;
 
   Json FeaturesJson() const { return features.ToJson(); }
   Json TrackJson() const { return track.ToJson(); }

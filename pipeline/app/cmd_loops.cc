@@ -1,0 +1,55 @@
+// vismap loops: loop detection over a finished run (pipeline/stages/loops_stage.h), rerunnable
+// with other options without re-tracking.
+#include <cstdio>
+#include <memory>
+
+#include "pipeline/app/commands.h"
+#include "pipeline/core/errors.h"
+#include "pipeline/stages/loops_stage.h"
+#include "pipeline/stages/variant.h"
+
+namespace vismap::app {
+namespace {
+
+struct LoopsArgs {
+  std::string run, variant = "pipeline/variants/surf_ptam_loops.json", vocabulary;
+  bool force = false;
+};
+
+void Register(CLI::App& app) {
+  auto args = std::make_shared<LoopsArgs>();
+  CLI::App* sub =
+      app.add_subcommand("loops", "Detect loops in a finished run: RUN/loop_candidates/ (resumable)");
+  sub->add_option("--run", args->run, "Run folder with local_ba/")->required();
+  sub->add_option(
+      "--variant", args->variant,
+      "Variant whose \"loops\" object sets the options (default pipeline/variants/surf_ptam_loops.json)");
+  sub->add_option("--vocabulary", args->vocabulary,
+                  "Vocabulary file (overrides the variant's vocabulary source)");
+  sub->add_flag("--force", args->force, "Recompute even when the manifest matches");
+  sub->callback([args] {
+    const Variant variant = LoadVariant(args->variant);
+    LoopsStageInputs in;
+    in.run_dir = args->run;
+    in.options = variant.loops;
+    in.vocabulary_file = args->vocabulary;
+    in.force = args->force;
+    const LoopsStageResult r = RunLoopsStage(in);
+    std::printf("%s %s: %lld candidates, %lld verified, %lld accepted loops\n",
+                r.skipped ? "up to date:" : "wrote", r.dir.c_str(),
+                static_cast<long long>(r.counts.value("candidates", 0)),
+                static_cast<long long>(r.counts.value("verified", 0)),
+                static_cast<long long>(r.counts.value("accepted_loops", 0)));
+    if (!r.ground_truth.is_null()) {
+      std::printf("ground truth: precision %.3f  recall %.3f  true accepted %lld  false accepted %lld\n",
+                  r.ground_truth["precision"].get<double>(), r.ground_truth["recall"].get<double>(),
+                  static_cast<long long>(r.ground_truth["true_accepted"].get<int64_t>()),
+                  static_cast<long long>(r.ground_truth["false_accepted"].get<int64_t>()));
+    }
+  });
+}
+
+CommandRegistrar registrar("loops", Register);
+
+}  // namespace
+}  // namespace vismap::app

@@ -1,0 +1,175 @@
+#include "pipeline/stages/loops_stage.h"
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "datasets/dataset.h"
+#include "pipeline/core/artifact.h"
+#include "pipeline/core/errors.h"
+#include "pipeline/core/hash.h"
+#include "pipeline/core/log.h"
+#include "pipeline/core/version.h"
+#include "pipeline/loop/loop_detector.h"
+#include "pipeline/stages/loops_report.h"
+#include "pipeline/stages/track_outputs.h"
+
+namespace vismap {
+
+namespace {
+
+constexpr int kLoopCandidatesVersion = 1;
+constexpr int kLocalBaVersion = 1;
+
+loop::VocabularyTree TrainOnKeyframes(const frontend::Map& map, const loop::VocabularyOptions& options) {
+  std::vector<loop::TrainingDocument> documents;
+  int dims = 0;
+  for (const auto& [id, kf] : map.keyframes()) {
+    const frontend::ImageFeatures& left = kf.features[0];
+    if (left.descriptor_size <= 0 || left.descriptors.empty()) continue;
+    dims = left.descriptor_size;
+    documents.push_back({left.descriptors});
+  }
+  return loop::VocabularyTree::Train(documents, dims, options);
+}
+
+// The dataset the run was tracked on, from the local_ba manifest (null when it cannot be opened).
+std::unique_ptr<StereoDataset> OpenRunDataset(const Manifest& local_ba) {
+  const Json& extra = local_ba.extra;
+  if (!extra.contains("dataset") || !extra["dataset"].contains("descriptor")) return nullptr;
+  const std::string descriptor = extra["dataset"]["descriptor"].get<std::string>();
+  const std::string segment = extra.contains("config") && extra["config"].contains("segment")
+                                  ? extra["config"]["segment"].get<std::string>()
+                                  : "";
+  try {
+    return OpenDataset(descriptor, segment);
+  } catch (const InputError& e) {
+    LogWarning(std::string("loops: no ground truth: ") + e.what());
+    return nullptr;
+  }
+}
+
+}  // namespace
+
+LoopsStageResult RunLoopsStage(const LoopsStageInputs& in) {
+  const Stopwatch total;
+  LoopsStageResult out;
+  out.dir = in.run_dir + "/loop_candidates";
+  const std::string local_ba_dir = in.run_dir + "/local_ba";
+  const Manifest local_ba = ReadManifest(local_ba_dir, "local_ba", kLocalBaVersion);
+  const std::string map_path = local_ba_dir + "/map.bin";
+  loop::LoopClosingOptions options = in.options;
+  if (!in.vocabulary_file.empty()) {
+    options.vocabulary_source = "file";
+    options.vocabulary_file = in.vocabulary_file;
+  }
+  std::string error;
+  if (!options.Check(&error)) ThrowInputError("loops options", 0, error);
+  const bool from_file = options.vocabulary_source == "file";
+
+  std::unique_ptr<StereoDataset> dataset = OpenRunDataset(local_ba);
+  Json config = options.ToJson();
+  config.erase("enabled");
+  if (from_file) config["vocabulary"].erase("tree");  // the file decides
+  config["vocabulary"].erase("file");                 // a path: its content is an input hash
+  Manifest wanted;
+  wanted.stage = "loop_candidates";
+  wanted.format_version = kLoopCandidatesVersion;
+  wanted.config_hash = HashHex(config.dump());
+  wanted.input_hashes["map"] = HashFileHex(map_path);
+  if (from_file) wanted.input_hashes["vocabulary"] = HashFileHex(options.vocabulary_file);
+  std::string truth_path;
+  if (dataset) {
+    const auto poses = dataset->extra_files().find("camera_poses_tum");
+    truth_path = poses != dataset->extra_files().end() ? poses->second : dataset->ground_truth_path();
+    if (!truth_path.empty()) wanted.input_hashes["ground_truth"] = HashFileHex(truth_path);
+  }
+  if (!in.force && ManifestMatches(out.dir, wanted)) {
+    out.skipped = true;
+    out.counts = ReadManifest(out.dir, "loop_candidates", kLoopCandidatesVersion).ToJson()["counts"];
+    if (std::filesystem::exists(out.dir + "/ground_truth.json"))
+      out.ground_truth = ReadJsonFile(out.dir + "/ground_truth.json");
+    LogInfo("loops: up to date, skipped (" + out.dir + ")");
+    return out;
+  }
+
+  const frontend::Map map = ReadMapBinary(map_path);
+  if (map.keyframes().empty())
+    ThrowInputError(map_path, 0, "the map has no keyframes (nothing to detect loops in)");
+  bool have_descriptors = false;
+  for (const auto& [id, kf] : map.keyframes()) have_descriptors |= !kf.features[0].descriptors.empty();
+  if (!have_descriptors) {
+    ThrowInputError(map_path, 0,
+                    "the keyframes carry no SURF descriptors (a patch-only variant): no loop detection");
+  }
+  Stopwatch watch;
+  const loop::VocabularyTree tree =
+      from_file ? loop::VocabularyTree::Load(options.vocabulary_file) : TrainOnKeyframes(map, options.tree);
+  const double vocabulary_s = watch.Seconds();
+  const int dims = map.keyframes().begin()->second.features[0].descriptor_size;
+  if (tree.dims() != dims) {
+    ThrowInputError(from_file ? options.vocabulary_file : map_path, 0,
+                    "vocabulary of " + std::to_string(tree.dims()) + "-d descriptors, the keyframes have " +
+                        std::to_string(dims));
+  }
+
+  watch.Restart();
+  loop::LoopDetector detector(&tree, options.detector);
+  std::vector<loop::LoopQueryResult> results;
+  Progress progress("loops", static_cast<int64_t>(map.keyframes().size()));
+  for (const auto& [id, kf] : map.keyframes()) {
+    results.push_back(detector.AddKeyframe(map, id));
+    progress.Tick();
+  }
+  progress.Done();
+  const double detect_s = watch.Seconds();
+
+  std::string truth_source;
+  const KeyframeTruths truth = dataset ? TrueKeyframePoses(*dataset, map, &truth_source) : KeyframeTruths();
+  std::map<std::string, int64_t> counts;
+  counts["keyframes"] = static_cast<int64_t>(map.keyframes().size());
+  counts["accepted_loops"] = static_cast<int64_t>(detector.accepted_loops().size());
+  for (const loop::LoopQueryResult& r : results) {
+    counts["candidates"] += static_cast<int64_t>(r.candidates.size());
+    counts["old_verified"] += r.old_verified;
+    for (const loop::LoopCandidate& c : r.candidates) counts["verified"] += c.verification.verified;
+  }
+  {
+    StagingDir staging(out.dir);
+    AtomicWriteFile(
+        staging.File("candidates.csv"),
+        CandidatesCsv(map, results, truth, options.true_max_distance_m, options.true_max_angle_deg));
+    loop::WriteLoopsFile(staging.File("loops.json"), detector.accepted_loops());
+    if (!cv::imwrite(staging.File("nn_matrix.png"), NeighbourMatrixImage(map, results))) {
+      ThrowInputError(staging.File("nn_matrix.png"), 0, "cannot write the image");
+    }
+    if (!from_file) tree.Save(staging.File("vocabulary.bin"));
+    if (!truth.empty()) {
+      out.ground_truth = EvaluateCandidates(map, results, truth, options.detector,
+                                            options.true_max_distance_m, options.true_max_angle_deg);
+      out.ground_truth["source"] = truth_source;
+      WriteJsonFile(staging.File("ground_truth.json"), out.ground_truth);
+      counts["true_accepted"] = out.ground_truth["true_accepted"].get<int64_t>();
+      counts["false_accepted"] = out.ground_truth["false_accepted"].get<int64_t>();
+    }
+    Manifest m = wanted;
+    m.counts = counts;
+    m.timings_s = {{"vocabulary", vocabulary_s},
+                   {"detect", detect_s},
+                   {"per_keyframe_mean", detect_s / std::max<size_t>(1, results.size())},
+                   {"total", total.Seconds()}};
+    m.tool_version = ToolVersion();
+    m.extra["config"] = options.ToJson();
+    m.extra["vocabulary"] = {
+        {"source", from_file ? options.vocabulary_file : "trained on the run's keyframes"},
+        {"words", tree.num_words()},
+        {"hash", tree.Hash()}};
+    WriteManifest(staging.path(), m);
+    staging.Commit();
+  }
+  out.counts = Json(counts);
+  LogInfo("loops: " + std::to_string(results.size()) + " keyframes, " + std::to_string(counts["verified"]) +
+          " verified candidates, " + std::to_string(counts["accepted_loops"]) + " accepted loops");
+  return out;
+}
+
+}  // namespace vismap

@@ -1,0 +1,46 @@
+// Stage 4, `loops` (DESIGN.md; thesis §5.4.1, Fig. 5.7): loop detection over a finished map.
+// Reads RUN/local_ba/map.bin (and its manifest), builds or loads the vocabulary tree, runs
+// the LoopDetector (pipeline/loop/loop_detector.h) over the keyframes in creation order, and
+// writes RUN/loop_candidates/:
+//   candidates.csv    per keyframe its n most similar keyframes (loops_report.h columns)
+//   loops.json        the accepted loops (pipeline/loop/loop_types.h), for the `ba` stage
+//   nn_matrix.png     the nearest-neighbour matrix of Fig. 5.7
+//   ground_truth.json precision / recall against the dataset's ground truth (when it has one):
+//                     old_candidates(_true), tree_precision (before verification), old_verified(_true),
+//                     precision (of the verified old candidates), revisit_queries (queries with a
+//                     truly close old keyframe), revisit_queries_found (with a verified true old
+//                     candidate), recall, true_accepted, false_accepted; thresholds in the variant
+//   vocabulary.bin    the tree trained on the run's keyframes (source "train" only)
+//   manifest.json     counts: keyframes, candidates, verified, old_verified, accepted_loops and,
+//                     with ground truth, true_accepted, false_accepted; timings
+// Resumable: skipped when the manifest's configuration (loop options, vocabulary source) and
+// input hashes (map.bin's content, the vocabulary file's content, the ground truth file's
+// content) match, unless forced. Everything is written to a staging folder first.
+// Bad input: no local_ba/ (or a map without keyframes, or a missing / corrupt vocabulary) is
+// an InputError naming the file.
+#pragma once
+
+#include <string>
+
+#include "pipeline/core/config.h"
+#include "pipeline/loop/loop_options.h"
+
+namespace vismap {
+
+struct LoopsStageInputs {
+  std::string run_dir;
+  loop::LoopClosingOptions options;
+  std::string vocabulary_file;  // overrides the options' vocabulary (source "file") when not empty
+  bool force = false;
+};
+
+struct LoopsStageResult {
+  bool skipped = false;
+  std::string dir;
+  Json counts;
+  Json ground_truth;  // ground_truth.json's content (null without ground truth)
+};
+
+LoopsStageResult RunLoopsStage(const LoopsStageInputs& inputs);
+
+}  // namespace vismap
