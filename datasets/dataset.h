@@ -69,6 +69,10 @@ class StereoDataset {
   // The point of the robot the ground truth describes, in the robot frame (RAWSEEDS.md [U]:
   // not stated for Bicocca; descriptor key ground_truth.robot_from_gt, default identity).
   virtual const Rigid3d& robot_from_ground_truth() const = 0;
+  // True when the ground truth describes the robot (Rawseeds, the synthetic presets): the
+  // evaluation then moves the left camera's estimate to that point through
+  // calibration().robot_from_left. False when it describes the left camera (KITTI).
+  virtual bool ground_truth_of_robot() const = 0;
   // The selected segment's name ("" = all frames).
   virtual const std::string& segment() const = 0;
   // Further files the descriptor names ("extra_files": e.g. the synthetic world's

@@ -26,6 +26,7 @@ class LoadedDataset : public StereoDataset {
   std::string ground_truth_times_path() const override { return ground_truth_times_path_; }
   double ground_truth_rate_hz() const override { return ground_truth_rate_hz_; }
   const Rigid3d& robot_from_ground_truth() const override { return robot_from_ground_truth_; }
+  bool ground_truth_of_robot() const override { return ground_truth_of_robot_; }
   const std::string& segment() const override { return segment_; }
   const std::map<std::string, std::string>& extra_files() const override { return extra_files_; }
 
@@ -36,6 +37,7 @@ class LoadedDataset : public StereoDataset {
   std::string ground_truth_path_, ground_truth_format_, ground_truth_times_path_;
   double ground_truth_rate_hz_ = 0.0;
   Rigid3d robot_from_ground_truth_;
+  bool ground_truth_of_robot_ = true;
   std::string segment_;
   DatasetReport report_;
   std::map<std::string, std::string> extra_files_;

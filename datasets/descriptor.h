@@ -8,6 +8,7 @@
 
 #include "datasets/dataset.h"
 #include "pipeline/core/config.h"
+#include "pipeline/core/rigid_json.h"  // ReadRigid / WriteRigid
 
 namespace vismap::datasets {
 
@@ -47,10 +48,6 @@ std::vector<StereoFrameInfo> ApplySelection(const std::vector<StereoFrameInfo>& 
 // _right, om, T with T_unit), image_size, robot_from_left, rectified. Missing fields are errors.
 StereoCalibration ReadBouguetCalibration(JsonFields fields);
 Json WriteBouguetCalibration(const StereoCalibration& calibration);
-
-// {"translation": [x, y, z], "quaternion_xyzw": [x, y, z, w]}.
-Rigid3d ReadRigid(JsonFields fields);
-Json WriteRigid(const Rigid3d& transform);
 
 // The optical frame of a forward-looking camera in the robot frame (x forward, y left, z up):
 // quaternion (x, y, z, w) = (0.5, -0.5, 0.5, -0.5) of RAWSEEDS.md.

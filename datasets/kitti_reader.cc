@@ -195,6 +195,7 @@ std::unique_ptr<StereoDataset> OpenKitti(const Json& descriptor_json, JsonFields
     dataset->ground_truth_path_ = gt_path;
     dataset->ground_truth_format_ = "kitti";
   }
+  dataset->ground_truth_of_robot_ = false;  // KITTI's poses are of the left camera (cam0)
 
   dataset->frames_ = ApplySelection(all, ReadSegments(descriptor_json, fields, segment, &dataset->segment_));
   VerifyImages(common, dataset.get());

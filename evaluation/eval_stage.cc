@@ -9,6 +9,7 @@
 #include "pipeline/core/errors.h"
 #include "pipeline/core/hash.h"
 #include "pipeline/core/log.h"
+#include "pipeline/core/rigid_json.h"
 #include "pipeline/core/version.h"
 
 namespace vismap {
@@ -21,6 +22,8 @@ Json EvalOptions::ToJson() const {
   j["gt_format"] = gt_format;
   j["align"] = align;
   j["plane_fit"] = plane_fit;
+  j["frame"] = frame;
+  j["robot_from_est"] = robot_from_est ? WriteRigid(*robot_from_est) : Json(nullptr);
   // Open bounds are written as null (JSON has no infinity).
   j["t_start"] = t_start > -1e299 ? Json(t_start) : Json(nullptr);
   j["t_end"] = t_end < 1e299 ? Json(t_end) : Json(nullptr);
@@ -42,6 +45,9 @@ void EvalOptions::FromJson(const Json& j, const std::string& source) {
   f.ReadChoice("gt_format", {"rawseeds", "tum", "kitti", "euroc", "gps"}, &gt_format);
   f.ReadChoice("align", {"se2", "se3", "sim3", "none"}, &align);
   f.Read("plane_fit", &plane_fit);
+  f.ReadChoice("frame", {"auto", "robot", "camera"}, &frame);
+  if (!f.IsNull("robot_from_est") && f.Has("robot_from_est"))
+    robot_from_est = ReadRigid(f.Object("robot_from_est"));
   for (auto [key, value] : {std::pair<const char*, double*>{"t_start", &t_start}, {"t_end", &t_end}}) {
     if (!f.IsNull(key)) f.Read(key, value);  // null means an open bound
   }
@@ -69,7 +75,14 @@ bool EvalOptions::Check(std::string* error) const {
   for (double l : rpe_lengths)
     if (!(l > 0)) return fail("rpe_lengths must be positive");
   if (!(est_rate_hz > 0) || !(gt_rate_hz > 0)) return fail("rates must be positive");
+  if (frame == "robot" && !robot_from_est)
+    return fail("frame \"robot\" needs robot_from_est (the estimate's body in the robot frame)");
   return true;
+}
+
+std::string EvalOptions::ResolvedFrame(bool planar_estimate) const {
+  if (frame == "auto") return robot_from_est && !planar_estimate ? "robot" : "camera";
+  return frame;
 }
 
 static Json SimToJson(const Sim3d& s, const std::string& mode) {
@@ -161,7 +174,18 @@ Json RunEval(const std::string& est_path, const std::string& gt_path, const Eval
              std::to_string(gt.size()) + " ground-truth poses from " + gt_path +
              (relations.empty() ? "" : ", " + std::to_string(relations.size()) + " relations"));
 
+  // The point compared: the estimate's own body, or the ground truth's (robot) through the extrinsic.
+  const std::string frame = options.ResolvedFrame(est.planar);
+  if (frame == "robot" && est.planar)
+    ThrowInputError(est_path, 0, "frame \"robot\" needs a 3-D estimate (a planar one has no body offset)");
+  const Trajectory compared =
+      frame == "robot" ? ComposeBody(est, options.robot_from_est->Inverse()) : Trajectory();
+
   EvaluateOptions eo;
+  if (frame == "robot") {  // the robot frame: x forward, z up
+    eo.est_forward_axis = Eigen::Vector3d::UnitX();
+    eo.est_up_axis = Eigen::Vector3d::UnitZ();
+  }
   eo.align = ParseAlignmentMode(options.align);
   eo.plane_fit = options.plane_fit;
   eo.association = {options.t_start, options.t_end, options.max_gap};
@@ -169,7 +193,12 @@ Json RunEval(const std::string& est_path, const std::string& gt_path, const Eval
   eo.histogram_bins = options.histogram_bins;
   eo.length_max_gap_s = options.length_max_gap_s;
   Stopwatch compute;
-  const EvaluationResult result = Evaluate(est, gt, eo, options.relations_path.empty() ? nullptr : &relations);
+  EvaluationResult result = Evaluate(frame == "robot" ? compared : est, gt, eo,
+                                     options.relations_path.empty() ? nullptr : &relations);
+  result.notes.insert(result.notes.begin(),
+                      frame == "robot"
+                          ? "estimate composed with robot_from_est^-1: the robot frame is compared"
+                          : "estimate's own centres compared (camera frame, thesis 6.1)");
   const double compute_s = compute.Seconds();
   LogVerbose("eval: " + std::to_string(result.association.gt_in_window) + " ground-truth samples in the window, " +
              std::to_string(result.association.outside_span) + " outside the estimate's span, " +
@@ -178,6 +207,7 @@ Json RunEval(const std::string& est_path, const std::string& gt_path, const Eval
   for (const std::string& note : result.notes) LogVerbose("eval: " + note);
 
   Json metrics = MetricsJson(result, options, est_path, gt_path);
+  metrics["frame"] = frame;
   const Json effective = options.ToJson();
   StagingDir stage(out_dir);
   WriteJsonFile(stage.File("metrics.json"), metrics);

@@ -8,6 +8,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "pipeline/core/geometry.h"
+
 namespace vismap {
 
 struct PoseSample {
@@ -30,6 +32,10 @@ struct Trajectory {
 
 // Rotation of a planar heading about z.
 Eigen::Quaterniond HeadingRotation(double heading);
+// The same motion seen from another point of the body: world_from_body(t) =
+// world_from_est(t) * est_from_body (e.g. the left camera's poses moved to the robot centre with
+// est_from_body = left_from_robot). Only for 3-D trajectories (VISMAP_CHECK).
+Trajectory ComposeBody(const Trajectory& estimate, const Rigid3d& est_from_body);
 // Path length: the sum of distances between consecutive positions.
 double PathLength(const std::vector<Eigen::Vector3d>& positions);
 

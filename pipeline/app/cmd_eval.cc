@@ -1,7 +1,9 @@
 // vismap eval: one trajectory against ground truth (evaluation/eval_stage.h).
+#include <cmath>
 #include <cstdio>
 #include <memory>
 
+#include "datasets/dataset.h"
 #include "evaluation/eval_stage.h"
 #include "pipeline/app/commands.h"
 #include "pipeline/core/config.h"
@@ -13,7 +15,8 @@ namespace {
 
 struct EvalArgs {
   std::string est, gt, out, config;
-  std::string est_format, gt_format, align;
+  std::string est_format, gt_format, align, frame, dataset;
+  std::vector<double> robot_from_est;
   bool plane_fit = false;
   double t_start = 0, t_end = 0, max_gap = 0;
   std::string relations, est_times, gt_times;
@@ -26,9 +29,19 @@ void Register(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("eval", "Evaluate a trajectory against ground truth (ATE, RPE, lengths)");
   sub->add_option("--est", args->est, "Estimated trajectory file")->required();
   sub->add_option("--est-format", args->est_format, "tum | kitti | rawseeds (default tum)");
-  sub->add_option("--gt", args->gt, "Ground-truth file")->required();
+  sub->add_option("--gt", args->gt, "Ground-truth file (default: the --dataset's)");
   sub->add_option("--gt-format", args->gt_format, "rawseeds | tum | kitti | euroc | gps (default rawseeds)");
   sub->add_option("--align", args->align, "se2 | se3 | sim3 | none (default se2, as the Rawseeds toolkit)");
+  sub->add_option(
+      "--frame", args->frame,
+      "robot | camera | auto: compare the robot centre (the estimate composed with robot_from_est^-1) "
+      "or the estimate's own centres (thesis 6.1); auto = robot when an extrinsic is given (default)");
+  sub->add_option("--robot-from-est", args->robot_from_est,
+                  "The estimate's body in the ground truth's robot frame: tx ty tz qx qy qz qw")
+      ->expected(7);
+  sub->add_option("--dataset", args->dataset,
+                  "Descriptor JSON: robot_from_est from its robot_from_left (when its ground truth is of the "
+                  "robot), and its ground truth when --gt is not given");
   sub->add_flag("--plane-fit", args->plane_fit, "Fit a plane to the estimated centres and evaluate in it (thesis 6.1)");
   auto* ts = sub->add_option("--t-start", args->t_start, "Evaluate ground truth from this time [s]");
   auto* te = sub->add_option("--t-end", args->t_end, "Evaluate ground truth up to this time [s]");
@@ -47,6 +60,31 @@ void Register(CLI::App& app) {
     if (!args->est_format.empty()) o.est_format = args->est_format;
     if (!args->gt_format.empty()) o.gt_format = args->gt_format;
     if (!args->align.empty()) o.align = args->align;
+    if (!args->dataset.empty()) {
+      const std::unique_ptr<StereoDataset> dataset = OpenDataset(args->dataset);
+      if (dataset->ground_truth_of_robot())
+        o.robot_from_est =
+            dataset->robot_from_ground_truth().Inverse() * dataset->calibration().robot_from_left;
+      if (args->gt.empty()) {
+        if (dataset->ground_truth_path().empty())
+          ThrowInputError(args->dataset, 0, "the dataset has no ground truth");
+        args->gt = dataset->ground_truth_path();
+        if (args->gt_format.empty()) o.gt_format = dataset->ground_truth_format();
+      }
+    }
+    if (args->gt.empty()) throw InputError("--gt: required (or --dataset with ground truth)");
+    if (!args->robot_from_est.empty()) {
+      const auto& v = args->robot_from_est;
+      const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+      if (!(std::abs(q.norm() - 1.0) <= 1e-3))
+        throw InputError("--robot-from-est: qx qy qz qw is not a unit quaternion");
+      o.robot_from_est = Rigid3d(q, Eigen::Vector3d(v[0], v[1], v[2]));
+    }
+    if (!args->frame.empty()) {
+      if (args->frame != "robot" && args->frame != "camera" && args->frame != "auto")
+        throw InputError("--frame: expected robot, camera or auto, got '" + args->frame + "'");
+      o.frame = args->frame;
+    }
     if (args->plane_fit) o.plane_fit = true;
     if (ts->count()) o.t_start = args->t_start;
     if (te->count()) o.t_end = args->t_end;
@@ -62,6 +100,7 @@ void Register(CLI::App& app) {
       std::printf("matched %d  ATE mean %.4f  std %.4f  rmse %.4f  median %.4f  max %.4f  [m]\n",
                   m["matched"].get<int>(), m["ate"]["mean"].get<double>(), m["ate"]["std"].get<double>(),
                   m["ate"]["rmse"].get<double>(), m["ate"]["median"].get<double>(), m["ate"]["max"].get<double>());
+      std::printf("frame %s\n", m["frame"].get<std::string>().c_str());
       std::printf("length gt %.2f  est %.2f  [m]   alignment %s scale %.5f\n", m["length"]["gt"].get<double>(),
                   m["length"]["est"].get<double>(), o.align.c_str(), m["alignment"]["scale"].get<double>());
       if (m["rpe"].contains("relations"))

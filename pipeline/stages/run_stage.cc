@@ -9,6 +9,7 @@
 #include "pipeline/core/log.h"
 #include "pipeline/core/version.h"
 #include "pipeline/stages/features_stage.h"
+#include "pipeline/stages/run_eval_options.h"
 #include "pipeline/stages/track_stage.h"
 #include "pipeline/stages/variant.h"
 
@@ -59,17 +60,7 @@ Json RunPipeline(const RunInputs& in) {
     if (dataset->ground_truth_path().empty()) {
       stages["eval"] = "no ground truth";
     } else {
-      EvalOptions eval = variant.eval;
-      eval.gt_format = dataset->ground_truth_format();
-      eval.est_format = "tum";
-      if (!variant.eval_given) {
-        const bool planar = eval.gt_format == "rawseeds";
-        eval.align = planar ? "se2" : "sim3";
-        eval.plane_fit = planar;
-      }
-      if (!in.align.empty()) eval.align = in.align;
-      std::string error;
-      if (!eval.Check(&error)) ThrowInputError(in.variant_path, 0, "eval: " + error);
+      const EvalOptions eval = RunEvalOptions(variant, *dataset, in.align);
       metrics = RunEval(tracked.local_ba_dir + "/trajectory_frames.tum", dataset->ground_truth_path(), eval,
                         in.out_dir + "/eval");
       stages["eval"] = "done";

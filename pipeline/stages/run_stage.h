@@ -3,9 +3,10 @@
 // DIR/run.json (status "Done" or "Failed", the stages run or skipped, the variant). The track
 // stage is skipped when its manifests match; eval is cheap and always rerun.
 //
-// Evaluation defaults when the variant has no "eval" object: the dataset's ground-truth
-// format; alignment sim3 for 3-D ground truth (KITTI, TUM), se2 with the plane fit of §6.1
-// for planar ground truth (Rawseeds and the synthetic presets).
+// Evaluation (pipeline/stages/run_eval_options.h): the dataset's ground-truth format; without a
+// variant "eval" object, sim3 for 3-D ground truth (KITTI, TUM), se2 with the plane fit of §6.1
+// for planar ground truth (Rawseeds and the synthetic presets); the robot centre compared with a
+// robot ground truth (the estimate composed with left_from_robot), unless "frame": "camera".
 #pragma once
 
 #include <string>

@@ -28,6 +28,7 @@ Variant LoadVariant(const std::string& path) {
   if (v.eval_given) {
     top.Object("eval");
     v.eval.FromJson(j["eval"], path);
+    v.eval_json = j["eval"];
     if (!v.eval.Check(&error)) ThrowInputError(path, 0, "eval: " + error);
   }
   top.Finish();

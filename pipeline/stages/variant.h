@@ -22,6 +22,7 @@ struct Variant {
   frontend::TrackerOptions track;
   EvalOptions eval;
   bool eval_given = false;  // the file has an "eval" object (else the dataset decides formats)
+  Json eval_json = Json::object();  // that object as given (which keys the variant sets)
 
   Json FeaturesJson() const { return features.ToJson(); }
   Json TrackJson() const { return track.ToJson(); }
