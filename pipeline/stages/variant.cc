@@ -32,6 +32,7 @@ Variant LoadVariant(const std::string& path) {
   if (v.eval_given) {
     top.Object("eval");
     v.eval.FromJson(j["eval"], path);
+    v.eval_json = j["eval"];
     if (!v.eval.Check(&error)) ThrowInputError(path, 0, "eval: " + error);
   }
   if (j.contains("loops")) v.loops = loop::LoopClosingOptions::FromJson(top.Object("loops"));
