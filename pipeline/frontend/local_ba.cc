@@ -25,6 +25,15 @@ bool LocalBaOptions::Check(std::string* error) const {
     *error = "local BA: tukey_c > 0, min_sigma_px > 0, min_observations >= 1";
     return false;
   }
+  if (linear_solver != "dense_schur" && linear_solver != "sparse_schur" &&
+      linear_solver != "iterative_schur") {
+    *error = "BA: linear_solver must be dense_schur, sparse_schur or iterative_schur";
+    return false;
+  }
+  if (!(function_tolerance >= 0.0)) {
+    *error = "BA: function_tolerance must be >= 0";
+    return false;
+  }
   return true;
 }
 
@@ -113,6 +122,12 @@ double InlierRms(const std::vector<double>& norms, double k) {
   return n > 0 ? std::sqrt(sum / n) : 0.0;
 }
 
+ceres::LinearSolverType LinearSolverType(const std::string& name) {
+  if (name == "sparse_schur") return ceres::SPARSE_SCHUR;
+  if (name == "iterative_schur") return ceres::ITERATIVE_SCHUR;
+  return ceres::DENSE_SCHUR;  // a window has few cameras
+}
+
 }  // namespace
 
 LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const LocalBaOptions& options,
@@ -196,10 +211,11 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
       build_problem(in_front);
       in_problem = in_front;
     }
-    loss.Reset(new ceres::TukeyLoss(summary.tukey_k_px), ceres::TAKE_OWNERSHIP);
+    if (options.robust) loss.Reset(new ceres::TukeyLoss(summary.tukey_k_px), ceres::TAKE_OWNERSHIP);
 
     ceres::Solver::Options solver_options;
-    solver_options.linear_solver_type = ceres::DENSE_SCHUR;  // a window has few cameras
+    solver_options.linear_solver_type = LinearSolverType(options.linear_solver);
+    solver_options.function_tolerance = options.function_tolerance;
     // Points first (eliminated), then the poses: what Ceres's automatic ordering finds, given
     // directly so Ceres need not search for an independent set every round.
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
@@ -222,6 +238,8 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
     ceres::Solver::Summary solver_summary;
     ceres::Solve(solver_options, problem.get(), &solver_summary);
     summary.iterations += static_cast<int>(solver_summary.iterations.size());
+    summary.initial_cost = solver_summary.initial_cost;
+    summary.final_cost = solver_summary.final_cost;
     if (!solver_summary.IsSolutionUsable()) {
       summary.success = false;
       break;

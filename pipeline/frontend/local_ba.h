@@ -21,6 +21,12 @@
 // eliminated (ordering given, not searched for), one thread (two are not byte-deterministic),
 // no Jacobi column scaling (the same LM steps in exact arithmetic); the problem is built once
 // and reused by the second robust round with the new Tukey scale.
+//
+// Full-loop BA (thesis §5.4.2) is this adjuster with another configuration (STYLE.md: one
+// engine, two configs): every keyframe but the gauge's free, every point, plain least squares
+// (robust = false, no outlier removal: the loop's outliers were removed before), the sparse
+// Schur solver and more iterations with Ceres's relative-cost early stop; see
+// pipeline/loop/full_ba.h. The defaults below are local BA's.
 #pragma once
 
 #include <set>
@@ -41,6 +47,13 @@ struct LocalBaOptions {
   double min_sigma_px = 0.5;  // floor on sigma, as in pose refinement
   bool remove_outliers = true;
   int min_observations = 2;  // points with fewer after outlier removal are deleted
+  // Tukey's loss (Eq. 3.26) when true; plain least squares (Eq. 3.9) when false.
+  bool robust = true;
+  // "dense_schur" (a window's few cameras), "sparse_schur" (SuiteSparse; the whole map) or
+  // "iterative_schur" (conjugate gradients with the Schur-Jacobi preconditioner).
+  std::string linear_solver = "dense_schur";
+  // Ceres's early stop: |delta cost| / cost below this ends a round (Ceres's default).
+  double function_tolerance = 1e-6;
   bool Check(std::string* error) const;
 };
 
@@ -66,6 +79,8 @@ struct LocalBaSummary {
   int observations_removed = 0;
   int points_removed = 0;
   double seconds = 0.0;
+  double initial_cost = 0.0;  // Ceres's cost (1/2 sum of rho) at the start and end of the last round
+  double final_cost = 0.0;
 };
 
 LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const LocalBaOptions& options, Map* map);

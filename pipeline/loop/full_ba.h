@@ -1,0 +1,35 @@
+// Full-loop bundle adjustment (thesis §5.4.2, Fig. 5.9 e): the local adjuster
+// (frontend/local_ba.h) in its second configuration, over every keyframe and every map point,
+// with the plain least-squares cost (Eq. 3.9: the loop's outliers were removed by the robust
+// localization, duplicate_merge.h) and the sparse Schur complement on SuiteSparse (Ceres
+// SPARSE_SCHUR), one thread (deterministic; see local_ba.h). The first keyframe is fixed (the
+// world frame, §5.2). Started from the pose graph's solution (pose_graph.h) it needs few
+// iterations; Ceres stops early when the relative cost change falls below function_tolerance.
+#pragma once
+
+#include <string>
+
+#include "pipeline/frontend/local_ba.h"
+#include "pipeline/frontend/map.h"
+
+namespace vismap::loop {
+
+struct FullBaOptions {
+  int max_iterations = 20;
+  double function_tolerance = 1e-6;
+  std::string linear_solver = "sparse_schur";  // or iterative_schur / dense_schur (local_ba.h)
+  bool robust = false;                         // true: Tukey as local BA (not the thesis)
+  // Observations beyond 4.6851 sigma after the solve are removed (and points left with fewer
+  // than two); the thesis keeps them (false).
+  bool remove_outliers = false;
+  bool Check(std::string* error) const;
+  // The adjuster's options for this configuration.
+  frontend::LocalBaOptions ToAdjusterOptions() const;
+};
+
+// Every keyframe free but the first (fixed), every point.
+frontend::LocalBaConfig SelectWholeMap(const frontend::Map& map);
+
+frontend::LocalBaSummary RunFullBundleAdjustment(const FullBaOptions& options, frontend::Map* map);
+
+}  // namespace vismap::loop
