@@ -33,7 +33,7 @@ TEST(FrontendKitti, SurfPtamTracksEveryFrameWithinTheAteBound) {
   in.out_dir = dir;
   in.align = "sim3";
   const Json m = RunPipeline(in);
-  const Manifest track = ReadManifest(dir + "/local_ba", "local_ba", 1);
+  const Manifest track = ReadManifest(dir + "/local_ba", "local_ba", kLocalBaFormatVersion);
   EXPECT_EQ(track.counts.at("frames"), 51);
   EXPECT_EQ(track.counts.at("lost_frames"), 0);
   EXPECT_EQ(track.counts.at("reinitializations"), 0);

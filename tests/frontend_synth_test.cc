@@ -7,6 +7,7 @@
 #include "datasets/synth/synth.h"
 #include "pipeline/core/artifact.h"
 #include "pipeline/stages/run_stage.h"
+#include "pipeline/stages/track_stage.h"
 #include "tests/test_data.h"
 
 namespace vismap {
@@ -22,7 +23,7 @@ TEST(FrontendSynth, TinyPresetEndToEnd) {
   in.variant_path = std::string(VISMAP_SOURCE_DIR) + "/pipeline/variants/surf_ptam.json";
   in.out_dir = testing::ScratchDir("frontend_synth_run");
   const Json m = RunPipeline(in);
-  const Manifest track = ReadManifest(in.out_dir + "/local_ba", "local_ba", 1);
+  const Manifest track = ReadManifest(in.out_dir + "/local_ba", "local_ba", kLocalBaFormatVersion);
   EXPECT_EQ(track.counts.at("frames"), 80);
   EXPECT_EQ(track.counts.at("lost_frames"), 0);
   EXPECT_GT(m["matched"].get<int>(), 40);
@@ -55,7 +56,7 @@ TEST(FrontendSynth, TightTurnsAtFiveHertz) {
   in.variant_path = variant_path;
   in.out_dir = testing::ScratchDir("frontend_turn_run");
   const Json m = RunPipeline(in);
-  const Manifest track = ReadManifest(in.out_dir + "/local_ba", "local_ba", 1);
+  const Manifest track = ReadManifest(in.out_dir + "/local_ba", "local_ba", kLocalBaFormatVersion);
   EXPECT_EQ(track.counts.at("frames"), 100);
   EXPECT_EQ(track.counts.at("reinitializations"), 0);
   // Measured (seed 1): 0 lost frames, mean ATE 0.040 m, length 9.38 vs 9.55 m (ratio 0.982);
@@ -73,7 +74,7 @@ TEST(FrontendSynth, TightTurnsAtFiveHertz) {
   in.variant_path = plain_path;
   in.out_dir = testing::ScratchDir("frontend_turn_run_plain");
   RunPipeline(in);
-  const Manifest plain = ReadManifest(in.out_dir + "/local_ba", "local_ba", 1);
+  const Manifest plain = ReadManifest(in.out_dir + "/local_ba", "local_ba", kLocalBaFormatVersion);
   EXPECT_GT(plain.counts.at("lost_frames") + plain.counts.at("reinitializations"),
             track.counts.at("lost_frames") + track.counts.at("reinitializations"));
 }

@@ -74,44 +74,33 @@ MapPointId PointAtLeftPixel(const Map& map, KeyframeId keyframe, const Eigen::Ve
   return MapPointId();
 }
 
-// Localizes `keyframe` against its observations of `start_points` and removes the outlier
-// observations (Fig. 5.9 c); true when a pose was found.
-bool RemoveOutliersByLocalization(KeyframeId keyframe, const std::set<MapPointId>& start_points,
-                                  const DuplicateMergeOptions& options, Map* map, int* removed) {
-  const frontend::StereoRig& rig = map->rig();
-  std::vector<frontend::Correspondence2d3d> matches;
-  std::vector<MapPointId> ids;
-  for (MapPointId id : map->PointsObservedBy(keyframe)) {
-    if (!start_points.count(id)) continue;
-    for (const Observation& o : map->point(id).observations) {
-      if (o.keyframe == keyframe && o.camera == CameraSide::kLeft) {
-        matches.push_back({map->point(id).position_in_world, o.pixel});
-        ids.push_back(id);
-      }
-    }
-  }
-  Rigid3d cam_from_world;
+// A keyframe's left camera localized against start-side points (Fig. 5.9 c): P3P-RANSAC then
+// the Tukey refinement; `k_px` is the refinement's cut-off.
+struct Localized {
+  bool ok = false;
+  Rigid3d left_from_world;
+  double k_px = 0.0;
+};
+
+Localized Localize(const Map& map, const std::vector<frontend::Correspondence2d3d>& left,
+                   const DuplicateMergeOptions& options) {
+  Localized l;
   std::vector<bool> inlier;
-  if (!frontend::CoarsePoseRansac(rig.left, matches, options.ransac, &cam_from_world, &inlier)) return false;
+  if (!frontend::CoarsePoseRansac(map.rig().left, left, options.ransac, &l.left_from_world, &inlier))
+    return l;
   const frontend::PoseRefinementSummary refined =
-      frontend::RefinePose(rig.left, matches, options.refinement, &cam_from_world);
-  if (!refined.success) return false;
-  const Rigid3d right_from_world = rig.right_from_left * cam_from_world;
-  for (size_t i = 0; i < ids.size(); ++i) {
-    const MapPoint& p = map->point(ids[i]);
-    const Eigen::Vector3d in_left = cam_from_world * p.position_in_world;
-    const Eigen::Vector3d in_right = right_from_world * p.position_in_world;
-    bool right_outlier = in_right.z() <= 1e-6;
-    for (const Observation& o : p.observations) {
-      if (o.keyframe == keyframe && o.camera == CameraSide::kRight && !right_outlier)
-        right_outlier = (rig.right.Project(in_right) - o.pixel).norm() > refined.tukey_k_px;
-    }
-    const bool left_outlier = !refined.inlier[i] || in_left.z() <= 1e-6;
-    if (left_outlier) *removed += map->RemoveObservation(ids[i], keyframe, CameraSide::kLeft);
-    if (left_outlier || right_outlier)
-      *removed += map->RemoveObservation(ids[i], keyframe, CameraSide::kRight);
-  }
-  return true;
+      frontend::RefinePose(map.rig().left, left, options.refinement, &l.left_from_world);
+  l.ok = refined.success;
+  l.k_px = refined.tukey_k_px;
+  return l;
+}
+
+// Whether `point_in_world` reprojects within k of the observation at the localized pose.
+bool Agrees(const Map& map, const Localized& at, const Eigen::Vector3d& point_in_world,
+            const Observation& o) {
+  Eigen::Vector3d in_cam = at.left_from_world * point_in_world;
+  if (o.camera == CameraSide::kRight) in_cam = map.rig().right_from_left * in_cam;
+  return in_cam.z() > 1e-6 && (map.rig().camera(o.camera).Project(in_cam) - o.pixel).norm() <= at.k_px;
 }
 
 // The nearest and second nearest descriptor distance seen so far, and the nearest's index.
@@ -179,13 +168,18 @@ DuplicateMergeSummary MergeLoopDuplicates(const AcceptedLoop& loop, const Duplic
   const Rigid3d start_from_end = map->keyframe(loop.match).world_from_left * loop.match_from_query *
                                  map->keyframe(loop.query).world_from_left.Inverse();
 
-  auto try_merge = [&](MapPointId from, MapPointId into) {
-    if (!map->HasPoint(from) || !map->HasPoint(into)) return;
+  // Candidate pairs (end point, start point), each point in at most one.
+  std::vector<std::pair<MapPointId, MapPointId>> pairs;
+  std::set<MapPointId> paired;
+  auto propose = [&](MapPointId from, MapPointId into) {
+    if (paired.count(from) || paired.count(into)) return;
     if (ShareAView(map->point(from), map->point(into))) {
       ++summary.rejected_shared_view;
       return;
     }
-    summary.merged += Merge(from, into, map);
+    pairs.emplace_back(from, into);
+    paired.insert(from);
+    paired.insert(into);
   };
 
   // The loop's own verified matches first (query keypoint -> start point), gated the same way.
@@ -199,7 +193,7 @@ DuplicateMergeSummary MergeLoopDuplicates(const AcceptedLoop& loop, const Duplic
     const double gap =
         (start_from_end * map->point(end_point).position_in_world - map->point(start_point).position_in_world)
             .norm();
-    if (gap <= options.max_distance_m) try_merge(end_point, start_point);
+    if (gap <= options.max_distance_m) propose(end_point, start_point);
   }
 
   // Descriptor matching under the geometric gate, mutual nearest neighbours with the ratio test.
@@ -226,26 +220,52 @@ DuplicateMergeSummary MergeLoopDuplicates(const AcceptedLoop& loop, const Duplic
     const Best& a = best_of_end[i];
     if (a.index < 0 || a.d1 > max_d2 || a.d1 > ratio2 * a.d2) continue;
     if (best_of_start[a.index].index != static_cast<int>(i)) continue;
-    try_merge(end_points[i], start_points[a.index]);
+    propose(end_points[i], start_points[a.index]);
   }
 
-  // Localize the end keyframes against the start side's points (merged ones included).
-  std::set<MapPointId> start_side;
-  for (KeyframeId id : start) {
-    for (MapPointId p : map->PointsObservedBy(id)) start_side.insert(p);
-  }
+  // Localize each end keyframe against the start side: the points it already shares with the
+  // start and the start copies of its candidates. A candidate is merged when its end copy's
+  // observations agree with the start copy's position in at least one localized end keyframe
+  // and disagree in none; a shared point's observation that disagrees is removed (Fig. 5.9 c).
+  std::set<MapPointId> start_side(start_points.begin(), start_points.end());
+  std::map<MapPointId, MapPointId> start_of;  // end copy -> start copy
+  for (const auto& [from, into] : pairs) start_of[from] = into;
+  std::map<MapPointId, int> good, bad;
   std::set<MapPointId> touched;
   for (KeyframeId id : end) {
-    bool sees_start = false;
+    std::vector<frontend::Correspondence2d3d> left;
+    std::vector<std::pair<MapPointId, Observation>> checks;  // (point whose position is tested, observation)
     for (MapPointId p : map->PointsObservedBy(id)) {
-      if (start_side.count(p)) {
-        sees_start = true;
+      const auto pair = start_of.find(p);
+      const MapPointId tested = pair != start_of.end() ? pair->second : p;
+      if (pair == start_of.end() && !start_side.count(p)) continue;
+      for (const Observation& o : map->point(p).observations) {
+        if (o.keyframe != id) continue;
+        checks.emplace_back(p, o);
+        if (o.camera == CameraSide::kLeft) left.push_back({map->point(tested).position_in_world, o.pixel});
+      }
+    }
+    if (left.empty()) continue;
+    const Localized at = Localize(*map, left, options);
+    if (!at.ok) continue;
+    ++summary.localized_keyframes;
+    for (const auto& [p, o] : checks) {
+      const auto pair = start_of.find(p);
+      const bool agrees =
+          Agrees(*map, at, map->point(pair != start_of.end() ? pair->second : p).position_in_world, o);
+      if (pair != start_of.end()) {
+        ++(agrees ? good : bad)[p];
+      } else if (!agrees) {
+        summary.outliers_removed += map->RemoveObservation(p, id, o.camera);
         touched.insert(p);
       }
     }
-    if (sees_start) {
-      summary.localized_keyframes +=
-          RemoveOutliersByLocalization(id, start_side, options, map, &summary.outliers_removed);
+  }
+  for (const auto& [from, into] : pairs) {
+    if (good[from] > 0 && bad[from] == 0) {
+      summary.merged += Merge(from, into, map);
+    } else {
+      ++summary.rejected_by_localization;
     }
   }
   for (MapPointId p : touched) {

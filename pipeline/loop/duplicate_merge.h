@@ -14,15 +14,20 @@
 //     M_f (our geometric gate: descriptor matches alone accept repeated texture), and
 //   - the two points are never observed in the same (keyframe, camera): then they are two
 //     different image features, not one.
-// Merging copies every observation of M_l into M_f and deletes M_l (the thesis's rule), so
-// the merged point has exactly the observations of both. The robust pose's inlier matches of
-// the accepted loop (query keypoint -> start point) are merged first, under the same checks.
+// The robust pose's inlier matches of the accepted loop (query keypoint -> start point) are
+// candidates first, under the same gate.
 //
-// Localization (Fig. 5.9 c): each end keyframe that now observes start points is localized
-// against those points in its left image (P3P-RANSAC, coarse_pose.h, then the Tukey
-// refinement, pose_refinement.h); its observations of them beyond the refinement's cut-off k
-// (both cameras) are removed, since full-loop BA is plain least squares (Fig. 5.9 e). Its
-// pose is left unchanged (Fig. 5.9 d): the pose graph (pose_graph.h) moves it.
+// Localization (Fig. 5.9 b-c): each end keyframe is localized in its left image against the
+// start side, i.e. the start points it already observes and the start copies of its
+// candidates (P3P-RANSAC, coarse_pose.h, then the Tukey refinement, pose_refinement.h). A
+// candidate is merged only when its end copy's observations reproject within the
+// refinement's cut-off k in at least one localized end keyframe and beyond it in none (on the
+// tiny preset, merging on descriptors and the gate alone took wrong pairs that moved
+// least-squares BA's mean ATE from 0.055 to 0.135 m); an already shared point's observation
+// beyond k is removed, since full-loop BA is plain least squares (Fig. 5.9 e). The keyframes'
+// poses are left unchanged (Fig. 5.9 d): the pose graph (pose_graph.h) moves them.
+// Merging copies every observation of M_l into M_f and deletes M_l (the thesis's rule), so
+// the merged point has exactly the observations of both.
 #pragma once
 
 #include <set>
@@ -47,12 +52,13 @@ struct DuplicateMergeOptions {
 };
 
 struct DuplicateMergeSummary {
-  int candidates = 0;            // M_l points with a descriptor
-  int merged = 0;                // points deleted into their duplicate
-  int rejected_shared_view = 0;  // pairs observed in one (keyframe, camera)
-  int localized_keyframes = 0;   // end keyframes localized against the start
-  int outliers_removed = 0;      // observations removed by that localization
-  int points_removed = 0;        // points left with fewer than two observations
+  int candidates = 0;                // M_l points with a descriptor
+  int merged = 0;                    // points deleted into their duplicate
+  int rejected_shared_view = 0;      // pairs observed in one (keyframe, camera)
+  int rejected_by_localization = 0;  // pairs the end keyframes' localization did not confirm
+  int localized_keyframes = 0;       // end keyframes localized against the start
+  int outliers_removed = 0;          // observations removed by that localization
+  int points_removed = 0;            // points left with fewer than two observations
 };
 
 // The end window (the last `end_keyframes` keyframes up to `loop.query`) and the start window

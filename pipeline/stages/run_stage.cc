@@ -54,6 +54,9 @@ Json RunPipeline(const RunInputs& in) {
     const TrackStageResult tracked = RunTrackStage(track);
     stages["track"] = tracked.skipped ? "skipped (manifest matches)" : "done";
 
+    const std::string result_dir =
+        RunFullBaStep(in.out_dir, variant.full_ba, variant.full_ba_given, in.force, &stages);
+
     const std::unique_ptr<StereoDataset> dataset = OpenDataset(in.dataset_descriptor, in.segment);
     Json metrics;
     if (dataset->ground_truth_path().empty()) {
@@ -70,7 +73,7 @@ Json RunPipeline(const RunInputs& in) {
       if (!in.align.empty()) eval.align = in.align;
       std::string error;
       if (!eval.Check(&error)) ThrowInputError(in.variant_path, 0, "eval: " + error);
-      metrics = RunEval(tracked.local_ba_dir + "/trajectory_frames.tum", dataset->ground_truth_path(), eval,
+      metrics = RunEval(result_dir + "/trajectory_frames.tum", dataset->ground_truth_path(), eval,
                         in.out_dir + "/eval");
       stages["eval"] = "done";
     }

@@ -1,6 +1,8 @@
 #include "pipeline/stages/track_outputs.h"
 
+#include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -89,6 +91,57 @@ std::string TumOfFrames(const frontend::Tracker& tracker, PoseVersion version, b
     t.samples.push_back(Sample(r.timestamp, pose));
   }
   return FormatTum(t);
+}
+
+std::string FrameAnchorsCsv(const frontend::Tracker& tracker) {
+  std::ostringstream out;
+  out << "index,timestamp,reference_keyframe,qx,qy,qz,qw,tx,ty,tz\n";
+  char line[512];
+  for (const FrameResult& r : tracker.results()) {
+    if (!HasPose(r)) continue;
+    const bool anchored = r.reference_keyframe.valid() && tracker.map().HasKeyframe(r.reference_keyframe);
+    const Rigid3d& pose = anchored ? r.reference_from_left : r.world_from_left;
+    const Eigen::Quaterniond& q = pose.rotation;
+    const Eigen::Vector3d& t = pose.translation;
+    std::snprintf(line, sizeof(line), "%d,%.9f,%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", r.index,
+                  r.timestamp, static_cast<long long>(anchored ? r.reference_keyframe.value : -1), q.x(),
+                  q.y(), q.z(), q.w(), t.x(), t.y(), t.z());
+    out << line;
+  }
+  return out.str();
+}
+
+std::vector<FrameAnchor> ReadFrameAnchors(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) ThrowInputError(path, 0, "cannot open the frame anchors (re-run the track stage)");
+  std::vector<FrameAnchor> anchors;
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (number == 1) {
+      if (line.rfind("index,timestamp,reference_keyframe", 0) != 0)
+        ThrowInputError(path, 1, "not a frame anchors file");
+      continue;
+    }
+    if (line.empty()) continue;
+    FrameAnchor a;
+    long long keyframe = -1;
+    double v[7];
+    char tail = 0;
+    if (std::sscanf(line.c_str(), "%d,%lf,%lld,%lf,%lf,%lf,%lf,%lf,%lf,%lf%c", &a.index, &a.timestamp,
+                    &keyframe, &v[0], &v[1], &v[2], &v[3], &v[4], &v[5], &v[6], &tail) != 10) {
+      ThrowInputError(path, number, "expected 10 comma-separated numbers");
+    }
+    for (double x : v) {
+      if (!std::isfinite(x)) ThrowInputError(path, number, "non-finite pose");
+    }
+    a.reference_keyframe = frontend::KeyframeId(keyframe);
+    a.reference_from_left =
+        Rigid3d(Eigen::Quaterniond(v[3], v[0], v[1], v[2]), Eigen::Vector3d(v[4], v[5], v[6]));
+    anchors.push_back(a);
+  }
+  return anchors;
 }
 
 std::string FramesCsv(const std::vector<FrameResult>& results) {

@@ -25,4 +25,18 @@ void WriteKeyframesBinary(const std::string& path, const frontend::Tracker& trac
 // Reads back a map written by WriteMapBinary (for tests and later stages).
 frontend::Map ReadMapBinary(const std::string& path);
 
+// local_ba/frame_anchors.csv: every frame with a pose, its reference keyframe and its pose in
+// that keyframe (FrameResult::reference_from_left), so a later stage that moves keyframes
+// (full_ba/) moves the frames with them as Tracker::AnchoredPose does. Columns: index,
+// timestamp, reference_keyframe (-1: none; the pose column is then world_from_left), qx qy
+// qz qw tx ty tz, full precision.
+struct FrameAnchor {
+  int index = 0;
+  double timestamp = 0.0;
+  frontend::KeyframeId reference_keyframe;
+  Rigid3d reference_from_left;  // world_from_left when reference_keyframe is invalid
+};
+std::string FrameAnchorsCsv(const frontend::Tracker& tracker);
+std::vector<FrameAnchor> ReadFrameAnchors(const std::string& path);  // InputError with the line
+
 }  // namespace vismap

@@ -18,7 +18,6 @@ namespace vismap {
 namespace {
 
 constexpr int kKeyframesVersion = 1;
-constexpr int kLocalBaVersion = 1;
 
 frontend::StereoRig RigOf(const StereoCalibration& calibration) {
   frontend::StereoRig rig;
@@ -61,11 +60,11 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   if (have_features) wanted_kf.input_hashes["features"] = HashFileHex(features_dir + "/manifest.json");
   Manifest wanted_ba = wanted_kf;
   wanted_ba.stage = "local_ba";
-  wanted_ba.format_version = kLocalBaVersion;
+  wanted_ba.format_version = kLocalBaFormatVersion;
   if (!in.force && ManifestMatches(out.keyframes_dir, wanted_kf) &&
       ManifestMatches(out.local_ba_dir, wanted_ba)) {
     out.skipped = true;
-    out.counts = ReadManifest(out.local_ba_dir, "local_ba", kLocalBaVersion).ToJson()["counts"];
+    out.counts = ReadManifest(out.local_ba_dir, "local_ba", kLocalBaFormatVersion).ToJson()["counts"];
     LogInfo("track: up to date, skipped (" + out.local_ba_dir + ")");
     return out;
   }
@@ -175,6 +174,7 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     AtomicWriteFile(staging.File("trajectory_keyframes.tum"),
                     TumOfFrames(tracker, PoseVersion::kAnchored, true));
     AtomicWriteFile(staging.File("local_ba.csv"), LocalBaCsv(tracker.local_ba_summaries()));
+    AtomicWriteFile(staging.File("frame_anchors.csv"), FrameAnchorsCsv(tracker));
     AtomicWriteFile(staging.File("map.ply"), MapPly(tracker.map()));
     WriteMapBinary(staging.File("map.bin"), tracker.map());
     Manifest m = wanted_ba;

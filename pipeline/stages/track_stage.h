@@ -4,7 +4,8 @@
 //                   later BA windows moved them), keyframes.bin (poses, keypoints, descriptors)
 //   RUN/local_ba/   manifest.json, trajectory_keyframes.tum and trajectory_frames.tum after
 //                   the last local BA (frames follow their reference keyframe), map.ply,
-//                   map.bin (keyframes, points, observations), local_ba.csv (one row per BA)
+//                   map.bin (keyframes, points, observations), local_ba.csv (one row per BA),
+//                   frame_anchors.csv (each frame's reference keyframe and pose in it)
 // Corners come from RUN/features/ (the features stage) when it holds a finished artifact for
 // this dataset, else they are detected here with the variant's "features.corners" options.
 // Trajectories are TUM (t tx ty tz qx qy qz qw, world_from_left); lost and skipped frames are
@@ -28,6 +29,9 @@ struct TrackStageInputs {
   bool force = false;
   int max_frames = 0;  // > 0: only the first N frames (tests, quick looks)
 };
+
+// local_ba/'s format version (its manifest's), for stages that read it. 2: frame_anchors.csv.
+constexpr int kLocalBaFormatVersion = 2;
 
 struct TrackStageResult {
   bool skipped = false;  // manifests matched; nothing was recomputed

@@ -30,6 +30,11 @@ Variant LoadVariant(const std::string& path) {
     v.eval.FromJson(j["eval"], path);
     if (!v.eval.Check(&error)) ThrowInputError(path, 0, "eval: " + error);
   }
+  v.full_ba_given = j.contains("full_ba");
+  if (v.full_ba_given) {
+    top.Object("full_ba");
+    v.full_ba.FromJson(j["full_ba"], path);
+  }
   top.Finish();
   return v;
 }

@@ -1,7 +1,7 @@
 // A variant file (DESIGN.md, "Variants and configuration"): every parameter of SPEC.md's
 // table by name, in three objects, one per stage:
 //   {"name": ..., "comment": ..., "features": {"surf": {...}, "corners": {...}, "patch_size": n},
-//    "track": {...}, "eval": {...}}
+//    "track": {...}, "eval": {...}, "full_ba": {...}}
 // ("features" is the features stage's FeatureOptions, "track" the TrackerOptions.)
 // Defaults live in code; the effective values are written into each run's manifests.
 #pragma once
@@ -12,6 +12,7 @@
 #include "pipeline/core/config.h"
 #include "pipeline/features/frame_features.h"
 #include "pipeline/frontend/tracker_options.h"
+#include "pipeline/stages/full_ba_stage.h"
 
 namespace vismap {
 
@@ -21,7 +22,9 @@ struct Variant {
   features::FeatureOptions features;
   frontend::TrackerOptions track;
   EvalOptions eval;
-  bool eval_given = false;  // the file has an "eval" object (else the dataset decides formats)
+  bool eval_given = false;     // the file has an "eval" object (else the dataset decides formats)
+  FullBaStageOptions full_ba;  // the `ba` stage (full_ba_stage.h)
+  bool full_ba_given = false;  // the file has a "full_ba" object: `vismap run` runs the stage
 
   Json FeaturesJson() const { return features.ToJson(); }
   Json TrackJson() const { return track.ToJson(); }

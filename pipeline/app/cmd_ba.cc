@@ -1,0 +1,40 @@
+// vismap ba: loop correction of a finished run (pipeline/stages/full_ba_stage.h).
+#include <cstdio>
+#include <memory>
+
+#include "pipeline/app/commands.h"
+#include "pipeline/stages/full_ba_stage.h"
+#include "pipeline/stages/variant.h"
+
+namespace vismap::app {
+namespace {
+
+struct BaArgs {
+  std::string run, variant;
+  bool force = false;
+};
+
+void Register(CLI::App& app) {
+  auto args = std::make_shared<BaArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "ba",
+      "Loop correction: merge duplicates, pose graph and full-loop BA over RUN/local_ba with "
+      "RUN/loop_candidates/loops.json -> RUN/full_ba");
+  sub->add_option("--run", args->run, "Run folder (with local_ba/ and loop_candidates/)")->required();
+  sub->add_option("--variant", args->variant,
+                  "Variant file whose \"full_ba\" object sets the options (else defaults)");
+  sub->add_flag("--force", args->force, "Recompute even when the manifest matches");
+  sub->callback([args] {
+    FullBaStageInputs in;
+    in.run_dir = args->run;
+    in.force = args->force;
+    if (!args->variant.empty()) in.options = LoadVariant(args->variant).full_ba;
+    const FullBaStageResult r = RunFullBaStage(in);
+    std::printf("%s %s\n", r.skipped ? "up to date:" : "wrote", r.dir.c_str());
+  });
+}
+
+CommandRegistrar registrar("ba", Register);
+
+}  // namespace
+}  // namespace vismap::app

@@ -1,0 +1,60 @@
+// The `ba` stage (DESIGN.md stage 5; thesis §5.4.2, Fig. 5.9): loop correction of a finished
+// run. Reads RUN/local_ba/ (map.bin, frame_anchors.csv, the manifest's dataset) and
+// RUN/loop_candidates/loops.json (the `loops` stage, loop_types.h); per accepted loop, in the
+// file's order, merges the duplicate map points and drops the end keyframes' outlier
+// measurements (loop/duplicate_merge.h); then initializes by the pose graph over all
+// keyframes with every loop as an edge (loop/pose_graph.h) and runs full-loop least-squares
+// BA (loop/full_ba.h). Writes
+//   RUN/full_ba/  trajectory_keyframes.tum, trajectory_frames.tum (each frame follows its
+//                 reference keyframe), map.ply, map.bin, loop_correction.csv (one row per
+//                 loop), last_camera.png (before/after top view, Fig. 6.17; against the ground
+//                 truth when the dataset has one) and manifest.json: counts (map_points as
+//                 local_ba/ counts them, map_points_before, merged_duplicates, outliers_removed,
+//                 iterations, ...), timings, and with ground truth the mean ATE and the last
+//                 camera's error before and after.
+// A run without accepted loops gets the local-BA result unchanged (and a note). Resumable:
+// skipped when the manifest's configuration and input hashes (local_ba/manifest.json,
+// loops.json) match. Deterministic (one thread throughout).
+#pragma once
+
+#include <string>
+
+#include "pipeline/core/config.h"
+#include "pipeline/loop/duplicate_merge.h"
+#include "pipeline/loop/full_ba.h"
+#include "pipeline/loop/pose_graph.h"
+
+namespace vismap {
+
+// The variant's "full_ba" object: {"merge": {...}, "pose_graph": {...}, "ba": {...}}.
+struct FullBaStageOptions {
+  loop::DuplicateMergeOptions merge;
+  bool pose_graph_init = true;  // false: full BA starts from the drifted map (the thesis)
+  loop::PoseGraphOptions pose_graph;
+  loop::FullBaOptions ba;
+  Json ToJson() const;
+  void FromJson(const Json& j, const std::string& source);  // InputError on unknown keys / bad values
+};
+
+struct FullBaStageInputs {
+  std::string run_dir;
+  FullBaStageOptions options;
+  bool force = false;
+};
+
+struct FullBaStageResult {
+  bool skipped = false;
+  std::string dir;  // RUN/full_ba
+  Json counts;
+};
+
+FullBaStageResult RunFullBaStage(const FullBaStageInputs& in);
+
+// For `vismap run` after the loops stage: runs the stage when `enabled` (the variant has a
+// "full_ba" object), records it in `stages`, and returns the folder whose
+// trajectory_frames.tum is the run's result: RUN/full_ba when the stage ran, else
+// RUN/local_ba (a full_ba/ left by another variant is not this run's result).
+std::string RunFullBaStep(const std::string& run_dir, const FullBaStageOptions& options, bool enabled,
+                          bool force, Json* stages);
+
+}  // namespace vismap

@@ -1,0 +1,73 @@
+// Full-loop BA at the thesis's size (§6.8: the Rawseeds loop, 802 cameras, 23,000 map points,
+// 230,000 measurements, ~4 h): a generated loop (pipeline/loop/loop_scene.h) with the drift
+// of a tracked loop (see ThesisSize), duplicates merged,
+// then
+//   BM_PoseGraphThenFullBa: the `ba` stage's path, pose graph then least-squares BA;
+//   BM_FullBaFromDrift:     the thesis's path, least-squares BA from the drifted map.
+// (ITERATIVE_SCHUR with the Schur-Jacobi preconditioner measured 63 s CPU for the first, 13x
+// SPARSE_SCHUR's 4.9 s, side by side under load: not used.)
+// Counters: cameras, points, observations, BA iterations, final cost (1/2 sum of squared
+// pixels), the mean keyframe position error after [m]. Times are CPU times of one run.
+#include <benchmark/benchmark.h>
+
+#include <string>
+
+#include "pipeline/loop/duplicate_merge.h"
+#include "pipeline/loop/full_ba.h"
+#include "pipeline/loop/loop_scene.h"
+#include "pipeline/loop/pose_graph.h"
+
+namespace vismap::loop {
+namespace {
+
+testing::LoopSceneOptions ThesisSize() {
+  testing::LoopSceneOptions o;
+  o.keyframes = 802;
+  o.points = 23000;
+  o.track_keyframes = 5;
+  // 0.003 deg of yaw and 0.5 % of length a step: the last keyframe a few metres off, as a
+  // tracked 320 m loop before correction.
+  o.yaw_bias_rad = 0.00005;
+  o.forward_bias = 0.005;
+  return o;
+}
+
+void Run(benchmark::State& state, bool pose_graph, const std::string& solver = "sparse_schur") {
+  FullBaOptions ba_options;
+  ba_options.linear_solver = solver;
+  const testing::LoopSceneOptions o = ThesisSize();
+  for (auto _ : state) {
+    state.PauseTiming();
+    testing::LoopScene s;
+    testing::MakeLoopScene(o, &s);
+    MergeLoopDuplicates(s.loop, DuplicateMergeOptions(), &s.map);
+    double mean_before = 0, last_before = 0;
+    testing::KeyframeErrors(s, &mean_before, &last_before);
+    state.ResumeTiming();
+    if (pose_graph) InitializeByPoseGraph({s.loop}, PoseGraphOptions(), &s.map);
+    const frontend::LocalBaSummary ba = RunFullBundleAdjustment(ba_options, &s.map);
+    state.PauseTiming();
+    double mean_after = 0, last_after = 0;
+    testing::KeyframeErrors(s, &mean_after, &last_after);
+    state.counters["cameras"] = static_cast<double>(s.map.keyframes().size());
+    state.counters["points"] = ba.points;
+    state.counters["observations"] = ba.observations;
+    state.counters["iterations"] = ba.iterations;
+    state.counters["final_cost"] = ba.final_cost;
+    state.counters["final_rms_px"] = ba.final_rms_px;
+    state.counters["last_err_before_m"] = last_before;
+    state.counters["mean_err_after_m"] = mean_after;
+    state.counters["last_err_after_m"] = last_after;
+    state.ResumeTiming();
+  }
+}
+
+void BM_PoseGraphThenFullBa(benchmark::State& state) { Run(state, true); }
+void BM_FullBaFromDrift(benchmark::State& state) { Run(state, false); }
+BENCHMARK(BM_PoseGraphThenFullBa)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_FullBaFromDrift)->Iterations(1)->Unit(benchmark::kSecond);
+
+}  // namespace
+}  // namespace vismap::loop
+
+BENCHMARK_MAIN();
