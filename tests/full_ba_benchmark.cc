@@ -1,5 +1,5 @@
 // Full-loop BA at the thesis's size (§6.8: the Rawseeds loop, 802 cameras, 23,000 map points,
-// 230,000 measurements, ~4 h): a generated loop (pipeline/loop/loop_scene.h) with the drift
+// 230,000 measurements, ~4 h): a generated loop (pipeline/loop/drifted_loop.h) with the drift
 // of a tracked loop (see ThesisSize), duplicates merged,
 // then
 //   BM_PoseGraphThenFullBa: the `ba` stage's path, pose graph then least-squares BA;
@@ -14,14 +14,14 @@
 
 #include "pipeline/loop/duplicate_merge.h"
 #include "pipeline/loop/full_ba.h"
-#include "pipeline/loop/loop_scene.h"
+#include "pipeline/loop/drifted_loop.h"
 #include "pipeline/loop/pose_graph.h"
 
 namespace vismap::loop {
 namespace {
 
-testing::LoopSceneOptions ThesisSize() {
-  testing::LoopSceneOptions o;
+testing::DriftedLoopOptions ThesisSize() {
+  testing::DriftedLoopOptions o;
   o.keyframes = 802;
   o.points = 23000;
   o.track_keyframes = 5;
@@ -35,11 +35,11 @@ testing::LoopSceneOptions ThesisSize() {
 void Run(benchmark::State& state, bool pose_graph, const std::string& solver = "sparse_schur") {
   FullBaOptions ba_options;
   ba_options.linear_solver = solver;
-  const testing::LoopSceneOptions o = ThesisSize();
+  const testing::DriftedLoopOptions o = ThesisSize();
   for (auto _ : state) {
     state.PauseTiming();
-    testing::LoopScene s;
-    testing::MakeLoopScene(o, &s);
+    testing::DriftedLoop s;
+    testing::MakeDriftedLoop(o, &s);
     MergeLoopDuplicates(s.loop, DuplicateMergeOptions(), &s.map);
     double mean_before = 0, last_before = 0;
     testing::KeyframeErrors(s, &mean_before, &last_before);

@@ -1,4 +1,4 @@
-// The `ba` stage end to end on a run folder made from a generated loop (loop_scene.h): the
+// The `ba` stage end to end on a run folder made from a generated loop (drifted_loop.h): the
 // drifted map as local_ba/, the loop as loop_candidates/loops.json, the true keyframe poses
 // as TUM ground truth. Checks the correction, the counts, determinism, resumability and the
 // CLI's one-line errors on bad input.
@@ -12,7 +12,7 @@
 
 #include "evaluation/trajectory_io.h"
 #include "pipeline/core/artifact.h"
-#include "pipeline/loop/loop_scene.h"
+#include "pipeline/loop/drifted_loop.h"
 #include "pipeline/stages/track_outputs.h"
 #include "pipeline/stages/track_stage.h"
 #include "tests/cli_util.h"
@@ -26,8 +26,8 @@ namespace fs = std::filesystem;
 // Writes RUN/local_ba (map.bin, frame_anchors.csv with every keyframe a frame, manifest with
 // the ground truth) and RUN/loop_candidates/loops.json; returns the number of duplicates.
 int MakeRun(const std::string& run) {
-  loop::testing::LoopScene s;
-  loop::testing::MakeLoopScene(loop::testing::LoopSceneOptions(), &s);
+  loop::testing::DriftedLoop s;
+  loop::testing::MakeDriftedLoop(loop::testing::DriftedLoopOptions(), &s);
   fs::create_directories(run + "/local_ba");
   fs::create_directories(run + "/loop_candidates");
   WriteMapBinary(run + "/local_ba/map.bin", s.map);

@@ -1,4 +1,4 @@
-// Loop correction on a generated loop with known drift (loop_scene.h): duplicate merge,
+// Loop correction on a generated loop with known drift (drifted_loop.h): duplicate merge,
 // pose-graph initialization and full-loop BA.
 #include "pipeline/loop/full_ba.h"
 
@@ -8,7 +8,7 @@
 #include <set>
 
 #include "pipeline/loop/duplicate_merge.h"
-#include "pipeline/loop/loop_scene.h"
+#include "pipeline/loop/drifted_loop.h"
 #include "pipeline/loop/pose_graph.h"
 
 namespace vismap::loop {
@@ -19,8 +19,8 @@ using frontend::KeyframeId;
 using frontend::MapPointId;
 
 TEST(DuplicateMerge, MergesTheSplitTracksKeepingEveryObservation) {
-  testing::LoopScene s;
-  testing::MakeLoopScene(testing::LoopSceneOptions(), &s);
+  testing::DriftedLoop s;
+  testing::MakeDriftedLoop(testing::DriftedLoopOptions(), &s);
   ASSERT_GT(s.duplicates, 50);
   // Observations per generated world point before the merge.
   std::map<int, size_t> observations_of_world;
@@ -62,8 +62,8 @@ TEST(DuplicateMerge, MergesTheSplitTracksKeepingEveryObservation) {
 }
 
 TEST(PoseGraph, RemovesTheAccumulatedDrift) {
-  testing::LoopScene s;
-  testing::MakeLoopScene(testing::LoopSceneOptions(), &s);
+  testing::DriftedLoop s;
+  testing::MakeDriftedLoop(testing::DriftedLoopOptions(), &s);
   double mean_before = 0, last_before = 0, mean_after = 0, last_after = 0;
   testing::KeyframeErrors(s, &mean_before, &last_before);
   const PoseGraphSummary summary = InitializeByPoseGraph({s.loop}, PoseGraphOptions(), &s.map);
@@ -80,8 +80,8 @@ TEST(PoseGraph, RemovesTheAccumulatedDrift) {
 }
 
 TEST(FullBa, ClosesTheLoop) {
-  testing::LoopScene s;
-  testing::MakeLoopScene(testing::LoopSceneOptions(), &s);
+  testing::DriftedLoop s;
+  testing::MakeDriftedLoop(testing::DriftedLoopOptions(), &s);
   DuplicateMergeOptions merge;
   MergeLoopDuplicates(s.loop, merge, &s.map);
   InitializeByPoseGraph({s.loop}, PoseGraphOptions(), &s.map);
@@ -106,8 +106,8 @@ TEST(FullBa, ClosesTheLoop) {
 TEST(FullBa, IsDeterministic) {
   std::vector<double> poses[2];
   for (int run = 0; run < 2; ++run) {
-    testing::LoopScene s;
-    testing::MakeLoopScene(testing::LoopSceneOptions(), &s);
+    testing::DriftedLoop s;
+    testing::MakeDriftedLoop(testing::DriftedLoopOptions(), &s);
     MergeLoopDuplicates(s.loop, DuplicateMergeOptions(), &s.map);
     InitializeByPoseGraph({s.loop}, PoseGraphOptions(), &s.map);
     RunFullBundleAdjustment(FullBaOptions(), &s.map);
@@ -123,11 +123,11 @@ TEST(FullBa, IsDeterministic) {
 // Two points seen in the same image are two features: never merged, even with equal
 // descriptors and positions.
 TEST(DuplicateMerge, RefusesPointsSeenInOneImage) {
-  testing::LoopSceneOptions o;
+  testing::DriftedLoopOptions o;
   o.keyframes = 40;
   o.points = 1500;
-  testing::LoopScene s;
-  testing::MakeLoopScene(o, &s);
+  testing::DriftedLoop s;
+  testing::MakeDriftedLoop(o, &s);
   // Give one start copy an extra observation in the end keyframe where its end copy is seen.
   MapPointId end_copy, start_copy;
   for (const auto& [id, p] : s.map.points()) {

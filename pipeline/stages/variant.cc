@@ -35,6 +35,7 @@ Variant LoadVariant(const std::string& path) {
     top.Object("full_ba");
     v.full_ba.FromJson(j["full_ba"], path);
   }
+  if (j.contains("loops")) v.loops = loop::LoopClosingOptions::FromJson(top.Object("loops"));
   top.Finish();
   return v;
 }

@@ -1,8 +1,10 @@
 // A variant file (DESIGN.md, "Variants and configuration"): every parameter of SPEC.md's
 // table by name, in three objects, one per stage:
 //   {"name": ..., "comment": ..., "features": {"surf": {...}, "corners": {...}, "patch_size": n},
-//    "track": {...}, "eval": {...}, "full_ba": {...}}
-// ("features" is the features stage's FeatureOptions, "track" the TrackerOptions.)
+//    "track": {...}, "eval": {...}, "loops": {...}, "full_ba": {...}}
+// ("features" is the features stage's FeatureOptions, "track" the TrackerOptions, "loops" the
+// loops stage's LoopClosingOptions, pipeline/loop/loop_options.h; optional, off by default;
+// "full_ba" the ba stage's FullBaStageOptions, full_ba_stage.h; optional, the stage runs when given.)
 // Defaults live in code; the effective values are written into each run's manifests.
 #pragma once
 
@@ -12,6 +14,7 @@
 #include "pipeline/core/config.h"
 #include "pipeline/features/frame_features.h"
 #include "pipeline/frontend/tracker_options.h"
+#include "pipeline/loop/loop_options.h"
 #include "pipeline/stages/full_ba_stage.h"
 
 namespace vismap {
@@ -22,7 +25,8 @@ struct Variant {
   features::FeatureOptions features;
   frontend::TrackerOptions track;
   EvalOptions eval;
-  bool eval_given = false;     // the file has an "eval" object (else the dataset decides formats)
+  bool eval_given = false;  // the file has an "eval" object (else the dataset decides formats)
+  loop::LoopClosingOptions loops;
   FullBaStageOptions full_ba;  // the `ba` stage (full_ba_stage.h)
   bool full_ba_given = false;  // the file has a "full_ba" object: `vismap run` runs the stage
 

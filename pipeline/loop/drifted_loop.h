@@ -1,5 +1,5 @@
-// A generated loop for the loop-closing tests and the full-BA benchmark (test-only, header
-// only, explicit seed): keyframes 0.4 m apart on a circle (the camera looking along the
+// A generated loop with drift and duplicates for the loop-correction tests and the full-BA benchmark
+// (test-only, header only, explicit seed): keyframes 0.4 m apart on a circle (the camera looking along the
 // direction of travel), each map point created by one keyframe at 4-12 m depth and observed
 // by it and the next `track_keyframes - 1` keyframes in both cameras (0.5 px noise), with a
 // random unit SURF-like descriptor per world point.
@@ -25,7 +25,7 @@
 
 namespace vismap::loop::testing {
 
-struct LoopSceneOptions {
+struct DriftedLoopOptions {
   int keyframes = 120;
   int points = 4000;
   int track_keyframes = 5;
@@ -38,7 +38,7 @@ struct LoopSceneOptions {
   uint32_t seed = 1;
 };
 
-struct LoopScene {
+struct DriftedLoop {
   frontend::Map map{frontend::testing::MakeRig(false)};
   std::vector<Rigid3d> true_world_from_left;  // by keyframe index (= id)
   std::map<frontend::MapPointId, Eigen::Vector3d> true_points;
@@ -47,7 +47,7 @@ struct LoopScene {
   AcceptedLoop loop;
 };
 
-inline std::vector<float> RandomDescriptor(std::mt19937* rng) {
+inline std::vector<float> DriftedLoopDescriptor(std::mt19937* rng) {
   std::normal_distribution<float> n(0.f, 1.f);
   std::vector<float> d(64);
   float norm = 0.f;
@@ -59,7 +59,7 @@ inline std::vector<float> RandomDescriptor(std::mt19937* rng) {
   return d;
 }
 
-inline void MakeLoopScene(const LoopSceneOptions& o, LoopScene* s) {
+inline void MakeDriftedLoop(const DriftedLoopOptions& o, DriftedLoop* s) {
   std::mt19937 rng(o.seed);
   std::normal_distribution<double> n(0.0, 1.0);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -126,7 +126,7 @@ inline void MakeLoopScene(const LoopSceneOptions& o, LoopScene* s) {
     const double z = 4.0 + 8.0 * u(rng);
     const Eigen::Vector3d in_source((2.0 * u(rng) - 1.0) * 0.55 * z, (2.0 * u(rng) - 1.0) * 0.4 * z, z);
     const Eigen::Vector3d w = s->true_world_from_left[source] * in_source;
-    const std::vector<float> descriptor = RandomDescriptor(&rng);
+    const std::vector<float> descriptor = DriftedLoopDescriptor(&rng);
     std::vector<int> end_side, start_side;
     for (int k = source; k < source + o.track_keyframes; ++k)
       (k < o.keyframes ? end_side : start_side).push_back(k % o.keyframes);
@@ -147,7 +147,7 @@ inline void MakeLoopScene(const LoopSceneOptions& o, LoopScene* s) {
 }
 
 // Mean and last keyframe position error [m] against the truth.
-inline void KeyframeErrors(const LoopScene& s, double* mean_m, double* last_m) {
+inline void KeyframeErrors(const DriftedLoop& s, double* mean_m, double* last_m) {
   double sum = 0.0;
   for (const auto& [id, kf] : s.map.keyframes()) {
     const double e = (kf.world_from_left.translation - s.true_world_from_left[id.value].translation).norm();
