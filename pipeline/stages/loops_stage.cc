@@ -12,13 +12,13 @@
 #include "pipeline/loop/loop_detector.h"
 #include "pipeline/stages/loops_report.h"
 #include "pipeline/stages/track_outputs.h"
+#include "pipeline/stages/track_stage.h"
 
 namespace vismap {
 
 namespace {
 
 constexpr int kLoopCandidatesVersion = 1;
-constexpr int kLocalBaVersion = 1;
 
 loop::VocabularyTree TrainOnKeyframes(const frontend::Map& map, const loop::VocabularyOptions& options) {
   std::vector<loop::TrainingDocument> documents;
@@ -55,7 +55,7 @@ LoopsStageResult RunLoopsStage(const LoopsStageInputs& in) {
   LoopsStageResult out;
   out.dir = in.run_dir + "/loop_candidates";
   const std::string local_ba_dir = in.run_dir + "/local_ba";
-  const Manifest local_ba = ReadManifest(local_ba_dir, "local_ba", kLocalBaVersion);
+  const Manifest local_ba = ReadManifest(local_ba_dir, "local_ba", kLocalBaFormatVersion);
   const std::string map_path = local_ba_dir + "/map.bin";
   loop::LoopClosingOptions options = in.options;
   if (!in.vocabulary_file.empty()) {

@@ -63,13 +63,16 @@ Json RunPipeline(const RunInputs& in) {
       stages["loops"] = RunLoopsStage(loops).skipped ? "skipped (manifest matches)" : "done";
     }
 
+    const std::string result_dir =
+        RunFullBaStep(in.out_dir, variant.full_ba, variant.full_ba_given, in.force, &stages);
+
     const std::unique_ptr<StereoDataset> dataset = OpenDataset(in.dataset_descriptor, in.segment);
     Json metrics;
     if (dataset->ground_truth_path().empty()) {
       stages["eval"] = "no ground truth";
     } else {
       const EvalOptions eval = RunEvalOptions(variant, *dataset, in.align);
-      metrics = RunEval(tracked.local_ba_dir + "/trajectory_frames.tum", dataset->ground_truth_path(), eval,
+      metrics = RunEval(result_dir + "/trajectory_frames.tum", dataset->ground_truth_path(), eval,
                         in.out_dir + "/eval");
       stages["eval"] = "done";
     }

@@ -35,6 +35,11 @@ Variant LoadVariant(const std::string& path) {
     v.eval_json = j["eval"];
     if (!v.eval.Check(&error)) ThrowInputError(path, 0, "eval: " + error);
   }
+  v.full_ba_given = j.contains("full_ba");
+  if (v.full_ba_given) {
+    top.Object("full_ba");
+    v.full_ba.FromJson(j["full_ba"], path);
+  }
   if (j.contains("loops")) v.loops = loop::LoopClosingOptions::FromJson(top.Object("loops"));
   top.Finish();
   return v;
