@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "datasets/image_file.h"
 #include "pipeline/core/errors.h"
 
 namespace vismap::datasets {
@@ -222,33 +223,30 @@ Json WriteBouguetCalibration(const StereoCalibration& c) {
 cv::Mat LoadGreyImage(const std::string& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) ThrowInputError(path, 0, "image file missing");
-  cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (image.empty()) ThrowInputError(path, 0, "unreadable or truncated image");
-  if (image.depth() != CV_8U) ThrowInputError(path, 0, "expected an 8-bit image");
-  if (image.channels() == 3) {
-    cv::Mat grey;
-    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-    return grey;
-  }
-  if (image.channels() != 1) ThrowInputError(path, 0, "expected a greyscale image");
-  return image;
+  return ReadGreyImageFile(path);  // one InputError, nothing printed by libpng or OpenCV
 }
 
 void LoadStereoPair(const StereoFrameInfo& frame, int expected_width, int expected_height, cv::Mat* left,
                     cv::Mat* right) {
   *left = LoadGreyImage(frame.left_path);
   *right = LoadGreyImage(frame.right_path);
+  // Each image against the calibrated size first, so the message names the image that is off.
+  if (expected_width > 0) {
+    for (const auto& [image, path] :
+         {std::pair<const cv::Mat*, const std::string*>{left, &frame.left_path},
+          std::pair<const cv::Mat*, const std::string*>{right, &frame.right_path}}) {
+      if (image->cols != expected_width || image->rows != expected_height)
+        ThrowInputError(*path, 0,
+                        "size " + std::to_string(image->cols) + "x" + std::to_string(image->rows) +
+                            " differs from the calibrated " + std::to_string(expected_width) + "x" +
+                            std::to_string(expected_height));
+    }
+  }
   if (left->size() != right->size()) {
     ThrowInputError(frame.right_path, 0,
                     "size " + std::to_string(right->cols) + "x" + std::to_string(right->rows) +
                         " differs from the left image's " + std::to_string(left->cols) + "x" +
-                        std::to_string(left->rows));
-  }
-  if (expected_width > 0 && (left->cols != expected_width || left->rows != expected_height)) {
-    ThrowInputError(frame.left_path, 0,
-                    "size " + std::to_string(left->cols) + "x" + std::to_string(left->rows) +
-                        " differs from the calibrated " + std::to_string(expected_width) + "x" +
-                        std::to_string(expected_height));
+                        std::to_string(left->rows) + " (" + frame.left_path + ")");
   }
 }
 

@@ -1,5 +1,6 @@
 #include "evaluation/eval_stage.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -9,6 +10,7 @@
 #include "pipeline/core/errors.h"
 #include "pipeline/core/hash.h"
 #include "pipeline/core/log.h"
+#include "pipeline/core/output_folder.h"
 #include "pipeline/core/version.h"
 
 namespace vismap {
@@ -126,6 +128,7 @@ static Json MetricsJson(const EvaluationResult& r, const EvalOptions& o, const s
   m["inputs"] = {{"estimate", est_path}, {"ground_truth", gt_path}, {"est_format", o.est_format},
                  {"gt_format", o.gt_format}};
   m["notes"] = r.notes;
+  m["warnings"] = r.warnings;
   return m;
 }
 
@@ -176,10 +179,20 @@ Json RunEval(const std::string& est_path, const std::string& gt_path, const Eval
              std::to_string(result.association.skipped_by_gap) + " skipped by max_gap, " +
              std::to_string(result.association.matches.size()) + " matched");
   for (const std::string& note : result.notes) LogVerbose("eval: " + note);
+  for (const std::string& warning : result.warnings) LogWarning("eval: " + warning);
+  // Finite inputs can still overflow (sums of squares): never write null metrics.
+  bool finite = std::isfinite(result.ate.rmse) && std::isfinite(result.ate.max) &&
+                std::isfinite(result.length_gt) && std::isfinite(result.length_est) &&
+                std::isfinite(result.gt_from_est.scale) && result.gt_from_est.translation.allFinite();
+  if (!finite)
+    ThrowInputError(est_path, 0,
+                    "the evaluation against " + gt_path +
+                        " is not finite (coordinates too large or degenerate): no metrics written");
 
   Json metrics = MetricsJson(result, options, est_path, gt_path);
   const Json effective = options.ToJson();
   StagingDir stage(out_dir);
+  WriteOwnerMarker(stage.path(), "eval");
   WriteJsonFile(stage.File("metrics.json"), metrics);
   WriteJsonFile(stage.File("config.json"), effective);
   AtomicWriteFile(stage.File("errors.csv"), ErrorsCsv(result));

@@ -54,6 +54,8 @@ EvaluationResult Evaluate(const Trajectory& estimate_in, const Trajectory& gt, c
   EvaluationResult r;
   if (estimate_in.empty()) throw InputError(estimate_in.source + ": estimate holds no poses");
   if (gt.empty()) throw InputError(gt.source + ": ground truth holds no poses");
+  if (gt.size() < 2)
+    throw InputError(gt.source + ": ground truth holds only 1 pose (at least 2 are needed to interpolate)");
 
   // The estimate as evaluated: the input itself, or (with a plane fit) its projection.
   Trajectory projected;
@@ -104,6 +106,26 @@ EvaluationResult Evaluate(const Trajectory& estimate_in, const Trajectory& gt, c
     data.push_back(m.gt.position);
   }
   AlignmentMode mode = options.align;
+  // Constant estimated positions (a run that never moved, or failed) leave rotation and
+  // scale undetermined: Umeyama returns R = I, c = 1 without a word. Say so; Sim(3) refuses.
+  if (mode != AlignmentMode::kNone) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& p : model) mean += p;
+    mean /= static_cast<double>(model.size());
+    double spread2 = 0.0;
+    for (const Eigen::Vector3d& p : model)
+      spread2 +=
+          (mode == AlignmentMode::kSe2 ? (p - mean).head<2>().squaredNorm() : (p - mean).squaredNorm());
+    if (!(std::sqrt(spread2 / model.size()) > 1e-9)) {
+      if (mode == AlignmentMode::kSim3)
+        throw InputError(est.source +
+                         ": the matched estimated positions are all equal: a Sim(3) alignment is "
+                         "undefined (did the run fail?)");
+      r.warnings.push_back(
+          "alignment is degenerate: the matched estimated positions are all equal (did the run "
+          "fail?); rotation set to identity");
+    }
+  }
   r.gt_from_est = AlignPoints(model, data, mode);
 
   const bool planar_compare = gt.planar;

@@ -49,6 +49,7 @@ struct EvaluationResult {
   std::optional<KittiRpe> kitti_rpe;
   Histogram histogram;
   std::vector<std::string> notes;          // what was decided on the way (written into metrics)
+  std::vector<std::string> warnings;       // what makes the figures doubtful (metrics + stderr)
 };
 
 // Throws InputError when fewer than 3 samples match or the time spans do not overlap.

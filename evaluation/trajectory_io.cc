@@ -66,6 +66,15 @@ static Eigen::Quaterniond UnitQuaternion(const TextTable& table, size_t i, doubl
   return q.normalized();
 }
 
+// Coordinates beyond 1e9 m and times beyond 1e11 s are no trajectory: they would overflow the
+// alignment's sums of squares into inf/NaN metrics. InputError naming the row otherwise.
+static void CheckRange(const TextTable& table, size_t i, const PoseSample& s) {
+  if (!(std::abs(s.t) <= 1e11))
+    ThrowInputError(table.source, table.line_numbers[i], "timestamp out of range (|t| > 1e11 s)");
+  if (!(s.position.cwiseAbs().maxCoeff() <= 1e9))
+    ThrowInputError(table.source, table.line_numbers[i], "position out of range (|coordinate| > 1e9 m)");
+}
+
 static Trajectory ReadTum(const std::string& path) {
   TextTableOptions o;
   o.columns = {8};
@@ -78,6 +87,7 @@ static Trajectory ReadTum(const std::string& path) {
     s.t = r[0];
     s.position = {r[1], r[2], r[3]};
     s.rotation = UnitQuaternion(table, i, r[7], r[4], r[5], r[6]);
+    CheckRange(table, i, s);
     traj.samples.push_back(s);
   }
   CheckIncreasing(table, traj);
@@ -116,6 +126,7 @@ static Trajectory ReadKitti(const std::string& path, const TrajectoryReadOptions
     s.t = times[i];
     s.position = {r[3], r[7], r[11]};
     s.rotation = Eigen::Quaterniond(rot).normalized();
+    CheckRange(table, i, s);
     traj.samples.push_back(s);
   }
   return traj;
@@ -128,11 +139,14 @@ static Trajectory ReadRawseeds(const std::string& path) {
   Trajectory traj;
   traj.source = path;
   traj.planar = true;
-  for (const auto& r : table.rows) {
+  for (size_t i = 0; i < table.rows.size(); ++i) {
+    const auto& r = table.rows[i];
     PoseSample s;
     s.t = r[0];
     s.position = {r[1], r[2], 0.0};
     s.heading = r[3];
+    CheckRange(table, i, s);
+    if (!(std::abs(s.heading) <= 1e6)) ThrowInputError(path, table.line_numbers[i], "heading out of range");
     traj.samples.push_back(s);
   }
   CheckIncreasing(table, traj);
@@ -154,6 +168,7 @@ static Trajectory ReadEuroc(const std::string& path) {
     s.t = r[0] * 1e-9;  // nanoseconds
     s.position = {r[1], r[2], r[3]};
     s.rotation = UnitQuaternion(table, i, r[4], r[5], r[6], r[7]);
+    CheckRange(table, i, s);
     traj.samples.push_back(s);
   }
   CheckIncreasing(table, traj);
@@ -170,6 +185,10 @@ static Trajectory ReadGps(const std::string& path) {
     const auto& r = table.rows[i];
     if (std::abs(r[1]) > 90.0 || std::abs(r[2]) > 180.0)
       ThrowInputError(path, table.line_numbers[i], "latitude/longitude out of range");
+    if (!(std::abs(r[0]) <= 1e11))
+      ThrowInputError(path, table.line_numbers[i], "timestamp out of range (|t| > 1e11 s)");
+    if (!(std::abs(r[3]) <= 1e7))
+      ThrowInputError(path, table.line_numbers[i], "altitude out of range (|h| > 1e7 m)");
   }
   // East-north-up frame tangent at the first fix (GeographicLib's LocalCartesian).
   const GeographicLib::LocalCartesian enu(table.rows[0][1], table.rows[0][2], table.rows[0][3]);

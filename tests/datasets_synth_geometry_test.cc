@@ -51,7 +51,8 @@ std::vector<Observation> DetectCorners(const Fixture& f) {
   for (const auto& p : f.world["marker_corners_in_world"])
     corners.emplace_back(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
   std::vector<Wall2d> walls;
-  for (const auto& w : ReadJsonFile(f.dir + "/floorplan.json")["walls"])
+  const Json plan = ReadJsonFile(f.dir + "/floorplan.json");  // named: a range-for over a
+  for (const auto& w : plan["walls"])                         // temporary's member dangles
     walls.push_back(
         {{w["x0"].get<double>(), w["y0"].get<double>()}, {w["x1"].get<double>(), w["y1"].get<double>()}});
   const auto poses = ReadTum(f.dataset->extra_files().at("camera_poses_tum"));

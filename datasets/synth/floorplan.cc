@@ -4,6 +4,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "pipeline/core/artifact.h"
 #include "pipeline/core/errors.h"
 
 namespace vismap::synth {
@@ -163,7 +164,9 @@ void FloorPlan::WritePng(const std::string& path, const std::vector<Eigen::Vecto
     cv::line(image, to_px(w.Start()), to_px(w.End()), cv::Scalar(0, 0, 0), 2);
   for (size_t i = 1; i < trajectory.size(); ++i)
     cv::line(image, to_px(trajectory[i - 1]), to_px(trajectory[i]), cv::Scalar(0, 0, 255), 1, cv::LINE_AA);
-  if (!cv::imwrite(path, image)) ThrowInputError(path, 0, "cannot write the floor plan image");
+  std::vector<uint8_t> png;
+  VISMAP_CHECK(cv::imencode(".png", image, png), "PNG encoding of the floor plan failed");
+  AtomicWriteFile(path, std::string(png.begin(), png.end()));  // InputError on a full disk
 }
 
 }  // namespace vismap::synth

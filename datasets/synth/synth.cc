@@ -11,6 +11,7 @@
 #include "pipeline/core/artifact.h"
 #include "pipeline/core/errors.h"
 #include "pipeline/core/log.h"
+#include "pipeline/core/output_folder.h"
 #include "pipeline/core/version.h"
 
 namespace vismap::synth {
@@ -147,6 +148,7 @@ SynthSummary WriteSynthDataset(const SynthConfig& config, const std::string& out
   const std::string prefix = SessionPrefix(config);
   StagingDir staging(out_dir);
   const std::string root = staging.path();
+  WriteOwnerMarker(root, "dataset");
   fs::create_directories(root + "/SVS_L");
   fs::create_directories(root + "/SVS_R");
   fs::create_directories(root + "/" + prefix + "-LISTS");
@@ -189,12 +191,20 @@ SynthSummary WriteSynthDataset(const SynthConfig& config, const std::string& out
     right_thread.join();
     summary.render_seconds += render_clock.Seconds();
     Stopwatch write_clock;
-    std::thread write_right([&] {
-      if (!right.empty()) cv::imwrite(root + "/SVS_R/" + right_name, right, png_params);
+    // Encoded in memory and written by AtomicWriteFile: a full disk is one InputError, never
+    // a libpng message or an exception escaping a thread.
+    std::vector<uint8_t> right_png;
+    bool right_encoded = true;
+    std::thread encode_right([&] {
+      if (!right.empty()) right_encoded = cv::imencode(".png", right, right_png, png_params);
     });
-    if (!cv::imwrite(root + "/SVS_L/" + left_name, left, png_params))
-      ThrowInputError(root + "/SVS_L/" + left_name, 0, "cannot write image");
-    write_right.join();
+    std::vector<uint8_t> left_png;
+    const bool left_encoded = cv::imencode(".png", left, left_png, png_params);
+    encode_right.join();
+    VISMAP_CHECK(left_encoded && right_encoded, "PNG encoding of a rendered frame failed");
+    AtomicWriteFile(root + "/SVS_L/" + left_name, std::string(left_png.begin(), left_png.end()));
+    if (!right.empty())
+      AtomicWriteFile(root + "/SVS_R/" + right_name, std::string(right_png.begin(), right_png.end()));
     summary.write_seconds += write_clock.Seconds();
     left_csv += stamp + "\n";
     left_lst += left_name + "\n";

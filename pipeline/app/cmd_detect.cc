@@ -16,6 +16,7 @@
 #include "pipeline/core/artifact.h"
 #include "pipeline/core/errors.h"
 #include "pipeline/core/log.h"
+#include "pipeline/core/output_folder.h"
 #include "pipeline/features/any_detector.h"
 
 namespace {
@@ -64,6 +65,8 @@ void Draw(const cv::Mat& grey, const vismap::features::GenericFeatures& f, const
 }
 
 void RunDetect(const DetectArgs& args) {
+  vismap::CheckOutputFile(args.out, {args.image, args.draw});
+  if (!args.draw.empty()) vismap::CheckOutputFile(args.draw, {args.image, args.out});
   const cv::Mat grey = cv::imread(args.image, cv::IMREAD_GRAYSCALE);
   if (grey.empty()) throw vismap::InputError(args.image + ": cannot read the image (missing or not an image)");
   cv::setNumThreads(1);  // timings and results are single-threaded

@@ -7,6 +7,7 @@
 #include "pipeline/core/config.h"
 #include "pipeline/core/errors.h"
 #include "pipeline/core/log.h"
+#include "pipeline/core/output_folder.h"
 
 namespace vismap::app {
 namespace {
@@ -14,7 +15,7 @@ namespace {
 struct EvalArgs {
   std::string est, gt, out, config;
   std::string est_format, gt_format, align;
-  bool plane_fit = false;
+  bool plane_fit = false, overwrite = false;
   double t_start = 0, t_end = 0, max_gap = 0;
   std::string relations, est_times, gt_times;
   double est_rate = 0, gt_rate = 0;
@@ -40,8 +41,15 @@ void Register(CLI::App& app) {
   sub->add_option("--gt-times", args->gt_times, "KITTI ground truth: times file");
   auto* gr = sub->add_option("--gt-rate", args->gt_rate, "KITTI ground truth without times: rate [Hz] (default 10)");
   sub->add_option("--config", args->config, "JSON file of evaluation options (flags override it)");
-  sub->add_option("--out", args->out, "Output folder (metrics.json, errors.csv, aligned_estimate.tum)")->required();
+  sub->add_option("--out", args->out, "Output folder (metrics.json, errors.csv, aligned_estimate.tum)")
+      ->required();
+  sub->add_flag("--overwrite", args->overwrite, "Replace --out even when it is not a vismap eval folder");
   sub->callback([args, ts, te, mg, er, gr] {
+    CheckOutputFolder(
+        {args->out,
+         "eval",
+         args->overwrite,
+         {args->est, args->gt, args->config, args->relations, args->est_times, args->gt_times}});
     EvalOptions o;
     if (!args->config.empty()) o.FromJson(ReadJsonFile(args->config), args->config);
     if (!args->est_format.empty()) o.est_format = args->est_format;

@@ -15,6 +15,7 @@
 #include "pipeline/core/config.h"
 #include "pipeline/core/errors.h"
 #include "pipeline/core/log.h"
+#include "pipeline/core/output_folder.h"
 #include "pipeline/features/any_detector.h"
 #include "pipeline/features/homography_eval.h"
 #include "pipeline/features/stereo_eval.h"
@@ -101,6 +102,8 @@ std::string KittiStereoTable(const EvalArgs& args, vismap::Json* json) {
 }
 
 void RunFeatureEval(const EvalArgs& args) {
+  vismap::CheckOutputFile(args.out, {});
+  vismap::CheckOutputFile(args.out + ".json", {});
   cv::setNumThreads(1);
   if (args.oxford.empty() && args.kitti.empty()) throw vismap::InputError("feature-eval: give --oxford and/or --kitti");
   struct Method {

@@ -3,6 +3,7 @@
 
 #include "pipeline/app/commands.h"
 #include "pipeline/core/config.h"
+#include "pipeline/core/output_folder.h"
 #include "pipeline/stages/features_stage.h"
 
 namespace {
@@ -13,7 +14,7 @@ struct FeaturesArgs {
   std::string config;
   std::string segment;
   int threads = 0;
-  bool force = false;
+  bool force = false, overwrite = false;
 };
 
 void RunFeaturesCommand(const FeaturesArgs& args) {
@@ -24,6 +25,7 @@ void RunFeaturesCommand(const FeaturesArgs& args) {
     const vismap::Json section = json.contains("features") ? json["features"] : json;
     options.features = vismap::features::FeatureOptions::FromJson(section, args.config);
   }
+  vismap::ClaimOutputFolder({args.out, "run", args.overwrite, {args.dataset, args.config}});
   options.segment = args.segment;
   options.threads = args.threads;
   options.force = args.force;
@@ -43,5 +45,6 @@ static vismap::app::CommandRegistrar registrar("features", [](CLI::App& app) {
   sub->add_option("--segment", args->segment, "Segment of the descriptor to use");
   sub->add_option("--threads", args->threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 256));
   sub->add_flag("--force", args->force, "Recompute even when the manifest matches");
+  sub->add_flag("--overwrite", args->overwrite, "Write into --out even when it is not a vismap run folder");
   sub->callback([args] { RunFeaturesCommand(*args); });
 });

@@ -4,6 +4,7 @@
 
 #include "pipeline/app/commands.h"
 #include "pipeline/core/log.h"
+#include "pipeline/core/output_folder.h"
 #include "pipeline/stages/run_stage.h"
 
 namespace vismap::app {
@@ -18,9 +19,13 @@ void Register(CLI::App& app) {
   sub->add_option("--variant", in->variant_path, "Variant file (pipeline/variants/*.json)")->required();
   sub->add_option("--out", in->out_dir, "Run folder")->required();
   sub->add_option("--align", in->align, "Evaluation alignment: se2 | se3 | sim3 | none (default by dataset)");
-  sub->add_option("--max-frames", in->max_frames, "Only the first N frames");
+  sub->add_option("--max-frames", in->max_frames, "Only the first N frames (features, track and eval)")
+      ->check(CLI::Range(1, 1 << 30));
   sub->add_flag("--force", in->force, "Recompute stages whose manifests match");
-  sub->callback([in] {
+  auto overwrite = std::make_shared<bool>(false);
+  sub->add_flag("--overwrite", *overwrite, "Write into --out even when it is not a vismap run folder");
+  sub->callback([in, overwrite] {
+    ClaimOutputFolder({in->out_dir, "run", *overwrite, {in->dataset_descriptor, in->variant_path}});
     const Json m = RunPipeline(*in);
     if (GetVerbosity() == Verbosity::kQuiet) return;
     if (m.is_null()) {

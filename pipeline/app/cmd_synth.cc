@@ -6,6 +6,7 @@
 #include "pipeline/app/commands.h"
 #include "pipeline/core/errors.h"
 #include "pipeline/core/log.h"
+#include "pipeline/core/output_folder.h"
 
 namespace {
 
@@ -16,33 +17,48 @@ struct SynthArgs {
   int max_frames = 0;
   int laps = 0;
   int width = 0, height = 0;
-  double rate_hz = 0, noise = -1, odometry_noise = -1;
-  bool no_blur = false, no_exposure = false;
+  double rate_hz = 0, noise = 0, odometry_noise = 0;
+  bool no_blur = false, no_exposure = false, overwrite = false;
+  // Which options were given: a given value is checked, never replaced by the default.
+  bool has_laps = false, has_width = false, has_height = false, has_rate = false, has_noise = false,
+       has_odometry_noise = false;
 };
 
 void RunSynth(const SynthArgs& a) {
   vismap::synth::SynthConfig config = vismap::synth::PresetConfig(a.preset);
   config.seed = a.seed;
-  if (a.max_frames < 0) throw vismap::InputError("--max-frames: must be >= 0");
+  if (a.max_frames < 0) vismap::ThrowInputError("--max-frames", 0, "must be >= 0 (0 = the whole path)");
   config.max_frames = a.max_frames;
-  if (a.laps != 0) {
-    if (!config.motion.closed) throw vismap::InputError("--laps: preset '" + a.preset + "' is not a loop");
-    if (a.laps < 1) throw vismap::InputError("--laps: must be >= 1");
+  if (a.has_laps) {
+    if (!config.motion.closed)
+      vismap::ThrowInputError("--laps", 0, "preset '" + a.preset + "' is not a loop");
+    if (a.laps < 1 || a.laps > 100) vismap::ThrowInputError("--laps", 0, "must be in 1..100");
     config.motion.laps = a.laps;
   }
-  if (a.width != 0 || a.height != 0) {
-    if (a.width < 64 || a.height < 48) throw vismap::InputError("--width/--height: at least 64 x 48");
-    config.width = a.width;
-    config.height = a.height;
+  if (a.has_width || a.has_height) {
+    const int width = a.has_width ? a.width : config.width, height = a.has_height ? a.height : config.height;
+    if (width < 64 || height < 48 || width > 8192 || height > 8192)
+      vismap::ThrowInputError("--width/--height", 0, "must be from 64 x 48 to 8192 x 8192");
+    config.width = width;
+    config.height = height;
   }
-  if (a.rate_hz != 0) {
-    if (!(a.rate_hz > 0 && a.rate_hz <= 100)) throw vismap::InputError("--rate: must be in (0, 100] Hz");
+  if (a.has_rate) {
+    if (!(a.rate_hz > 0 && a.rate_hz <= 100)) vismap::ThrowInputError("--rate", 0, "must be in (0, 100] Hz");
     config.rate_hz = a.rate_hz;
   }
-  if (a.noise >= 0) config.noise_sigma = a.noise;
-  if (a.odometry_noise >= 0) config.odometry_noise_scale = a.odometry_noise;
+  if (a.has_noise) {
+    if (!(a.noise >= 0 && a.noise <= 100))
+      vismap::ThrowInputError("--noise", 0, "must be in [0, 100] grey levels");
+    config.noise_sigma = a.noise;
+  }
+  if (a.has_odometry_noise) {
+    if (!(a.odometry_noise >= 0 && a.odometry_noise <= 1000))
+      vismap::ThrowInputError("--odometry-noise", 0, "must be in [0, 1000] (0 = exact odometry)");
+    config.odometry_noise_scale = a.odometry_noise;
+  }
   config.motion_blur = !a.no_blur;
   config.exposure_change = !a.no_exposure;
+  vismap::CheckOutputFolder({a.out, "dataset", a.overwrite, {}});
   const vismap::synth::SynthSummary s = vismap::synth::WriteSynthDataset(config, a.out);
   char line[512];
   std::snprintf(line, sizeof(line),
@@ -61,16 +77,34 @@ static vismap::app::CommandRegistrar registrar("synth", [](CLI::App& app) {
   auto* sub = app.add_subcommand("synth", "Render a synthetic stereo dataset in the Rawseeds layout");
   sub->add_option("--preset", a->preset, "tiny | icg | bicocca")
       ->check(CLI::IsMember({"tiny", "icg", "bicocca"}));
-  sub->add_option("--seed", a->seed, "Random seed (world, path, noise)");
+  sub->add_option("--seed", a->seed, "Random seed (world, path, noise)")
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            return !v.empty() && v.size() <= 19 && v.find_first_not_of("0123456789") == std::string::npos
+                       ? std::string()
+                       : "must be an integer in 0..10^19";
+          },
+          "UINT"));
   sub->add_option("--out", a->out, "Output folder (replaced atomically)")->required();
+  sub->add_flag("--overwrite", a->overwrite, "Replace --out even when it is not a vismap dataset");
   sub->add_option("--max-frames", a->max_frames, "Stop after this many frames (0 = the whole path)");
-  sub->add_option("--laps", a->laps, "Loops: how often the loop is driven (preset default otherwise)");
-  sub->add_option("--width", a->width, "Image width (intrinsics scale with it)");
-  sub->add_option("--height", a->height, "Image height");
-  sub->add_option("--rate", a->rate_hz, "Frame rate [Hz]");
-  sub->add_option("--noise", a->noise, "Sensor noise sigma [grey levels] (default 1.5)");
-  sub->add_option("--odometry-noise", a->odometry_noise, "Scale of the odometry error model (0 = exact)");
+  auto* laps =
+      sub->add_option("--laps", a->laps, "Loops: how often the loop is driven (preset default otherwise)");
+  auto* width = sub->add_option("--width", a->width, "Image width (intrinsics scale with it)");
+  auto* height = sub->add_option("--height", a->height, "Image height");
+  auto* rate = sub->add_option("--rate", a->rate_hz, "Frame rate [Hz]");
+  auto* noise = sub->add_option("--noise", a->noise, "Sensor noise sigma [grey levels] (default 1.5)");
+  auto* odometry =
+      sub->add_option("--odometry-noise", a->odometry_noise, "Scale of the odometry error model (0 = exact)");
   sub->add_flag("--no-blur", a->no_blur, "No motion blur");
   sub->add_flag("--no-exposure", a->no_exposure, "No exposure change");
-  sub->callback([a] { RunSynth(*a); });
+  sub->callback([a, laps, width, height, rate, noise, odometry] {
+    a->has_laps = laps->count() > 0;
+    a->has_width = width->count() > 0;
+    a->has_height = height->count() > 0;
+    a->has_rate = rate->count() > 0;
+    a->has_noise = noise->count() > 0;
+    a->has_odometry_noise = odometry->count() > 0;
+    RunSynth(*a);
+  });
 });

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "pipeline/app/commands.h"
+#include "pipeline/core/output_folder.h"
 #include "pipeline/stages/track_stage.h"
 
 namespace vismap::app {
@@ -10,7 +11,7 @@ namespace {
 
 struct TrackArgs {
   std::string dataset, segment, variant, out;
-  bool force = false;
+  bool force = false, overwrite = false;
   int max_frames = 0;
 };
 
@@ -22,9 +23,11 @@ void Register(CLI::App& app) {
   sub->add_option("--segment", args->segment, "Named segment of the descriptor");
   sub->add_option("--variant", args->variant, "Variant file (pipeline/variants/*.json)")->required();
   sub->add_option("--out", args->out, "Run folder")->required();
-  sub->add_option("--max-frames", args->max_frames, "Only the first N frames");
+  sub->add_option("--max-frames", args->max_frames, "Only the first N frames")->check(CLI::Range(1, 1 << 30));
   sub->add_flag("--force", args->force, "Recompute even when the manifests match");
+  sub->add_flag("--overwrite", args->overwrite, "Write into --out even when it is not a vismap run folder");
   sub->callback([args] {
+    ClaimOutputFolder({args->out, "run", args->overwrite, {args->dataset, args->variant}});
     TrackStageInputs in;
     in.dataset_descriptor = args->dataset;
     in.segment = args->segment;

@@ -20,6 +20,9 @@ using RegisterFn = std::function<void(CLI::App& app)>;
 // Name -> registration function, ordered by name so --help is stable.
 std::map<std::string, RegisterFn>& CommandRegistry();
 
+// `text` with its newlines replaced by "; " (error messages are one line).
+std::string OneLine(std::string text);
+
 struct CommandRegistrar {
   CommandRegistrar(const std::string& name, RegisterFn fn) { CommandRegistry()[name] = std::move(fn); }
 };

@@ -1,8 +1,8 @@
 // The vismap executable: one binary, CLI11 subcommands.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
-
-#include <CLI/CLI.hpp>
+#include <filesystem>
 
 #include "pipeline/app/commands.h"
 #include "pipeline/core/errors.h"
@@ -13,6 +13,13 @@ namespace vismap::app {
 std::map<std::string, RegisterFn>& CommandRegistry() {
   static std::map<std::string, RegisterFn> registry;
   return registry;
+}
+// Messages are printed as one line: newlines of wrapped library messages become "; ".
+std::string OneLine(std::string text) {
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  for (size_t at = text.find('\n'); at != std::string::npos; at = text.find('\n', at))
+    text.replace(at, 1, "; ");
+  return text;
 }
 }  // namespace vismap::app
 
@@ -33,9 +40,27 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version print and exit 0; every other parse error is bad input: one line.
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);
+    // "A subcommand is required" also answers a misspelt command: name it.
+    for (int i = 1; i < argc; ++i) {
+      if (argv[i][0] == '-') continue;  // the global flags take no values
+      if (vismap::app::CommandRegistry().count(argv[i])) break;
+      std::string names;
+      for (const auto& entry : vismap::app::CommandRegistry())
+        names += (names.empty() ? "" : ", ") + entry.first;
+      std::fprintf(stderr, "vismap: error: command line: unknown command '%s' (commands: %s)\n", argv[i],
+                   names.c_str());
+      return 2;
+    }
+    std::fprintf(stderr, "vismap: error: command line: %s\n", vismap::app::OneLine(e.what()).c_str());
+    return 2;
   } catch (const vismap::InputError& e) {
-    std::fprintf(stderr, "vismap: error: %s\n", e.what());
+    std::fprintf(stderr, "vismap: error: %s\n", vismap::app::OneLine(e.what()).c_str());
+    return 2;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // The environment, not the code: a path that cannot be created, read or replaced.
+    std::fprintf(stderr, "vismap: error: %s: %s\n", e.path1().string().c_str(), e.code().message().c_str());
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vismap: internal error: %s\n", e.what());

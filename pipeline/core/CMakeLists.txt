@@ -1,5 +1,5 @@
 vismap_add_library(vismap_core
-  SOURCES artifact.cc camera.cc config.cc errors.cc geometry.cc hash.cc log.cc robust.cc
+  SOURCES artifact.cc camera.cc config.cc errors.cc geometry.cc hash.cc log.cc output_folder.cc robust.cc
           text_table.cc version.cc
   DEPS Eigen3::Eigen nlohmann_json::nlohmann_json BZip2::BZip2)
 target_compile_definitions(vismap_core PRIVATE VISMAP_VERSION="${PROJECT_VERSION}")

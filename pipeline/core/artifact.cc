@@ -1,7 +1,9 @@
 #include "pipeline/core/artifact.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +11,7 @@
 
 #include "pipeline/core/errors.h"
 #include "pipeline/core/hash.h"
+#include "pipeline/core/output_folder.h"
 
 namespace fs = std::filesystem;
 
@@ -46,19 +49,30 @@ Manifest Manifest::FromJson(const Json& j, const std::string& source) {
 
 void AtomicWriteFile(const std::string& path, const std::string& bytes) {
   const std::string temp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) ThrowInputError(path, 0, "cannot write file");
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) {
-      std::remove(temp.c_str());
-      ThrowInputError(path, 0, "write failed (disk full?)");
+  // POSIX calls, so that a full disk (ENOSPC at write or close) is seen and named.
+  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) ThrowInputError(path, 0, std::string("cannot write file (") + std::strerror(errno) + ")");
+  size_t written = 0;
+  int error = 0;
+  while (written < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      error = n < 0 ? errno : ENOSPC;
+      break;
     }
+    written += static_cast<size_t>(n);
+  }
+  if (::close(fd) != 0 && error == 0) error = errno;
+  if (error != 0) {
+    ::unlink(temp.c_str());
+    ThrowInputError(path, 0, std::string("write failed (") + std::strerror(error) + ")");
   }
   if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    std::remove(temp.c_str());
-    ThrowInputError(path, 0, "cannot rename temporary file into place");
+    error = errno;
+    ::unlink(temp.c_str());
+    ThrowInputError(path, 0,
+                    std::string("cannot rename temporary file into place (") + std::strerror(error) + ")");
   }
 }
 
@@ -98,6 +112,7 @@ bool ManifestMatches(const std::string& dir, const Manifest& wanted) {
 StagingDir::StagingDir(std::string final_dir) : final_dir_(std::move(final_dir)) {
   while (final_dir_.size() > 1 && final_dir_.back() == '/') final_dir_.pop_back();
   temp_dir_ = final_dir_ + ".partial." + std::to_string(::getpid());
+  RemoveStaleSiblings(final_dir_);  // what a killed process left
   std::error_code ec;
   fs::remove_all(temp_dir_, ec);
   const fs::path parent = fs::path(final_dir_).parent_path();

@@ -1,5 +1,7 @@
 #include "pipeline/core/config.h"
 
+#include <algorithm>
+#include <climits>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -49,6 +51,9 @@ void JsonFields::Read(const char* key, double* value) {
 void JsonFields::Read(const char* key, int* value) {
   if (const Json* j = Find(key)) {
     if (!j->is_number_integer()) Fail(key, "expected an integer, got " + j->dump());
+    const bool fits = j->is_number_unsigned() ? j->get<uint64_t>() <= static_cast<uint64_t>(INT_MAX)
+                                              : j->get<int64_t>() >= INT_MIN && j->get<int64_t>() <= INT_MAX;
+    if (!fits) Fail(key, "integer out of range, got " + j->dump());
     *value = j->get<int>();
   }
 }
@@ -154,6 +159,19 @@ Json ReadJsonFile(const std::string& path) {
     const size_t offset = std::min<size_t>(e.byte, text.size());
     const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + offset, '\n'));
     ThrowInputError(path, line, "invalid JSON");
+  } catch (const Json::exception& e) {
+    // e.g. 406 "number overflow parsing '1e999'": name the line of the offending literal.
+    const std::string text = buffer.str();
+    std::string what = e.what();
+    const size_t open = what.find('\''), close = what.rfind('\'');
+    int line = 0;
+    if (open != std::string::npos && close > open + 1) {
+      const size_t at = text.find(what.substr(open + 1, close - open - 1));
+      if (at != std::string::npos)
+        line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + at, '\n'));
+    }
+    const size_t tag = what.find("] ");
+    ThrowInputError(path, line, "invalid JSON: " + (tag == std::string::npos ? what : what.substr(tag + 2)));
   }
 }
 

@@ -88,6 +88,24 @@ static bool ParseRow(const std::string& line, std::vector<double>* values, std::
   return true;
 }
 
+// A header names its columns: none of its fields is a number. A line with some numbers and
+// some garbage is a corrupt data row, never skipped as a header.
+static bool LooksLikeHeader(const std::string& line) {
+  const char* p = line.c_str();
+  while (*p) {
+    while (*p == ' ' || *p == '\t' || *p == '\r' || *p == ',') ++p;
+    if (!*p) break;
+    const char* q = p;
+    while (*q && *q != ',' && *q != ' ' && *q != '\t' && *q != '\r') ++q;
+    const std::string token(p, q);
+    char* end = nullptr;
+    std::strtod(token.c_str(), &end);
+    if (end != token.c_str() && *end == '\0') return false;
+    p = q;
+  }
+  return true;
+}
+
 TextTable ReadTextTable(const std::string& path, const TextTableOptions& options) {
   const std::string text = ReadTextFile(path);
   TextTable table;
@@ -104,7 +122,7 @@ TextTable ReadTextTable(const std::string& path, const TextTableOptions& options
     if (start == std::string::npos || line[start] == options.comment) continue;
     std::string bad;
     if (!ParseRow(line, &values, &bad)) {
-      if (first_content && options.allow_header) {
+      if (first_content && options.allow_header && LooksLikeHeader(line)) {
         first_content = false;
         continue;
       }

@@ -6,16 +6,17 @@
 #include <exception>
 #include <filesystem>
 #include <mutex>
-#include <thread>
-
 #include <opencv2/core.hpp>
+#include <thread>
 
 #include "datasets/dataset.h"
 #include "pipeline/core/artifact.h"
 #include "pipeline/core/errors.h"
 #include "pipeline/core/hash.h"
 #include "pipeline/core/log.h"
+#include "pipeline/core/output_folder.h"
 #include "pipeline/core/version.h"
+#include "pipeline/stages/input_hash.h"
 
 namespace vismap::stages {
 namespace fs = std::filesystem;
@@ -24,18 +25,18 @@ namespace {
 constexpr const char* kStage = "features";
 constexpr int kManifestVersion = 1;
 
-// Hash of what the result depends on besides the options: descriptor, segment, frame list.
-std::string InputsHash(const std::string& descriptor, const std::string& segment, const StereoDataset& dataset) {
+}  // namespace
+
+std::string FeaturesInputsHash(const std::string& descriptor, const std::string& segment,
+                               const StereoDataset& dataset, int frames) {
   Fnv1a64 h;
   h.Update(ReadFileBytes(descriptor));
   h.Update(segment);
-  for (const StereoFrameInfo& f : dataset.frames()) {
-    h.Update(f.left_path);
-    h.Update(f.right_path);
-    h.Update(&f.timestamp, sizeof(f.timestamp));
-  }
+  h.Update(DatasetFramesHash(dataset, frames));
   return h.HexDigest();
 }
+
+namespace {
 
 // True when `path` holds a readable frame file (checksum and version verified).
 bool FrameFileValid(const std::string& path) {
@@ -68,14 +69,16 @@ FeaturesStageSummary RunFeaturesStage(const std::string& descriptor, const std::
   if (!options.features.Check(&error)) throw InputError("features options: " + error);
   Stopwatch total;
   const std::unique_ptr<StereoDataset> dataset = OpenDataset(descriptor, options.segment);
-  const int n = static_cast<int>(dataset->frames().size());
+  if (options.max_frames < 0) throw InputError("features options: max_frames must be >= 0");
+  const int all = static_cast<int>(dataset->frames().size());
+  const int n = options.max_frames > 0 ? std::min(options.max_frames, all) : all;
   if (n == 0) ThrowInputError(descriptor, 0, "the dataset selection has no frames");
 
   Manifest wanted;
   wanted.stage = kStage;
   wanted.format_version = kManifestVersion;
   wanted.config_hash = HashHex(options.features.ToJson().dump());
-  wanted.input_hashes["dataset"] = InputsHash(descriptor, options.segment, *dataset);
+  wanted.input_hashes["dataset"] = FeaturesInputsHash(descriptor, options.segment, *dataset, n);
   wanted.tool_version = ToolVersion();
 
   const std::string final_dir = run_dir + "/features";
@@ -101,6 +104,8 @@ FeaturesStageSummary RunFeaturesStage(const std::string& descriptor, const std::
       resume = false;
     }
   }
+  // A killed run leaves frames/NNNNNN.bin.tmp.<pid>: never resumed from, never promoted.
+  if (resume) RemoveStaleTemporaries(partial);
   if (!resume) {
     fs::remove_all(partial);
     fs::create_directories(partial + "/frames");

@@ -10,20 +10,24 @@
 // in RUN/features.partial/ (each frame file written atomically): an interrupted run resumes
 // from the frames already there when the configuration is unchanged. The finished folder
 // replaces RUN/features/ by rename. A matching manifest skips the stage (unless `force`).
+// The manifest's key covers the options, the descriptor, the segment and the bytes of every
+// image read (not paths or timings): re-rendered images are recomputed.
 #pragma once
 
 #include <string>
 
+#include "datasets/dataset.h"
 #include "pipeline/features/frame_features.h"
 
 namespace vismap::stages {
 
 struct FeaturesStageOptions {
   features::FeatureOptions features;
-  std::string segment;      // the descriptor's segment to use ("" = its default)
-  int threads = 0;          // 0: all hardware threads
-  bool force = false;       // recompute even when the manifest matches
-  int stop_after = -1;      // for tests: stop (as if interrupted) after this many new frames
+  std::string segment;  // the descriptor's segment to use ("" = its default)
+  int threads = 0;      // 0: all hardware threads
+  bool force = false;   // recompute even when the manifest matches
+  int stop_after = -1;  // for tests: stop (as if interrupted) after this many new frames
+  int max_frames = 0;   // > 0: only the first N frames of the selection
 };
 
 struct FeaturesStageSummary {
@@ -38,6 +42,11 @@ struct FeaturesStageSummary {
 
 FeaturesStageSummary RunFeaturesStage(const std::string& dataset_descriptor, const std::string& run_dir,
                                       const FeaturesStageOptions& options);
+
+// The manifest's input hash "dataset" for the first `frames` frames: the descriptor's bytes,
+// the segment and DatasetFramesHash (the images' bytes, pipeline/stages/input_hash.h).
+std::string FeaturesInputsHash(const std::string& dataset_descriptor, const std::string& segment,
+                               const StereoDataset& dataset, int frames);
 
 std::string FeaturesFramePath(const std::string& features_dir, int frame_index);
 // Reads one frame of a finished features/ folder; InputError naming the file when it is

@@ -40,6 +40,7 @@ Json RunPipeline(const RunInputs& in) {
     features.features = variant.features;
     features.segment = in.segment;
     features.force = in.force;
+    features.max_frames = in.max_frames;  // only the frames the track stage reads
     const stages::FeaturesStageSummary extracted =
         RunFeaturesStage(in.dataset_descriptor, in.out_dir, features);
     stages["features"] = extracted.skipped ? "skipped (manifest matches)" : "done";

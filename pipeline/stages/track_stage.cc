@@ -10,7 +10,9 @@
 #include "pipeline/core/log.h"
 #include "pipeline/core/version.h"
 #include "pipeline/frontend/tracker.h"
+#include "pipeline/stages/features_check.h"
 #include "pipeline/stages/features_stage.h"
+#include "pipeline/stages/input_hash.h"
 #include "pipeline/stages/track_outputs.h"
 
 namespace vismap {
@@ -50,15 +52,25 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   TrackStageResult out;
   out.keyframes_dir = in.run_dir + "/keyframes";
   out.local_ba_dir = in.run_dir + "/local_ba";
+  if (in.max_frames < 0) ThrowInputError("--max-frames", 0, "must be >= 1");
+  const std::unique_ptr<StereoDataset> dataset = OpenDataset(in.dataset_descriptor, in.segment);
+  const std::vector<StereoFrameInfo>& frames = dataset->frames();
+  const int n = in.max_frames > 0 ? std::min<int>(in.max_frames, static_cast<int>(frames.size()))
+                                  : static_cast<int>(frames.size());
+  if (n == 0) ThrowInputError(in.dataset_descriptor, 0, "the dataset selection has no frames");
   const Json config = EffectiveConfig(in);
   Manifest wanted_kf;
   wanted_kf.stage = "keyframes";
   wanted_kf.format_version = kKeyframesVersion;
   wanted_kf.config_hash = HashHex(config.dump());
   wanted_kf.input_hashes["dataset_descriptor"] = HashFileHex(in.dataset_descriptor);
+  wanted_kf.input_hashes["images"] = stages::DatasetFramesHash(*dataset, n);
   const std::string features_dir = in.run_dir + "/features";
   const bool have_features = std::filesystem::exists(features_dir + "/manifest.json");
-  if (have_features) wanted_kf.input_hashes["features"] = HashFileHex(features_dir + "/manifest.json");
+  if (have_features) {
+    const Manifest features = stages::CheckFeaturesFor(features_dir, in, *dataset, n);
+    wanted_kf.input_hashes["features"] = stages::ManifestContentHash(features);
+  }
   Manifest wanted_ba = wanted_kf;
   wanted_ba.stage = "local_ba";
   wanted_ba.format_version = kLocalBaVersion;
@@ -75,12 +87,7 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
                         : "track: " + out.local_ba_dir +
                               " was made with another configuration or input; recomputing");
   }
-  const std::unique_ptr<StereoDataset> dataset = OpenDataset(in.dataset_descriptor, in.segment);
   frontend::Tracker tracker(RigOf(dataset->calibration()), in.variant.track);
-  const std::vector<StereoFrameInfo>& frames = dataset->frames();
-  const int n = in.max_frames > 0 ? std::min<int>(in.max_frames, static_cast<int>(frames.size()))
-                                  : static_cast<int>(frames.size());
-  if (n == 0) ThrowInputError(in.dataset_descriptor, 0, "the dataset selection has no frames");
   StageTotals totals;
   Progress progress("track", n);
   for (int i = 0; i < n; ++i) {
