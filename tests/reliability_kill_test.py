@@ -29,10 +29,13 @@ STAGES = [
     ("ba", "full_ba/manifest.json"),
     ("eval", "eval/manifest.json"),
 ]
-FRAMES = 14  # of the tiny preset: a run of a few seconds
+FRAMES = 10  # of the tiny preset: a run of ~2 s CPU
 # Fields that differ between invocations by design (documented in docs/reliability.md).
 VOLATILE_KEYS = {"timings_s"}          # any manifest: wall-clock seconds
 VOLATILE_RUN_JSON = {"stages"}         # run.json: what this invocation did ("done" / "skipped")
+# CSV columns of wall-clock seconds: frames.csv predict_s ... local_ba_s, local_ba.csv seconds.
+def volatile_column(name):
+    return name.endswith("_s") or name == "seconds"
 TEMPORARY = re.compile(r".*\.(tmp|partial|old)\.[0-9]+$")
 
 
@@ -61,6 +64,10 @@ def snapshot(run):
                 if rel == "run.json":
                     j = {k: v for k, v in j.items() if k not in VOLATILE_RUN_JSON}
                 data = json.dumps(j, sort_keys=True)
+            elif name.endswith(".csv"):
+                rows = [line.split(",") for line in data.decode().splitlines()]
+                keep = [i for i, c in enumerate(rows[0]) if not volatile_column(c)] if rows else []
+                data = "\n".join(",".join(r[i] for i in keep if i < len(r)) for r in rows)
             files[rel] = data
     return files
 

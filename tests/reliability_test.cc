@@ -10,6 +10,10 @@
 #include <fstream>
 #include <regex>
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "datasets/image_file.h"
 #include "pipeline/core/config.h"
 #include "tests/cli_util.h"
 #include "tests/test_data.h"
@@ -346,6 +350,25 @@ TEST_F(Reliability, ImageErrorsBlameTheRightFileInOneLine) {
   WriteText(lefts[0], bytes.substr(0, bytes.size() / 2));
   err = ExpectOneLineError(RunVismap("features --dataset " + data + " --out " + dir_ + "/run3"), "truncated");
   EXPECT_TRUE(Contains(err, left0 + ": ")) << err;
+}
+
+// The quiet PNG decoder must give OpenCV's pixels (grey and colour PNGs), or the figures move.
+TEST_F(Reliability, QuietPngDecoderMatchesOpenCv) {
+  std::vector<std::string> images = {fs::path(Synth(dir_ + "/data")).parent_path().string()};
+  for (const auto& e : fs::directory_iterator(dir_ + "/data/SVS_L")) images[0] = e.path().string();
+  cv::Mat colour(37, 53, CV_8UC3);
+  cv::randu(colour, 0, 255);
+  ASSERT_TRUE(cv::imwrite(dir_ + "/colour.png", colour));
+  images.push_back(dir_ + "/colour.png");
+  const std::string kitti = testing::RealDataRoot() + "/kitti/sequences/01_frames_000000-000050/image_0/000000.png";
+  if (fs::exists(kitti)) images.push_back(kitti);
+  for (const std::string& path : images) {
+    cv::Mat expected = cv::imread(path, cv::IMREAD_UNCHANGED);
+    if (expected.channels() == 3) cv::cvtColor(expected, expected, cv::COLOR_BGR2GRAY);
+    const cv::Mat got = datasets::ReadGreyImageFile(path);
+    ASSERT_EQ(got.size(), expected.size()) << path;
+    EXPECT_EQ(cv::norm(got, expected, cv::NORM_INF), 0.0) << path;
+  }
 }
 
 }  // namespace

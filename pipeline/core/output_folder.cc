@@ -50,9 +50,16 @@ bool ProcessAlive(long pid) {
   return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
 }
 
+// Empty, or holding only empty files: nothing to lose (`vismap run --out R > R/run.log`
+// creates R/run.log before vismap starts).
 bool IsEmptyFolder(const fs::path& dir) {
   std::error_code ec;
-  return fs::is_directory(dir, ec) && fs::directory_iterator(dir, ec) == fs::directory_iterator();
+  if (!fs::is_directory(dir, ec)) return false;
+  for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    std::error_code size_ec;
+    if (!it->is_regular_file(size_ec) || it->file_size(size_ec) != 0) return false;
+  }
+  return !ec;
 }
 
 }  // namespace

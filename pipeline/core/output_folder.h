@@ -6,7 +6,8 @@
 //
 // Every folder vismap creates as a command's --out holds a marker file `.vismap-owner`
 // ({"kind": "run" | "eval" | "dataset"}). A command writes into:
-//   - a path that does not exist, or an empty folder;
+//   - a path that does not exist, or an empty folder (one holding only empty files counts:
+//     a shell's `> OUT/run.log` creates one before vismap starts);
 //   - a folder whose marker (or, for folders written before markers existed, whose manifest)
 //     says it is of the command's kind;
 // and refuses with one line (InputError "PATH: ...") a regular file, a non-empty folder of

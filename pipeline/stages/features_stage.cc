@@ -195,7 +195,9 @@ FeaturesStageSummary RunFeaturesStage(const std::string& descriptor, const std::
   manifest.counts["frames"] = n;
   manifest.counts["surf_keypoints"] = surf_total;
   manifest.counts["corners"] = corner_total;
-  manifest.counts["threads"] = threads;
+  // The workers asked for, not those a resume with few frames left needed: a resumed run's
+  // manifest equals an uninterrupted one's (the kill -9 test compares them).
+  manifest.counts["threads"] = options.threads > 0 ? options.threads : hardware;
   manifest.timings_s["total"] = summary.seconds;
   manifest.timings_s["mean_frame"] = summary.mean_frame_ms / 1e3;
   manifest.extra["config"] = options.features.ToJson();
