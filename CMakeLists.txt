@@ -12,9 +12,20 @@ endif()
 option(VISMAP_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(VISMAP_BUILD_BENCHMARKS "Build the Google Benchmark suites" ON)
 option(VISMAP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# libFuzzer build (clang only, `make fuzz`): everything instrumented for coverage + ASan + UBSan;
+# the harnesses of tests/fuzz/ become fuzzers (tests/fuzz.cmake).
+option(VISMAP_FUZZ "Build the libFuzzer harnesses of tests/fuzz with clang" OFF)
 
 if(VISMAP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(VISMAP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "vismap: VISMAP_FUZZ needs clang++ (Debian packages clang-14, libclang-rt-14-dev)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)

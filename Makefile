@@ -7,7 +7,7 @@ PYTHON := /usr/bin/python3
 VISMAP := $(BUILD)/vismap
 export VISMAP_DATA ?= $(abspath ../shared/datasets)
 
-.PHONY: all deps configure build test demo bench format lint sanitize reproduce clean
+.PHONY: all deps configure build test demo bench format lint sanitize fuzz reproduce clean
 
 all: build
 
@@ -41,6 +41,18 @@ sanitize:
 	cmake --build build-sanitize -j $(JOBS)
 	cd build-sanitize && ASAN_OPTIONS=detect_leaks=0 ctest --output-on-failure -j $(JOBS)
 
+# libFuzzer harnesses of tests/fuzz (clang: the optional `fuzz` package group of
+# scripts/install_deps.sh), each run for FUZZ_SECONDS (docs/fuzzing.md).
+FUZZ_SECONDS ?= 60
+FUZZ_CXX ?= clang++-14
+fuzz:
+	@bash scripts/install_deps.sh --check --with-fuzz || bash scripts/install_deps.sh --with-fuzz
+	cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=$(FUZZ_CXX) -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DVISMAP_FUZZ=ON \
+	  -DVISMAP_BUILD_BENCHMARKS=OFF $(CMAKE_FLAGS)
+	cmake --build build-fuzz -j $(JOBS) --target fuzzers
+	FUZZ_SECONDS=$(FUZZ_SECONDS) bash scripts/fuzz.sh build-fuzz
+
 format:
 	find pipeline evaluation datasets tests -name '*.cc' -o -name '*.h' | xargs clang-format -i
 
@@ -51,4 +63,4 @@ reproduce: build
 	@bash scripts/reproduce.sh $(VISMAP)
 
 clean:
-	rm -rf $(BUILD) build-sanitize
+	rm -rf $(BUILD) build-sanitize build-fuzz

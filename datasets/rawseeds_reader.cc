@@ -3,6 +3,7 @@
 // calibration in the descriptor. The synthetic generator writes exactly this layout.
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -38,8 +39,11 @@ bool ParseImageName(const std::string& name, const std::string& camera, const st
   for (size_t i = 0; i < stamp.size(); ++i)
     if (i != dot && !std::isdigit(static_cast<unsigned char>(stamp[i]))) return false;
   const std::string usec = stamp.substr(dot + 1);
-  *timestamp = std::stod(stamp.substr(0, dot)) + std::stod(usec) / std::pow(10.0, usec.size());
-  return true;
+  // strtod, not std::stod: 400 digits overflow a double, and std::stod throws
+  // std::out_of_range for them (docs/fuzzing.md); such a name is not a timestamp.
+  *timestamp = std::strtod(stamp.substr(0, dot).c_str(), nullptr) +
+               std::strtod(usec.c_str(), nullptr) / std::pow(10.0, static_cast<double>(usec.size()));
+  return std::isfinite(*timestamp);
 }
 
 void CheckIncreasing(const std::vector<TimedImage>& images) {

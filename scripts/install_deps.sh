@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages vismap needs (idempotent). `--check` only reports whether
-# all are present (exit 1 when something is missing).
+# all are present (exit 1 when something is missing). `--with-fuzz` adds the optional group
+# that only `make fuzz` needs (clang and its libFuzzer/sanitizer runtimes).
 set -euo pipefail
 PACKAGES=(
   build-essential cmake pkg-config
@@ -10,11 +11,20 @@ PACKAGES=(
   clang-format clang-tidy
   python3-numpy python3-matplotlib python3-opencv
 )
+FUZZ_PACKAGES=(clang-14 libclang-rt-14-dev)
+check=0
+for arg in "$@"; do
+  case "$arg" in
+    --check) check=1 ;;
+    --with-fuzz) PACKAGES+=("${FUZZ_PACKAGES[@]}") ;;
+    *) echo "usage: install_deps.sh [--check] [--with-fuzz]" >&2; exit 2 ;;
+  esac
+done
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-if [ "${1:-}" = "--check" ]; then
+if [ "$check" -eq 1 ]; then
   [ ${#missing[@]} -eq 0 ] && exit 0
   echo "missing Debian packages: ${missing[*]}" >&2
   exit 1

@@ -27,8 +27,24 @@ Json Manifest::ToJson() const {
   return j;
 }
 
+// An integer, or an object of integers (Manifest::counts).
+static bool HoldsIntegers(const Json& value) {
+  if (value.is_number_integer()) return true;
+  if (!value.is_object()) return false;
+  for (const Json& e : value) {
+    if (!e.is_number_integer()) return false;
+  }
+  return true;
+}
+
 Manifest Manifest::FromJson(const Json& j, const std::string& source) {
   Manifest m;
+  // nlohmann's get<int>() of a floating-point value beyond the integer's range is undefined
+  // behaviour (docs/fuzzing.md): the integer fields are type-checked first.
+  for (const char* key : {"format_version", "counts"}) {
+    if (j.is_object() && j.contains(key) && !HoldsIntegers(j[key]))
+      ThrowInputError(source, 0, std::string("malformed manifest: '") + key + "' must hold integers");
+  }
   try {
     m.stage = j.at("stage").get<std::string>();
     m.format_version = j.at("format_version").get<int>();

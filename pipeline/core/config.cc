@@ -154,6 +154,8 @@ Json ReadJsonFile(const std::string& path) {
     const size_t offset = std::min<size_t>(e.byte, text.size());
     const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + offset, '\n'));
     ThrowInputError(path, line, "invalid JSON");
+  } catch (const Json::out_of_range& e) {  // a number beyond double's range, 1e999 (docs/fuzzing.md)
+    ThrowInputError(path, 0, std::string("invalid JSON: ") + e.what());
   }
 }
 

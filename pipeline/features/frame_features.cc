@@ -38,12 +38,16 @@ void PutCamera(ByteWriter* w, const CameraFeatures& c) {
     for (int k = 0; k < corner_dims; ++k) w->Put<float>(c.corner_descriptors.at<float>(i, k));
 }
 
-CameraFeatures GetCamera(ByteReader* r, const std::string& source) {
+// `payload_size` bounds the counts: nothing is allocated for more items than the bytes hold.
+CameraFeatures GetCamera(ByteReader* r, size_t payload_size, const std::string& source) {
   CameraFeatures c;
   c.width = r->Get<int32_t>();
   c.height = r->Get<int32_t>();
   const uint64_t n = r->Get<uint64_t>();
-  if (n > 50'000'000) ThrowInputError(source, 0, "implausible SURF keypoint count " + std::to_string(n));
+  // A 40-byte file claiming 50 million keypoints allocated 1.4 GB (docs/fuzzing.md).
+  constexpr size_t kSurfKeypointBytes = 6 * sizeof(float) + 3 * sizeof(int8_t);
+  if (n > 50'000'000 || n > payload_size / kSurfKeypointBytes)
+    ThrowInputError(source, 0, "implausible SURF keypoint count " + std::to_string(n));
   c.surf.resize(n);
   for (SurfKeypoint& k : c.surf) {
     for (float* v : {&k.x, &k.y, &k.size, &k.scale, &k.angle, &k.response}) *v = r->Get<float>();
@@ -59,7 +63,9 @@ CameraFeatures GetCamera(ByteReader* r, const std::string& source) {
   c.patch_size = r->Get<int32_t>();
   if (c.patch_size < 0 || c.patch_size > 64) ThrowInputError(source, 0, "bad patch size " + std::to_string(c.patch_size));
   const uint64_t m = r->Get<uint64_t>();
-  if (m > 50'000'000) ThrowInputError(source, 0, "implausible corner count " + std::to_string(m));
+  constexpr size_t kCornerBytes = 3 * sizeof(float) + 3 * sizeof(int32_t);
+  if (m > 50'000'000 || m > payload_size / kCornerBytes)
+    ThrowInputError(source, 0, "implausible corner count " + std::to_string(m));
   c.corners.resize(m);
   for (Corner& k : c.corners) {
     k.x = r->Get<float>();
@@ -202,8 +208,8 @@ FrameFeatures ParseFrameFeatures(const std::string& payload, const std::string& 
   FrameFeatures f;
   f.frame_index = r.Get<int32_t>();
   f.timestamp = r.Get<double>();
-  f.left = GetCamera(&r, source);
-  f.right = GetCamera(&r, source);
+  f.left = GetCamera(&r, payload.size(), source);
+  f.right = GetCamera(&r, payload.size(), source);
   if (!r.AtEnd()) ThrowInputError(source, 0, "trailing bytes after the frame features");
   return f;
 }

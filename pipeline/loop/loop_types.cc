@@ -48,13 +48,19 @@ std::vector<AcceptedLoop> ReadLoopsFile(const std::string& path) {
   for (size_t i = 0; i < list.size(); ++i) {
     const std::string where = "loops[" + std::to_string(i) + "]";
     const Json& entry = list[i];
+    // get<int64_t>() of a floating-point value out of range is undefined behaviour
+    // (docs/fuzzing.md): integers are type-checked first.
+    auto integer = [&](const Json& value, const std::string& key) {
+      if (!value.is_number_integer()) ThrowInputError(path, 0, where + "." + key + ": expected an integer");
+      return value.get<int64_t>();
+    };
     try {
       AcceptedLoop loop;
-      loop.query = frontend::KeyframeId(entry.at("query").get<int64_t>());
-      loop.match = frontend::KeyframeId(entry.at("match").get<int64_t>());
+      loop.query = frontend::KeyframeId(integer(entry.at("query"), "query"));
+      loop.match = frontend::KeyframeId(integer(entry.at("match"), "match"));
       loop.score = entry.at("score").get<double>();
-      loop.surf_matches = entry.at("surf_matches").get<int>();
-      loop.inliers = entry.at("inliers").get<int>();
+      loop.surf_matches = static_cast<int>(integer(entry.at("surf_matches"), "surf_matches"));
+      loop.inliers = static_cast<int>(integer(entry.at("inliers"), "inliers"));
       const std::vector<double> pose = entry.at("match_from_query").get<std::vector<double>>();
       if (pose.size() != 7) ThrowInputError(path, 0, where + ".match_from_query: expected 7 numbers");
       for (double v : pose) {
@@ -64,9 +70,9 @@ std::vector<AcceptedLoop> ReadLoopsFile(const std::string& path) {
       if (std::abs(q.norm() - 1.0) > 1e-6) ThrowInputError(path, 0, where + ".match_from_query: not a unit quaternion");
       loop.match_from_query = Rigid3d(q, Eigen::Vector3d(pose[0], pose[1], pose[2]));
       for (const Json& pair : entry.at("inlier_matches")) {
-        const std::vector<int64_t> ids = pair.get<std::vector<int64_t>>();
-        if (ids.size() != 2) ThrowInputError(path, 0, where + ".inlier_matches: expected pairs");
-        loop.inlier_matches.emplace_back(static_cast<int>(ids[0]), frontend::MapPointId(ids[1]));
+        if (!pair.is_array() || pair.size() != 2) ThrowInputError(path, 0, where + ".inlier_matches: expected pairs");
+        loop.inlier_matches.emplace_back(static_cast<int>(integer(pair[0], "inlier_matches")),
+                                         frontend::MapPointId(integer(pair[1], "inlier_matches")));
       }
       if (!loop.query.valid() || !loop.match.valid()) ThrowInputError(path, 0, where + ": negative keyframe id");
       loops.push_back(std::move(loop));

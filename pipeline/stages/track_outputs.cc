@@ -218,6 +218,12 @@ frontend::Map ReadMapBinary(const std::string& path) {
       o.camera = r.Get<uint8_t>() == 0 ? CameraSide::kLeft : CameraSide::kRight;
       o.pixel.x() = r.Get<double>();
       o.pixel.y() = r.Get<double>();
+      // Map::AddPoint treats a repeated (keyframe, camera) as a broken invariant
+      // (std::logic_error); in a file it is bad input (docs/fuzzing.md).
+      for (const frontend::Observation& seen : p.observations) {
+        if (seen.keyframe == o.keyframe && seen.camera == o.camera)
+          ThrowInputError(path, 0, "map point observed twice by the same keyframe and camera");
+      }
       p.observations.push_back(o);
     }
     map.AddPoint(std::move(p));
