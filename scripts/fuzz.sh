@@ -3,7 +3,9 @@
 # harness, the wall time, the executions and the crashes (docs/fuzzing.md).
 #   scripts/fuzz.sh BUILD_DIR
 # Environment: FUZZ_SECONDS (default 60) per harness; FUZZ_PARALLEL (default 1) harnesses at
-# a time; FUZZ_ONLY (a grep -E regex of harness names); FUZZ_NICE (default 19: idle CPU only);
+# a time; FUZZ_TIMEOUT (default 10) seconds of wall time one input may take before it counts
+# as a hang (libFuzzer's clock is the wall: on a loaded machine raise it, and replay a
+# timeout-* file alone to tell a hang from starvation); FUZZ_ONLY (a grep -E regex of harness names); FUZZ_NICE (default 19: idle CPU only);
 # FUZZ_OUT (default BUILD_DIR/fuzz-runs): per harness a working corpus (seeded from
 # tests/fuzz/corpus/<harness>, never written back), crash-*/leak-*/timeout-*/oom-* files and
 # the log.
@@ -31,13 +33,13 @@ run_one() {
   cp -n "$SRC/tests/fuzz/corpus/$name"/* "$dir/corpus/" 2>/dev/null || true
   local start=$(date +%s)
   # -rss_limit_mb / -malloc_limit_mb: "unbounded memory on a small input" is a finding.
-  # -timeout: one input taking longer than 10 s is a hang. -max_len: small inputs.
+  # -timeout: one input taking longer than FUZZ_TIMEOUT s is a hang. -max_len: small inputs.
   # The CPU seconds (user + system) go to $dir/cpu_s: on a shared machine they, not the wall
   # time, say how much fuzzing a harness got.
   local TIMEFORMAT='%3U %3S'
   { time ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=0 UBSAN_OPTIONS=print_stacktrace=1 \
       nice -n "$NICE" "$BUILD/fuzz/fuzz_$name" "$dir/corpus" -max_total_time="$SECONDS_EACH" \
-      -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=10 -max_len=4096 -print_final_stats=1 \
+      -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout="${FUZZ_TIMEOUT:-10}" -max_len=4096 -print_final_stats=1 \
       -artifact_prefix="$dir/artifacts/" >"$dir/log.txt" 2>&1 || true; } 2>"$dir/time.txt"
   awk '{printf "%.0f\n", $1 + $2}' "$dir/time.txt" >"$dir/cpu_s"
   echo $(( $(date +%s) - start )) >"$dir/wall_s"
@@ -56,13 +58,14 @@ status=0
 for name in "${harnesses[@]}"; do
   dir=$OUT/$name
   execs=$(grep -o 'stat::number_of_executed_units: [0-9]*' "$dir/log.txt" | tail -1 | awk '{print $2}')
-  crashes=$(find "$dir/artifacts" -type f | wc -l)
+  # slow-unit-* files (an input slower than 10 s of wall time) are not findings by themselves.
+  crashes=$(find "$dir/artifacts" -type f ! -name 'slow-unit-*' | wc -l)
   corpus=$(find "$dir/corpus" -type f | wc -l)
   printf '%-22s %8s %8s %14s %8s %8s\n' "$name" "$(cat "$dir/wall_s")" "$(cat "$dir/cpu_s")" "${execs:-?}" \
     "$crashes" "$corpus"
   if [ "$crashes" -gt 0 ]; then
     status=1
-    find "$dir/artifacts" -type f | sed 's/^/    /'
+    find "$dir/artifacts" -type f ! -name 'slow-unit-*' | sed 's/^/    /'
   fi
 done
 [ "$status" -eq 0 ] || echo "fuzz: findings above (logs in $OUT/<harness>/log.txt)" >&2

@@ -86,8 +86,8 @@ write("frame_features", "valid_file.bin",
 write("frame_features", "wrong_version_file.bin",
       container(b"VMFEATv1", 1, frame_payload(camera_features(0, 0, corner_dims=0), camera_features(0, 0, corner_dims=0))))
 write("frame_features", "bad_descriptor_size.bin", frame_payload(camera_features(1, 0, surf_dims=3), camera_features(0, 0)))
-write("frame_features", "huge_surf_count.bin", struct.pack("<idiiQ", 0, 0.0, 8, 6, 40_000_000))
-write("frame_features", "huge_corner_count.bin",
+write("frame_features", "crash-huge_surf_count.bin", struct.pack("<idiiQ", 0, 0.0, 8, 6, 40_000_000))
+write("frame_features", "crash-huge_corner_count.bin",
       struct.pack("<idiiQi", 0, 0.0, 8, 6, 0, 0) + struct.pack("<iQ", 2, 40_000_000))
 
 # Containers of the artifact_container harness ("VMTEST01" v1); its payload is a tape of
