@@ -55,16 +55,19 @@ std::vector<std::pair<double, Rigid3d>> OdometryPoses(const OdometryTrack& track
   return poses;
 }
 
-std::string OdometryFactorsCsv(const std::vector<frontend::RelativePoseFactor>& factors) {
+std::string OdometryFactorsCsv(const std::vector<frontend::RelativePoseFactor>& factors,
+                               const frontend::Map& map) {
   std::ostringstream out;
-  out << "a,b,qx,qy,qz,qw,tx,ty,tz";
+  out << "a,b,a_frame,b_frame,qx,qy,qz,qw,tx,ty,tz";
   for (int r = 0; r < 6; ++r) {
     for (int c = 0; c < 6; ++c) out << ",s" << r << c;
   }
   out << "\n";
   char value[40];
   for (const frontend::RelativePoseFactor& f : factors) {
-    out << f.a.value << "," << f.b.value;
+    if (!map.HasKeyframe(f.a) || !map.HasKeyframe(f.b)) continue;
+    out << f.a.value << "," << f.b.value << "," << map.keyframe(f.a).frame_index << ","
+        << map.keyframe(f.b).frame_index;
     const Eigen::Quaterniond& q = f.a_from_b.rotation;
     for (double v : {q.x(), q.y(), q.z(), q.w(), f.a_from_b.translation.x(), f.a_from_b.translation.y(),
                      f.a_from_b.translation.z()}) {

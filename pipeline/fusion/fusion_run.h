@@ -35,8 +35,10 @@ Json FusionReport(const FusionRun& run);
 std::vector<std::pair<double, Rigid3d>> OdometryPoses(const OdometryTrack& track,
                                                       const std::vector<double>& image_times);
 
-// The odometry factors: a, b (keyframe ids), a_from_b (qx qy qz qw tx ty tz), the 36 entries of
-// sqrt_information row by row; for the full-loop BA.
-std::string OdometryFactorsCsv(const std::vector<frontend::RelativePoseFactor>& factors);
+// The odometry factors: a, b (keyframe ids as the tracker numbered them; map.bin re-numbers
+// densely, so join on a_frame, b_frame: the keyframes' dataset frame indices), a_from_b
+// (qx qy qz qw tx ty tz), the 36 entries of sqrt_information row by row; for the full-loop BA.
+std::string OdometryFactorsCsv(const std::vector<frontend::RelativePoseFactor>& factors,
+                               const frontend::Map& map);
 
 }  // namespace vismap::fusion

@@ -199,7 +199,7 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     }
     if (fusion_run.hook)
       AtomicWriteFile(staging.File("odometry_factors.csv"),
-                      fusion::OdometryFactorsCsv(fusion_run.hook->factors()));
+                      fusion::OdometryFactorsCsv(fusion_run.hook->factors(), tracker.map()));
     Manifest m = wanted_ba;
     m.counts = counts;
     m.timings_s = timings;
