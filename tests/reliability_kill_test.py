@@ -133,12 +133,14 @@ def main():
                 proc.wait()
                 shutil.rmtree(run, ignore_errors=True)
                 continue
-            time.sleep(rng.uniform(0.0, duration))
+            delay = rng.uniform(0.0, duration)
+            time.sleep(delay)
             if proc.poll() is None:
                 proc.send_signal(signal.SIGKILL)
                 proc.wait()
                 landed[stage] += 1
-                print("kill %2d in %-8s after %.3f s of it" % (sum(landed.values()), stage, duration))
+                print("kill %2d in %-8s %.3f s into it (reference duration %.3f s)"
+                      % (sum(landed.values()), stage, delay, duration))
             else:
                 proc.wait()
             resumed = subprocess.run(command)

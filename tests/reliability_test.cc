@@ -8,10 +8,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <regex>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <regex>
 
 #include "datasets/image_file.h"
 #include "pipeline/core/config.h"
@@ -360,7 +359,8 @@ TEST_F(Reliability, QuietPngDecoderMatchesOpenCv) {
   cv::randu(colour, 0, 255);
   ASSERT_TRUE(cv::imwrite(dir_ + "/colour.png", colour));
   images.push_back(dir_ + "/colour.png");
-  const std::string kitti = testing::RealDataRoot() + "/kitti/sequences/01_frames_000000-000050/image_0/000000.png";
+  const std::string kitti =
+      testing::RealDataRoot() + "/kitti/sequences/01_frames_000000-000050/image_0/000000.png";
   if (fs::exists(kitti)) images.push_back(kitti);
   for (const std::string& path : images) {
     cv::Mat expected = cv::imread(path, cv::IMREAD_UNCHANGED);
