@@ -175,7 +175,7 @@ TEST(FusionTiny, WithoutOdometryTheFusionVariantIsVisionOnly) {
     RunTrackStage(in);
     trajectory[name] = ReadText(in.run_dir + "/local_ba/trajectory_frames.tum");
     map_ply[name] = ReadText(in.run_dir + "/local_ba/map.ply");
-    const Manifest m = ReadManifest(in.run_dir + "/local_ba", "local_ba", 1);
+    const Manifest m = ReadManifest(in.run_dir + "/local_ba", "local_ba", kLocalBaFormatVersion);
     EXPECT_EQ(m.extra["fusion"]["mode"].get<std::string>(),
               name == "surf_ptam" ? "vision only (the variant does not enable fusion)"
                                   : "vision only (the dataset has no odometry)");
