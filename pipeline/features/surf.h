@@ -13,8 +13,10 @@
 //
 // Conventions:
 //  - pixel (0, 0) is the centre of the top-left pixel (as pipeline/core/camera.h);
-//  - responses follow OpenCV's convention so published thresholds carry over: intensities
-//    0..255, each box-filter response divided by the filter's area, det = Dxx Dyy - (0.9 Dxy)^2;
+//  - responses on intensities 0..255, each box-filter response divided by the whole filter's
+//    area, det = Dxx Dyy - (0.9 Dxy)^2. This is NOT OpenCV's scale (OpenCV normalizes each lobe
+//    by its own area and sizes lobes differently): OpenCV thresholds do not carry over
+//    (docs/features.md);
 //  - filter sizes per the papers: octave o (0-based), layer l: L = 3 (2^(o+1) (l+1) + 1),
 //    i.e. 9,15,21,27 | 15,27,39,51 | 27,51,75,99 | 51,99,147,195, sample step 2^o;
 //  - scale s = 1.2 L / 9; `size` = L (OpenCV KeyPoint::size convention);
