@@ -13,6 +13,7 @@
 #include "pipeline/loop/loop_test_scene.h"
 #include "pipeline/stages/loops_report.h"
 #include "pipeline/stages/track_outputs.h"
+#include "pipeline/stages/track_stage.h"
 
 namespace vismap {
 namespace {
@@ -24,7 +25,7 @@ std::string MakeRun(const std::string& name, const frontend::Map& map) {
   WriteMapBinary(run + "/local_ba/map.bin", map);
   Manifest m;
   m.stage = "local_ba";
-  m.format_version = 1;
+  m.format_version = kLocalBaFormatVersion;
   WriteManifest(run + "/local_ba", m);
   return run;
 }
