@@ -107,7 +107,8 @@ static Json MetricsJson(const EvaluationResult& r, const EvalOptions& o, const s
   m["gt_in_window"] = r.association.gt_in_window;
   m["gt_outside_estimate_span"] = r.association.outside_span;
   m["gt_skipped_by_gap"] = r.association.skipped_by_gap;
-  m["length"] = {{"gt", r.length_gt}, {"est", r.length_est},
+  m["length"] = {{"gt", r.length_gt},
+                 {"est", r.length_est},
                  {"ratio", r.length_gt > 0 ? r.length_est / r.length_gt : 0.0},
                  {"stretches", r.length_stretches}};
   m["planarity"] = r.plane ? Json(r.plane->mean_squared_distance) : Json(nullptr);
@@ -123,22 +124,32 @@ static Json MetricsJson(const EvaluationResult& r, const EvalOptions& o, const s
   Json rpe = Json::object();
   if (r.relation_rpe) {
     const auto& q = *r.relation_rpe;
-    rpe["relations"] = {{"pairs", q.pairs},         {"skipped", q.skipped},
-                        {"trans_rms_m", q.trans_rms}, {"trans_mean_m", q.trans_mean},
-                        {"rot_rms_deg", q.rot_rms_deg}, {"rot_mean_deg", q.rot_mean_deg},
-                        {"trans_median_m", q.trans_median}, {"rot_median_deg", q.rot_median_deg}};
+    rpe["relations"] = {{"pairs", q.pairs},
+                        {"skipped", q.skipped},
+                        {"trans_rms_m", q.trans_rms},
+                        {"trans_mean_m", q.trans_mean},
+                        {"rot_rms_deg", q.rot_rms_deg},
+                        {"rot_mean_deg", q.rot_mean_deg},
+                        {"trans_median_m", q.trans_median},
+                        {"rot_median_deg", q.rot_median_deg}};
   }
   if (r.kitti_rpe) {
     Json segs = Json::array();
     for (const auto& s : r.kitti_rpe->segments)
-      segs.push_back({{"length_m", s.length}, {"count", s.count}, {"trans_pct", s.trans_pct},
+      segs.push_back({{"length_m", s.length},
+                      {"count", s.count},
+                      {"trans_pct", s.trans_pct},
                       {"rot_deg_per_m", s.rot_deg_per_m}});
-    rpe["per_distance"] = {{"segments", segs}, {"count", r.kitti_rpe->count},
-                           {"trans_pct", r.kitti_rpe->trans_pct}, {"rot_deg_per_m", r.kitti_rpe->rot_deg_per_m}};
+    rpe["per_distance"] = {{"segments", segs},
+                           {"count", r.kitti_rpe->count},
+                           {"trans_pct", r.kitti_rpe->trans_pct},
+                           {"rot_deg_per_m", r.kitti_rpe->rot_deg_per_m}};
   }
   m["rpe"] = rpe;
   m["histogram"] = {{"edges", r.histogram.edges}, {"counts", r.histogram.counts}};
-  m["inputs"] = {{"estimate", est_path}, {"ground_truth", gt_path}, {"est_format", o.est_format},
+  m["inputs"] = {{"estimate", est_path},
+                 {"ground_truth", gt_path},
+                 {"est_format", o.est_format},
                  {"gt_format", o.gt_format}};
   m["notes"] = r.notes;
   m["warnings"] = r.warnings;
@@ -151,11 +162,41 @@ static std::string ErrorsCsv(const EvaluationResult& r) {
   for (size_t i = 0; i < r.association.matches.size(); ++i) {
     const Match& m = r.association.matches[i];
     std::snprintf(line, sizeof(line), "%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", m.gt.t, m.gt.position.x(),
-                  m.gt.position.y(), m.gt.position.z(), m.est.position.x(), m.est.position.y(), m.est.position.z(),
-                  r.errors[i]);
+                  m.gt.position.y(), m.gt.position.z(), m.est.position.x(), m.est.position.y(),
+                  m.est.position.z(), r.errors[i]);
     out += line;
   }
   return out;
+}
+
+EvaluationResult EvaluateAgainstGroundTruth(const Trajectory& est, const Trajectory& gt,
+                                            const EvalOptions& options, const std::string& est_name,
+                                            const std::vector<Relation>* relations, std::string* frame_out) {
+  // The point compared: the estimate's own body, or the ground truth's (robot) through the extrinsic.
+  const std::string frame = options.ResolvedFrame(est.planar);
+  if (frame == "robot" && est.planar)
+    ThrowInputError(est_name, 0, "frame \"robot\" needs a 3-D estimate (a planar one has no body offset)");
+  const Trajectory compared =
+      frame == "robot" ? ComposeBody(est, options.robot_from_est->Inverse()) : Trajectory();
+
+  EvaluateOptions eo;
+  if (frame == "robot") {  // the robot frame: x forward, z up
+    eo.est_forward_axis = Eigen::Vector3d::UnitX();
+    eo.est_up_axis = Eigen::Vector3d::UnitZ();
+  }
+  eo.align = ParseAlignmentMode(options.align);
+  eo.plane_fit = options.plane_fit;
+  eo.association = {options.t_start, options.t_end, options.max_gap};
+  eo.rpe_lengths = options.rpe_lengths;
+  eo.histogram_bins = options.histogram_bins;
+  eo.length_max_gap_s = options.length_max_gap_s;
+  EvaluationResult result = Evaluate(frame == "robot" ? compared : est, gt, eo, relations);
+  result.notes.insert(result.notes.begin(),
+                      frame == "robot"
+                          ? "estimate composed with robot_from_est^-1: the robot frame is compared"
+                          : "estimate's own centres compared (camera frame, thesis 6.1)");
+  *frame_out = frame;
+  return result;
 }
 
 Json RunEval(const std::string& est_path, const std::string& gt_path, const EvalOptions& options,
@@ -177,36 +218,15 @@ Json RunEval(const std::string& est_path, const std::string& gt_path, const Eval
              std::to_string(gt.size()) + " ground-truth poses from " + gt_path +
              (relations.empty() ? "" : ", " + std::to_string(relations.size()) + " relations"));
 
-  // The point compared: the estimate's own body, or the ground truth's (robot) through the extrinsic.
-  const std::string frame = options.ResolvedFrame(est.planar);
-  if (frame == "robot" && est.planar)
-    ThrowInputError(est_path, 0, "frame \"robot\" needs a 3-D estimate (a planar one has no body offset)");
-  const Trajectory compared =
-      frame == "robot" ? ComposeBody(est, options.robot_from_est->Inverse()) : Trajectory();
-
-  EvaluateOptions eo;
-  if (frame == "robot") {  // the robot frame: x forward, z up
-    eo.est_forward_axis = Eigen::Vector3d::UnitX();
-    eo.est_up_axis = Eigen::Vector3d::UnitZ();
-  }
-  eo.align = ParseAlignmentMode(options.align);
-  eo.plane_fit = options.plane_fit;
-  eo.association = {options.t_start, options.t_end, options.max_gap};
-  eo.rpe_lengths = options.rpe_lengths;
-  eo.histogram_bins = options.histogram_bins;
-  eo.length_max_gap_s = options.length_max_gap_s;
   Stopwatch compute;
-  EvaluationResult result = Evaluate(frame == "robot" ? compared : est, gt, eo,
-                                     options.relations_path.empty() ? nullptr : &relations);
-  result.notes.insert(result.notes.begin(),
-                      frame == "robot"
-                          ? "estimate composed with robot_from_est^-1: the robot frame is compared"
-                          : "estimate's own centres compared (camera frame, thesis 6.1)");
+  std::string frame;
+  EvaluationResult result = EvaluateAgainstGroundTruth(
+      est, gt, options, est_path, options.relations_path.empty() ? nullptr : &relations, &frame);
   const double compute_s = compute.Seconds();
-  LogVerbose("eval: " + std::to_string(result.association.gt_in_window) + " ground-truth samples in the window, " +
-             std::to_string(result.association.outside_span) + " outside the estimate's span, " +
-             std::to_string(result.association.skipped_by_gap) + " skipped by max_gap, " +
-             std::to_string(result.association.matches.size()) + " matched");
+  LogVerbose("eval: " + std::to_string(result.association.gt_in_window) +
+             " ground-truth samples in the window, " + std::to_string(result.association.outside_span) +
+             " outside the estimate's span, " + std::to_string(result.association.skipped_by_gap) +
+             " skipped by max_gap, " + std::to_string(result.association.matches.size()) + " matched");
   for (const std::string& note : result.notes) LogVerbose("eval: " + note);
   for (const std::string& warning : result.warnings) LogWarning("eval: " + warning);
   // Finite inputs can still overflow (sums of squares): never write null metrics.
@@ -233,7 +253,8 @@ Json RunEval(const std::string& est_path, const std::string& gt_path, const Eval
   manifest.config_hash = HashHex(effective.dump());
   manifest.input_hashes["estimate"] = HashFileHex(est_path);
   manifest.input_hashes["ground_truth"] = HashFileHex(gt_path);
-  if (!options.relations_path.empty()) manifest.input_hashes["relations"] = HashFileHex(options.relations_path);
+  if (!options.relations_path.empty())
+    manifest.input_hashes["relations"] = HashFileHex(options.relations_path);
   manifest.counts["estimate_poses"] = static_cast<int64_t>(est.size());
   manifest.counts["ground_truth_poses"] = static_cast<int64_t>(gt.size());
   manifest.counts["matched"] = static_cast<int64_t>(result.association.matches.size());

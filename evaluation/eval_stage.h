@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "evaluation/evaluate.h"
 #include "pipeline/core/config.h"
 #include "pipeline/core/geometry.h"
 
@@ -31,17 +32,17 @@ struct EvalOptions {
   // describes; `vismap run` takes it from the descriptor (robot_from_gt⁻¹ · robot_from_left)
   // when the dataset's ground truth is of the robot. JSON: null or {translation, quaternion_xyzw}.
   std::optional<Rigid3d> robot_from_est;
-  double t_start = -1e300;             // evaluate only ground truth inside [t_start, t_end]
+  double t_start = -1e300;  // evaluate only ground truth inside [t_start, t_end]
   double t_end = 1e300;
-  double max_gap = 0.0;                // > 0: skip GT times farther than this from an estimate [s]
-  std::string relations_path;          // Rawseeds .relations file for RPE (optional)
+  double max_gap = 0.0;        // > 0: skip GT times farther than this from an estimate [s]
+  std::string relations_path;  // Rawseeds .relations file for RPE (optional)
   std::vector<double> rpe_lengths = {100, 200, 300, 400, 500, 600, 700, 800};  // KITTI RPE [m]
-  double est_rate_hz = 10.0;           // KITTI estimate without a times file
-  std::string est_times_path;          // KITTI times.txt for the estimate (optional)
-  double gt_rate_hz = 10.0;            // KITTI ground truth without a times file
+  double est_rate_hz = 10.0;   // KITTI estimate without a times file
+  std::string est_times_path;  // KITTI times.txt for the estimate (optional)
+  double gt_rate_hz = 10.0;    // KITTI ground truth without a times file
   std::string gt_times_path;
   int histogram_bins = 20;
-  double length_max_gap_s = 30.0;      // a longer time gap between matches splits the length sum
+  double length_max_gap_s = 30.0;  // a longer time gap between matches splits the length sum
 
   Json ToJson() const;
   void FromJson(const Json& j, const std::string& source);
@@ -50,6 +51,15 @@ struct EvalOptions {
   // "robot" or "camera": what `frame` means for an estimate that is (not) planar.
   std::string ResolvedFrame(bool planar_estimate) const;
 };
+
+// The comparison RunEval makes, in memory (no files): the compared frame resolved ("robot" or
+// "camera", written to *frame), the estimate composed with robot_from_est⁻¹ when it is the robot,
+// then aligned and evaluated. `est_name` names the estimate in errors. Used wherever a stage
+// reports an error against ground truth (the `ba` stage's before/after), so every figure of a
+// run is made by one rule.
+EvaluationResult EvaluateAgainstGroundTruth(const Trajectory& est, const Trajectory& gt,
+                                            const EvalOptions& options, const std::string& est_name,
+                                            const std::vector<Relation>* relations, std::string* frame);
 
 // Runs the evaluation and writes out_dir atomically (nothing is left on error).
 // Returns metrics.json's content. Throws InputError on bad input.

@@ -2,10 +2,14 @@
 """Prints the thesis's Table 6.2 (GT length, estimated length, mean and std ATE, map points)
 for finished `vismap run` folders, with lost frames and frames as extra columns.
 
-Usage: scripts/table62.py LABEL=RUN_DIR [LABEL=RUN_DIR ...] [--markdown FILE]
+Usage: scripts/table62.py LABEL=RUN_DIR [LABEL=RUN_DIR ...] [--thesis ROW ...] [--markdown FILE]
 
 Reads RUN_DIR/eval/metrics.json (length.gt, length.est, ate.mean, ate.std) and
-RUN_DIR/keyframes/manifest.json (counts.map_points, counts.lost_frames, counts.frames).
+RUN_DIR/keyframes/manifest.json (counts.map_points, counts.lost_frames, counts.frames); for a
+run with loop correction (RUN_DIR/full_ba/manifest.json exists, and RUN_DIR/eval/ is then of
+full_ba/) the map points are full_ba's, after the duplicates were merged.
+--thesis ROW appends the thesis's own row of Table 6.2 (ROW: one of the experiment names of
+SPEC.md, e.g. "Rawseeds loop closing") as a reference, its lost frames and frames as "-".
 The figures are printed as the files hold them: nothing is filtered or corrected.
 A missing file or key is one line naming the file and the key, exit status 2, and no
 output (the markdown file is not written).
@@ -24,6 +28,16 @@ COLUMNS = [
     ("lost frames", "keyframes/manifest.json", "counts.lost_frames", "{:,}"),
     ("frames", "keyframes/manifest.json", "counts.frames", "{:,}"),
 ]
+
+
+# The thesis's Table 6.2 (SPEC.md): GT length, estimated length, mean ATE, std ATE, map points.
+THESIS_ROWS = {
+    "Rawseeds PTAM": ("83.36", "81.45", "0.88", "0.42", "31,450"),
+    "Rawseeds SURF": ("75.08", "77.91", "0.54", "0.29", "9,749"),
+    "Rawseeds loop closing": ("186.17", "181.50", "0.55", "0.29", "31,678"),
+    "ICG SURF": ("272.84", "272.97", "0.23", "0.14", "45,350"),
+    "ICG loop closing": ("272.95", "266.90", "0.22", "0.10", "31,678"),
+}
 
 
 class TableError(Exception):
@@ -59,16 +73,24 @@ def read_row(label, run_dir):
     cache = {}
     cells = [label]
     for _, rel, key, fmt in COLUMNS:
+        if key == "counts.map_points" and os.path.isfile(os.path.join(run_dir, "full_ba", "manifest.json")):
+            rel = os.path.join("full_ba", "manifest.json")
         path = os.path.join(run_dir, rel)
         cells.append(lookup(load_json(path, cache), path, key, fmt))
     return cells
 
 
 def parse_args(argv):
-    pairs, markdown = [], None
+    pairs, markdown, thesis = [], None, []
     i = 0
     while i < len(argv):
         a = argv[i]
+        if a == "--thesis":
+            if i + 1 >= len(argv) or argv[i + 1] not in THESIS_ROWS:
+                raise TableError("--thesis: needs one of " + ", ".join(f'"{k}"' for k in THESIS_ROWS))
+            thesis.append(argv[i + 1])
+            i += 2
+            continue
         if a == "--markdown":
             if i + 1 >= len(argv):
                 raise TableError("--markdown: needs a file name")
@@ -84,8 +106,8 @@ def parse_args(argv):
         pairs.append((label, run_dir))
         i += 1
     if not pairs:
-        raise TableError("no runs given (usage: table62.py LABEL=RUN_DIR ... [--markdown FILE])")
-    return pairs, markdown
+        raise TableError("no runs given (usage: table62.py LABEL=RUN_DIR ... [--thesis ROW] [--markdown FILE])")
+    return pairs, markdown, thesis
 
 
 def format_text(header, rows):
@@ -105,8 +127,9 @@ def format_markdown(header, rows):
 
 def main(argv):
     try:
-        pairs, markdown = parse_args(argv)
+        pairs, markdown, thesis = parse_args(argv)
         rows = [read_row(label, run_dir) for label, run_dir in pairs]
+        rows += [[f"thesis: {name}", *THESIS_ROWS[name], "-", "-"] for name in thesis]
     except TableError as e:
         print(f"table62: {e}", file=sys.stderr)
         return 2

@@ -12,9 +12,9 @@
 
 #include <string>
 
+#include "pipeline/loop/drifted_loop.h"
 #include "pipeline/loop/duplicate_merge.h"
 #include "pipeline/loop/full_ba.h"
-#include "pipeline/loop/drifted_loop.h"
 #include "pipeline/loop/pose_graph.h"
 
 namespace vismap::loop {
@@ -45,7 +45,7 @@ void Run(benchmark::State& state, bool pose_graph, const std::string& solver = "
     testing::KeyframeErrors(s, &mean_before, &last_before);
     state.ResumeTiming();
     if (pose_graph) InitializeByPoseGraph({s.loop}, PoseGraphOptions(), &s.map);
-    const frontend::LocalBaSummary ba = RunFullBundleAdjustment(ba_options, &s.map);
+    const frontend::LocalBaSummary ba = RunFullBundleAdjustment(ba_options, {}, &s.map);
     state.PauseTiming();
     double mean_after = 0, last_after = 0;
     testing::KeyframeErrors(s, &mean_after, &last_after);

@@ -6,13 +6,16 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 
 #include "evaluation/trajectory_io.h"
 #include "pipeline/core/artifact.h"
+#include "pipeline/fusion/fusion_run.h"
 #include "pipeline/loop/drifted_loop.h"
+#include "pipeline/stages/full_ba_figures.h"
 #include "pipeline/stages/track_outputs.h"
 #include "pipeline/stages/track_stage.h"
 #include "tests/cli_util.h"
@@ -86,6 +89,90 @@ TEST(FullBaStage, ClosesTheGeneratedLoop) {
   EXPECT_TRUE(RunFullBaStage(in).skipped);
   in.options.ba.max_iterations = 3;
   EXPECT_FALSE(RunFullBaStage(in).skipped);
+}
+
+// Odometry factors (the odometry-factor fusion's local_ba/odometry_factors.csv) enter the
+// full BA: true relative poses between consecutive keyframes keep the loop closed as well as
+// without them; the same factors turned around (b_from_a given as a_from_b) with a strong
+// weight pull the result off; "odometry_factors": false ignores the file.
+TEST(FullBaStage, UsesTheOdometryFactorsOfLocalBa) {
+  const std::string run = testing::ScratchDir("run");
+  MakeRun(run);
+  loop::testing::DriftedLoop s;
+  loop::testing::MakeDriftedLoop(loop::testing::DriftedLoopOptions(), &s);
+  auto write_factors = [&](bool inverted) {
+    std::vector<frontend::RelativePoseFactor> factors;
+    for (size_t i = 1; i < s.true_world_from_left.size(); ++i) {
+      frontend::RelativePoseFactor f;
+      f.a = frontend::KeyframeId(static_cast<int64_t>(i - 1));
+      f.b = frontend::KeyframeId(static_cast<int64_t>(i));
+      f.a_from_b = s.true_world_from_left[i - 1].Inverse() * s.true_world_from_left[i];
+      if (inverted) f.a_from_b = f.a_from_b.Inverse();
+      f.sqrt_information = frontend::Matrix6d::Identity() * 1000.0;  // 1 mm, 1 mrad
+      factors.push_back(f);
+    }
+    AtomicWriteFile(run + "/local_ba/odometry_factors.csv", fusion::OdometryFactorsCsv(factors, s.map));
+  };
+  FullBaStageInputs in;
+  in.run_dir = run;
+  auto after = [&]() {
+    RunFullBaStage(in);
+    const Manifest m = ReadManifest(run + "/full_ba", "full_ba", 1);
+    return std::make_pair(m.counts.at("odometry_factors"),
+                          m.extra["ground_truth"]["ate_mean_after_m"].get<double>());
+  };
+  const auto without = after();
+  write_factors(false);
+  const auto with_true = after();
+  write_factors(true);
+  const auto with_inverted = after();
+  in.options.odometry_factors = false;
+  const auto ignored = after();
+  std::printf("mean ATE after: no factors %.4f, true %.4f, inverted %.4f, ignored %.4f m\n", without.second,
+              with_true.second, with_inverted.second, ignored.second);
+  EXPECT_EQ(without.first, 0);
+  EXPECT_EQ(with_true.first, static_cast<int64_t>(s.true_world_from_left.size()) - 1);
+  EXPECT_EQ(ignored.first, 0);
+  EXPECT_LT(with_true.second, 0.02);  // as ClosesTheGeneratedLoop's margin
+  EXPECT_GT(with_inverted.second, 10 * with_true.second);
+  EXPECT_EQ(ignored.second, without.second);
+}
+
+// The before/after figures are made by the run's evaluation rule: with the ground truth of a
+// robot whose camera sits on a 0.75 m lever arm, the true camera poses score < 1 mm when the
+// robot frame is compared and centimetres when the camera centres are (the thesis's rule).
+TEST(FullBaStage, BeforeAfterComparesTheFrameTheEvaluationSays) {
+  const std::string dir = testing::ScratchDir("frames");
+  const Rigid3d robot_from_left(
+      Eigen::Quaterniond(Eigen::Matrix3d((Eigen::Matrix3d() << 0, 0, 1, -1, 0, 0, 0, -1, 0).finished())),
+      Eigen::Vector3d(0.75, 0.0, 0.5));
+  Trajectory gt, camera;
+  for (int i = 0; i < 200; ++i) {  // a planar S-curve of the robot
+    const double t = 0.1 * i, yaw = 0.8 * std::sin(0.15 * t);
+    const Rigid3d world_from_robot(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
+                                   Eigen::Vector3d(0.5 * t, std::sin(0.2 * t), 0.0));
+    PoseSample p{t, world_from_robot.translation, world_from_robot.rotation};
+    gt.samples.push_back(p);
+    const Rigid3d world_from_left = world_from_robot * robot_from_left;
+    camera.samples.push_back({t, world_from_left.translation, world_from_left.rotation});
+  }
+  WriteTum(dir + "/gt.tum", gt);
+  EvalOptions eval;
+  eval.gt_format = "tum";
+  eval.align = "se2";
+  eval.plane_fit = true;
+  eval.robot_from_est = robot_from_left;
+  const std::optional<BeforeAfterErrors> robot =
+      CompareBeforeAfter(camera, camera, dir + "/gt.tum", eval, dir + "/robot.png");
+  eval.frame = "camera";
+  const std::optional<BeforeAfterErrors> centres =
+      CompareBeforeAfter(camera, camera, dir + "/gt.tum", eval, dir + "/camera.png");
+  ASSERT_TRUE(robot && centres);
+  EXPECT_EQ(robot->frame, "robot");
+  EXPECT_EQ(centres->frame, "camera");
+  EXPECT_LT(robot->ate_mean_after_m, 1e-3);
+  EXPECT_LT(robot->last_camera_after_m, 1e-3);
+  EXPECT_GT(centres->ate_mean_after_m, 0.01);
 }
 
 TEST(FullBaStage, SameBytesTwice) {

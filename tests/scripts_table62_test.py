@@ -66,6 +66,23 @@ class Table62Test(unittest.TestCase):
         self.assertEqual(rows[2], "| tiny SURF | 12.35 | 12.60 | 0.046 | 0.012 | 15,509 | 5 | 284 |")
         self.assertEqual(len(rows), 4)
 
+    def test_loop_correction_map_points_and_thesis_row(self):
+        # A run with full_ba/: its map points (after the merge) replace keyframes/'s; the
+        # thesis's row of SPEC.md is appended as given.
+        run = write_run(self.root, "loops", good_metrics(), good_counts())
+        os.makedirs(os.path.join(run, "full_ba"))
+        with open(os.path.join(run, "full_ba", "manifest.json"), "w") as f:
+            json.dump({"stage": "full_ba", "counts": {"map_points": 12000}}, f)
+        r = table62(f"loops={run}", "--thesis", "Rawseeds loop closing")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        lines = r.stdout.splitlines()
+        self.assertEqual(lines[2].split(), ["loops", "12.35", "12.60", "0.046", "0.012", "12,000", "5", "284"])
+        self.assertEqual(lines[3].split(), ["thesis:", "Rawseeds", "loop", "closing", "186.17", "181.50", "0.55",
+                                            "0.29", "31,678", "-", "-"])
+        r = table62(f"loops={run}", "--thesis", "Rawseeds")
+        self.assertEqual(r.returncode, 2)
+        self.assertTrue(r.stderr.startswith("table62: --thesis: needs one of"), r.stderr)
+
     def assert_one_line_error(self, r, expected, md):
         self.assertEqual(r.returncode, 2)
         self.assertEqual(r.stdout, "")

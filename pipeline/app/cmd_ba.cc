@@ -28,7 +28,12 @@ void Register(CLI::App& app) {
     FullBaStageInputs in;
     in.run_dir = args->run;
     in.force = args->force;
-    if (!args->variant.empty()) in.options = LoadVariant(args->variant).full_ba;
+    if (!args->variant.empty()) {
+      const Variant variant = LoadVariant(args->variant);
+      in.options = variant.full_ba;
+      in.eval = variant.eval;  // the before/after figures compared as `vismap run` compares
+      in.eval_json = variant.eval_json;
+    }
     const FullBaStageResult r = RunFullBaStage(in);
     std::printf("%s %s\n", r.skipped ? "up to date:" : "wrote", r.dir.c_str());
   });

@@ -1,7 +1,13 @@
 #include "pipeline/fusion/fusion_run.h"
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
 #include <sstream>
+
+#include "pipeline/core/errors.h"
 
 namespace vismap::fusion {
 
@@ -83,6 +89,58 @@ std::string OdometryFactorsCsv(const std::vector<frontend::RelativePoseFactor>& 
     out << "\n";
   }
   return out.str();
+}
+
+std::vector<frontend::RelativePoseFactor> ReadOdometryFactorsCsv(const std::string& path,
+                                                                 const frontend::Map& map) {
+  std::ifstream in(path);
+  if (!in) ThrowInputError(path, 0, "cannot open the odometry factors (re-run the track stage)");
+  std::map<int, frontend::KeyframeId> keyframe_of_frame;
+  for (const auto& [id, kf] : map.keyframes()) keyframe_of_frame[kf.frame_index] = id;
+  const std::string header = OdometryFactorsCsv({}, map);  // the header line and its newline
+  std::vector<frontend::RelativePoseFactor> factors;
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (number == 1) {
+      if (line + "\n" != header) ThrowInputError(path, 1, "not an odometry factors file (wrong header)");
+      continue;
+    }
+    if (line.empty()) continue;
+    std::vector<double> v;
+    std::stringstream fields(line);
+    std::string field;
+    while (std::getline(fields, field, ',')) {
+      char* end = nullptr;
+      const double x = std::strtod(field.c_str(), &end);
+      if (field.empty() || *end != '\0' || !std::isfinite(x))
+        ThrowInputError(path, number, "field " + std::to_string(v.size() + 1) + " is not a finite number");
+      v.push_back(x);
+    }
+    if (v.size() != 47) ThrowInputError(path, number, "expected 47 comma-separated numbers");
+    frontend::RelativePoseFactor f;
+    for (int k : {2, 3}) {
+      const std::string name = k == 2 ? "a_frame" : "b_frame";
+      if (!(v[k] >= 0 && v[k] < 2e9) || v[k] != std::floor(v[k]))
+        ThrowInputError(path, number, name + " is not a frame index");
+      const auto it = keyframe_of_frame.find(static_cast<int>(v[k]));
+      if (it == keyframe_of_frame.end())
+        ThrowInputError(path, number,
+                        name + " " + std::to_string(static_cast<int>(v[k])) + " is no keyframe of the map");
+      (k == 2 ? f.a : f.b) = it->second;
+    }
+    const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);
+    if (std::abs(q.norm() - 1.0) > 1e-6)
+      ThrowInputError(path, number, "the rotation is not a unit quaternion");
+    f.a_from_b = Rigid3d(q, Eigen::Vector3d(v[8], v[9], v[10]));
+    for (int r = 0; r < 6; ++r) {
+      for (int c = 0; c < 6; ++c) f.sqrt_information(r, c) = v[11 + 6 * r + c];
+    }
+    factors.push_back(f);
+  }
+  if (number == 0) ThrowInputError(path, 0, "empty (not an odometry factors file)");
+  return factors;
 }
 
 }  // namespace vismap::fusion

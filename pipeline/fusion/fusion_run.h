@@ -41,4 +41,11 @@ std::vector<std::pair<double, Rigid3d>> OdometryPoses(const OdometryTrack& track
 std::string OdometryFactorsCsv(const std::vector<frontend::RelativePoseFactor>& factors,
                                const frontend::Map& map);
 
+// Reads that file back against `map` (a map.bin of the same run): each factor's keyframes found
+// by a_frame / b_frame and given `map`'s ids. InputError (path, line) on a wrong header, a row
+// that is not 47 finite numbers, a rotation that is not a unit quaternion, or a frame index
+// that is no keyframe of `map`.
+std::vector<frontend::RelativePoseFactor> ReadOdometryFactorsCsv(const std::string& path,
+                                                                 const frontend::Map& map);
+
 }  // namespace vismap::fusion

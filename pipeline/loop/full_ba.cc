@@ -32,8 +32,12 @@ frontend::LocalBaConfig SelectWholeMap(const frontend::Map& map) {
   return config;
 }
 
-frontend::LocalBaSummary RunFullBundleAdjustment(const FullBaOptions& options, frontend::Map* map) {
-  return frontend::RunLocalBundleAdjustment(SelectWholeMap(*map), options.ToAdjusterOptions(), map);
+frontend::LocalBaSummary RunFullBundleAdjustment(const FullBaOptions& options,
+                                                 const std::vector<frontend::RelativePoseFactor>& factors,
+                                                 frontend::Map* map) {
+  frontend::LocalBaConfig config = SelectWholeMap(*map);
+  config.relative_pose_factors = factors;
+  return frontend::RunLocalBundleAdjustment(config, options.ToAdjusterOptions(), map);
 }
 
 }  // namespace vismap::loop

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "pipeline/frontend/local_ba.h"
 #include "pipeline/frontend/map.h"
@@ -30,6 +31,10 @@ struct FullBaOptions {
 // Every keyframe free but the first (fixed), every point.
 frontend::LocalBaConfig SelectWholeMap(const frontend::Map& map);
 
-frontend::LocalBaSummary RunFullBundleAdjustment(const FullBaOptions& options, frontend::Map* map);
+// `factors`: relative-pose factors (e.g. odometry, fusion/odometry_factors.h) added to the
+// problem as local BA adds them (LocalBaConfig::relative_pose_factors).
+frontend::LocalBaSummary RunFullBundleAdjustment(const FullBaOptions& options,
+                                                 const std::vector<frontend::RelativePoseFactor>& factors,
+                                                 frontend::Map* map);
 
 }  // namespace vismap::loop

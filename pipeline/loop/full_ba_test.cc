@@ -7,8 +7,8 @@
 #include <cstdio>
 #include <set>
 
-#include "pipeline/loop/duplicate_merge.h"
 #include "pipeline/loop/drifted_loop.h"
+#include "pipeline/loop/duplicate_merge.h"
 #include "pipeline/loop/pose_graph.h"
 
 namespace vismap::loop {
@@ -87,7 +87,7 @@ TEST(FullBa, ClosesTheLoop) {
   InitializeByPoseGraph({s.loop}, PoseGraphOptions(), &s.map);
   double mean_pg = 0, last_pg = 0, mean_after = 0, last_after = 0;
   testing::KeyframeErrors(s, &mean_pg, &last_pg);
-  const frontend::LocalBaSummary summary = RunFullBundleAdjustment(FullBaOptions(), &s.map);
+  const frontend::LocalBaSummary summary = RunFullBundleAdjustment(FullBaOptions(), {}, &s.map);
   testing::KeyframeErrors(s, &mean_after, &last_after);
   std::printf(
       "full BA: mean %.4f -> %.4f m, last %.4f -> %.4f m, %d iterations, rms %.3f -> %.3f px, cost %.1f -> "
@@ -110,7 +110,7 @@ TEST(FullBa, IsDeterministic) {
     testing::MakeDriftedLoop(testing::DriftedLoopOptions(), &s);
     MergeLoopDuplicates(s.loop, DuplicateMergeOptions(), &s.map);
     InitializeByPoseGraph({s.loop}, PoseGraphOptions(), &s.map);
-    RunFullBundleAdjustment(FullBaOptions(), &s.map);
+    RunFullBundleAdjustment(FullBaOptions(), {}, &s.map);
     for (const auto& [id, kf] : s.map.keyframes()) {
       for (int k = 0; k < 3; ++k) poses[run].push_back(kf.world_from_left.translation[k]);
       poses[run].push_back(kf.world_from_left.rotation.w());

@@ -20,7 +20,8 @@ Json BeforeAfterErrors::ToJson() const {
               {"ate_rmse_before_m", ate_rmse_before_m},
               {"ate_rmse_after_m", ate_rmse_after_m},
               {"last_camera_error_before_m", last_camera_before_m},
-              {"last_camera_error_after_m", last_camera_after_m}};
+              {"last_camera_error_after_m", last_camera_after_m},
+              {"frame", frame}};
 }
 
 namespace {
@@ -71,7 +72,7 @@ void Draw(const std::vector<std::pair<Path2d, cv::Scalar>>& paths, const std::ve
 }  // namespace
 
 std::optional<BeforeAfterErrors> CompareBeforeAfter(const Trajectory& before, const Trajectory& after,
-                                                    const std::string& gt_path, const std::string& gt_format,
+                                                    const std::string& gt_path, const EvalOptions& eval,
                                                     const std::string& png_path) {
   const cv::Scalar grey(160, 160, 160), blue(200, 80, 0), green(0, 160, 0);
   if (gt_path.empty()) {
@@ -79,14 +80,13 @@ std::optional<BeforeAfterErrors> CompareBeforeAfter(const Trajectory& before, co
          {"before loop correction (world x-z)", "after loop correction"}, png_path);
     return std::nullopt;
   }
-  const Trajectory gt = ReadTrajectory(gt_path, TrajectoryReadOptions{gt_format, "", 10.0});
-  EvaluateOptions eo;
-  const bool planar = gt_format == "rawseeds";
-  eo.align = planar ? AlignmentMode::kSe2 : AlignmentMode::kSim3;
-  eo.plane_fit = planar;
-  const EvaluationResult b = Evaluate(before, gt, eo);
-  const EvaluationResult a = Evaluate(after, gt, eo);
+  const Trajectory gt =
+      ReadTrajectory(gt_path, TrajectoryReadOptions{eval.gt_format, eval.gt_times_path, eval.gt_rate_hz});
   BeforeAfterErrors e;
+  const EvaluationResult b =
+      EvaluateAgainstGroundTruth(before, gt, eval, "before loop correction", nullptr, &e.frame);
+  const EvaluationResult a =
+      EvaluateAgainstGroundTruth(after, gt, eval, "after loop correction", nullptr, &e.frame);
   e.ate_mean_before_m = b.ate.mean;
   e.ate_mean_after_m = a.ate.mean;
   e.ate_rmse_before_m = b.ate.rmse;
@@ -106,7 +106,7 @@ std::optional<BeforeAfterErrors> CompareBeforeAfter(const Trajectory& before, co
   const int drop = static_cast<int>(std::min_element(extent.begin(), extent.end()) - extent.begin());
   const int u = drop == 0 ? 1 : 0, v = drop == 2 ? 1 : 2;
   char line[3][128];
-  std::snprintf(line[0], sizeof(line[0]), "ground truth");
+  std::snprintf(line[0], sizeof(line[0]), "ground truth (%s frame compared)", e.frame.c_str());
   std::snprintf(line[1], sizeof(line[1]), "before: mean ATE %.3f m, last camera %.3f m", e.ate_mean_before_m,
                 e.last_camera_before_m);
   std::snprintf(line[2], sizeof(line[2]), "after: mean ATE %.3f m, last camera %.3f m", e.ate_mean_after_m,

@@ -10,8 +10,11 @@
 #include "pipeline/core/hash.h"
 #include "pipeline/core/log.h"
 #include "pipeline/core/version.h"
+#include "pipeline/fusion/fusion_run.h"
 #include "pipeline/loop/loop_types.h"
 #include "pipeline/stages/full_ba_figures.h"
+#include "pipeline/stages/run_dataset.h"
+#include "pipeline/stages/run_eval_options.h"
 #include "pipeline/stages/track_outputs.h"
 #include "pipeline/stages/track_stage.h"
 
@@ -33,11 +36,9 @@ Json FullBaStageOptions::ToJson() const {
                      {"sigma_rotation_rad", pose_graph.sigma_rotation_rad},
                      {"loop_sigma_factor", pose_graph.loop_sigma_factor},
                      {"max_iterations", pose_graph.max_iterations}};
-  j["ba"] = {{"max_iterations", ba.max_iterations},
-             {"function_tolerance", ba.function_tolerance},
-             {"linear_solver", ba.linear_solver},
-             {"robust", ba.robust},
-             {"remove_outliers", ba.remove_outliers}};
+  j["ba"] = {{"max_iterations", ba.max_iterations},   {"function_tolerance", ba.function_tolerance},
+             {"linear_solver", ba.linear_solver},     {"robust", ba.robust},
+             {"remove_outliers", ba.remove_outliers}, {"odometry_factors", odometry_factors}};
   return j;
 }
 
@@ -66,6 +67,7 @@ void FullBaStageOptions::FromJson(const Json& j, const std::string& source) {
   b.ReadChoice("linear_solver", {"sparse_schur", "iterative_schur", "dense_schur"}, &ba.linear_solver);
   b.Read("robust", &ba.robust);
   b.Read("remove_outliers", &ba.remove_outliers);
+  b.Read("odometry_factors", &odometry_factors);
   b.Finish();
   top.Finish();
   std::string error;
@@ -124,6 +126,25 @@ FullBaStageResult RunFullBaStage(const FullBaStageInputs& in) {
   wanted.config_hash = HashHex(in.options.ToJson().dump());
   wanted.input_hashes["local_ba"] = HashFileHex(local_ba_dir + "/manifest.json");
   wanted.input_hashes["loops"] = HashFileHex(loops_path);
+  const std::string factors_path = local_ba_dir + "/odometry_factors.csv";
+  const bool use_factors = in.options.odometry_factors && std::filesystem::exists(factors_path);
+  if (use_factors) wanted.input_hashes["odometry_factors"] = HashFileHex(factors_path);
+  // The ground truth and how it is compared: from the run's dataset (robot frame through its
+  // extrinsics); a run folder whose descriptor cannot be opened keeps the ground truth its
+  // manifest names and compares camera centres.
+  const std::unique_ptr<StereoDataset> dataset = OpenRunDataset(local_ba, "ba");
+  const Json recorded = local_ba.extra.contains("dataset") ? local_ba.extra["dataset"] : Json::object();
+  const std::string gt_path =
+      dataset ? dataset->ground_truth_path() : recorded.value("ground_truth", std::string());
+  EvalOptions eval;
+  if (!gt_path.empty()) {
+    const std::string source = in.run_dir + " (ba)";
+    eval = dataset ? CompleteEvalOptions(in.eval, in.eval_json, *dataset, in.align_override, source)
+                   : CompleteEvalOptions(in.eval, in.eval_json,
+                                         recorded.value("ground_truth_format", std::string()), std::nullopt,
+                                         in.align_override, source);
+    wanted.input_hashes["eval"] = HashHex(eval.ToJson().dump());
+  }
   if (!in.force && ManifestMatches(out.dir, wanted)) {
     out.skipped = true;
     out.counts = ReadManifest(out.dir, "full_ba", kFullBaVersion).ToJson()["counts"];
@@ -152,6 +173,9 @@ FullBaStageResult RunFullBaStage(const FullBaStageInputs& in) {
                       "frame " + std::to_string(a.index) + " names keyframe " +
                           std::to_string(a.reference_keyframe.value) + ", which is not in map.bin");
   }
+  const std::vector<frontend::RelativePoseFactor> factors =
+      use_factors ? fusion::ReadOdometryFactorsCsv(factors_path, map)
+                  : std::vector<frontend::RelativePoseFactor>();
   const Trajectory frames_before = FramesOf(anchors, map);
   const int64_t points_before = static_cast<int64_t>(map.points().size());
   const int64_t observations_before = map.num_observations();
@@ -185,7 +209,7 @@ FullBaStageResult RunFullBaStage(const FullBaStageInputs& in) {
   const double pose_graph_s = watch.Seconds();
   watch.Restart();
   frontend::LocalBaSummary ba;
-  if (!loops.empty()) ba = loop::RunFullBundleAdjustment(in.options.ba, &map);
+  if (!loops.empty()) ba = loop::RunFullBundleAdjustment(in.options.ba, factors, &map);
   const double full_ba_s = watch.Seconds();
   if (!loops.empty() && !ba.success)
     LogWarning("ba: the full BA did not converge to a usable solution; poses as before it");
@@ -200,6 +224,7 @@ FullBaStageResult RunFullBaStage(const FullBaStageInputs& in) {
   counts["iterations"] = ba.iterations;
   counts["pose_graph_iterations"] = graph.iterations;
   counts["frames"] = static_cast<int64_t>(anchors.size());
+  counts["odometry_factors"] = ba.relative_pose_factors;
 
   Json extra;
   extra["config"] = in.options.ToJson();
@@ -213,10 +238,8 @@ FullBaStageResult RunFullBaStage(const FullBaStageInputs& in) {
                       {"final_rms_px", ba.final_rms_px}, {"initial_cost", ba.initial_cost},
                       {"final_cost", ba.final_cost}};
   if (loops.empty()) extra["note"] = "no accepted loops: the local BA result unchanged";
-  const Json dataset = local_ba.extra.contains("dataset") ? local_ba.extra["dataset"] : Json::object();
-  const std::string gt_path = dataset.value("ground_truth", std::string());
-  const std::string gt_format = dataset.value("ground_truth_format", std::string());
-  extra["dataset"] = dataset;
+  extra["dataset"] = recorded;
+  if (!gt_path.empty()) extra["eval"] = eval.ToJson();
 
   StagingDir staging(out.dir);
   AtomicWriteFile(staging.File("trajectory_frames.tum"), FormatTum(frames_after));
@@ -225,7 +248,7 @@ FullBaStageResult RunFullBaStage(const FullBaStageInputs& in) {
   WriteMapBinary(staging.File("map.bin"), map);
   AtomicWriteFile(staging.File("loop_correction.csv"), csv.str());
   const std::optional<BeforeAfterErrors> errors =
-      CompareBeforeAfter(frames_before, frames_after, gt_path, gt_format, staging.File("last_camera.png"));
+      CompareBeforeAfter(frames_before, frames_after, gt_path, eval, staging.File("last_camera.png"));
   if (errors) extra["ground_truth"] = errors->ToJson();
   Manifest m = wanted;
   m.counts = counts;
@@ -251,16 +274,9 @@ FullBaStageResult RunFullBaStage(const FullBaStageInputs& in) {
   return out;
 }
 
-std::string RunFullBaStep(const std::string& run_dir, const FullBaStageOptions& options, bool enabled,
-                          bool force, Json* stages) {
-  if (enabled) {
-    FullBaStageInputs in;
-    in.run_dir = run_dir;
-    in.options = options;
-    in.force = force;
-    (*stages)["ba"] = RunFullBaStage(in).skipped ? "skipped (manifest matches)" : "done";
-  }
-  return run_dir + (enabled ? "/full_ba" : "/local_ba");
+std::string RunFullBaStep(const FullBaStageInputs& in, bool enabled, Json* stages) {
+  if (enabled) (*stages)["ba"] = RunFullBaStage(in).skipped ? "skipped (manifest matches)" : "done";
+  return in.run_dir + (enabled ? "/full_ba" : "/local_ba");
 }
 
 }  // namespace vismap

@@ -14,11 +14,13 @@
 //                 camera's error before and after.
 // A run without accepted loops gets the local-BA result unchanged (and a note). Resumable:
 // skipped when the manifest's configuration and input hashes (local_ba/manifest.json,
-// loops.json) match. Deterministic (one thread throughout).
+// loops.json, odometry_factors.csv when used, the completed evaluation options) match. Deterministic (one
+// thread throughout).
 #pragma once
 
 #include <string>
 
+#include "evaluation/eval_stage.h"
 #include "pipeline/core/config.h"
 #include "pipeline/loop/duplicate_merge.h"
 #include "pipeline/loop/full_ba.h"
@@ -32,6 +34,10 @@ struct FullBaStageOptions {
   bool pose_graph_init = true;  // false: full BA starts from the drifted map (the thesis)
   loop::PoseGraphOptions pose_graph;
   loop::FullBaOptions ba;
+  // Adds local_ba/odometry_factors.csv's relative-pose factors (the odometry-factor fusion
+  // variant, fusion/odometry_factors.h) to the full BA, weighted as in local BA; a run without
+  // factors is unaffected. JSON: "ba": {"odometry_factors": true}.
+  bool odometry_factors = true;
   Json ToJson() const;
   void FromJson(const Json& j, const std::string& source);  // InputError on unknown keys / bad values
 };
@@ -40,6 +46,12 @@ struct FullBaStageInputs {
   std::string run_dir;
   FullBaStageOptions options;
   bool force = false;
+  // How the before/after figures are compared with the ground truth: a variant's "eval" object
+  // (parsed, and as given), completed against the run's dataset exactly as `vismap run`
+  // completes it (run_eval_options.h), so the manifest's ATE and RUN/eval/ agree.
+  EvalOptions eval;
+  Json eval_json = Json::object();
+  std::string align_override;
 };
 
 struct FullBaStageResult {
@@ -54,7 +66,6 @@ FullBaStageResult RunFullBaStage(const FullBaStageInputs& in);
 // "full_ba" object), records it in `stages`, and returns the folder whose
 // trajectory_frames.tum is the run's result: RUN/full_ba when the stage ran, else
 // RUN/local_ba (a full_ba/ left by another variant is not this run's result).
-std::string RunFullBaStep(const std::string& run_dir, const FullBaStageOptions& options, bool enabled,
-                          bool force, Json* stages);
+std::string RunFullBaStep(const FullBaStageInputs& in, bool enabled, Json* stages);
 
 }  // namespace vismap

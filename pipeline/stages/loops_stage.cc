@@ -11,6 +11,7 @@
 #include "pipeline/core/version.h"
 #include "pipeline/loop/loop_detector.h"
 #include "pipeline/stages/loops_report.h"
+#include "pipeline/stages/run_dataset.h"
 #include "pipeline/stages/track_outputs.h"
 #include "pipeline/stages/track_stage.h"
 
@@ -32,22 +33,6 @@ loop::VocabularyTree TrainOnKeyframes(const frontend::Map& map, const loop::Voca
   return loop::VocabularyTree::Train(documents, dims, options);
 }
 
-// The dataset the run was tracked on, from the local_ba manifest (null when it cannot be opened).
-std::unique_ptr<StereoDataset> OpenRunDataset(const Manifest& local_ba) {
-  const Json& extra = local_ba.extra;
-  if (!extra.contains("dataset") || !extra["dataset"].contains("descriptor")) return nullptr;
-  const std::string descriptor = extra["dataset"]["descriptor"].get<std::string>();
-  const std::string segment = extra.contains("config") && extra["config"].contains("segment")
-                                  ? extra["config"]["segment"].get<std::string>()
-                                  : "";
-  try {
-    return OpenDataset(descriptor, segment);
-  } catch (const InputError& e) {
-    LogWarning(std::string("loops: no ground truth: ") + e.what());
-    return nullptr;
-  }
-}
-
 }  // namespace
 
 LoopsStageResult RunLoopsStage(const LoopsStageInputs& in) {
@@ -66,7 +51,7 @@ LoopsStageResult RunLoopsStage(const LoopsStageInputs& in) {
   if (!options.Check(&error)) ThrowInputError("loops options", 0, error);
   const bool from_file = options.vocabulary_source == "file";
 
-  std::unique_ptr<StereoDataset> dataset = OpenRunDataset(local_ba);
+  std::unique_ptr<StereoDataset> dataset = OpenRunDataset(local_ba, "loops");
   Json config = options.ToJson();
   config.erase("enabled");
   if (from_file) config["vocabulary"].erase("tree");  // the file decides

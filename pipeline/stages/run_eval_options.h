@@ -11,6 +11,7 @@
 //  - `align_override` (run --align) replaces the alignment when not empty.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "datasets/dataset.h"
@@ -22,5 +23,17 @@ namespace vismap {
 // InputError naming the variant when the completed options do not check.
 EvalOptions RunEvalOptions(const Variant& variant, const StereoDataset& dataset,
                            const std::string& align_override);
+
+// The same completion for a stage that has no Variant (the `ba` stage): `eval` and `eval_json`
+// are a variant's "eval" object parsed and as given (defaults and {} when there is none);
+// `source` names it in errors.
+EvalOptions CompleteEvalOptions(EvalOptions eval, const Json& eval_json, const StereoDataset& dataset,
+                                const std::string& align_override, const std::string& source);
+
+// The same from the ground truth's format and the estimate's body in the ground truth's frame
+// (null: not of the robot, or unknown — the camera centre is compared).
+EvalOptions CompleteEvalOptions(EvalOptions eval, const Json& eval_json, const std::string& gt_format,
+                                const std::optional<Rigid3d>& robot_from_est,
+                                const std::string& align_override, const std::string& source);
 
 }  // namespace vismap

@@ -64,8 +64,14 @@ Json RunPipeline(const RunInputs& in) {
       stages["loops"] = RunLoopsStage(loops).skipped ? "skipped (manifest matches)" : "done";
     }
 
-    const std::string result_dir =
-        RunFullBaStep(in.out_dir, variant.full_ba, variant.full_ba_given, in.force, &stages);
+    FullBaStageInputs full_ba;
+    full_ba.run_dir = in.out_dir;
+    full_ba.options = variant.full_ba;
+    full_ba.force = in.force;
+    full_ba.eval = variant.eval;
+    full_ba.eval_json = variant.eval_json;
+    full_ba.align_override = in.align;
+    const std::string result_dir = RunFullBaStep(full_ba, variant.full_ba_given, &stages);
 
     const std::unique_ptr<StereoDataset> dataset = OpenDataset(in.dataset_descriptor, in.segment);
     Json metrics;
