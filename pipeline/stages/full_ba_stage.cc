@@ -162,8 +162,10 @@ FullBaStageResult RunFullBaStage(const FullBaStageInputs& in) {
   std::ostringstream csv;
   csv << "loop,query,match,candidates,merged,rejected_shared_view,rejected_by_localization,"
          "localized_keyframes,outliers_removed,points_removed\n";
+  Progress progress("ba: merge", static_cast<int64_t>(loops.size()), "loops");
   for (size_t i = 0; i < loops.size(); ++i) {
     const loop::DuplicateMergeSummary m = loop::MergeLoopDuplicates(loops[i], in.options.merge, &map);
+    progress.Tick();
     char line[256];
     std::snprintf(line, sizeof(line), "%zu,%lld,%lld,%d,%d,%d,%d,%d,%d,%d\n", i,
                   static_cast<long long>(loops[i].query.value), static_cast<long long>(loops[i].match.value),
@@ -175,6 +177,7 @@ FullBaStageResult RunFullBaStage(const FullBaStageInputs& in) {
     counts["localized_keyframes"] += m.localized_keyframes;
     counts["points_removed"] += m.points_removed;
   }
+  progress.Done();
   const double merge_s = watch.Seconds();
 
   // Pose graph, then full-loop least squares BA (Fig. 5.9 e).

@@ -115,7 +115,7 @@ LoopsStageResult RunLoopsStage(const LoopsStageInputs& in) {
   watch.Restart();
   loop::LoopDetector detector(&tree, options.detector);
   std::vector<loop::LoopQueryResult> results;
-  Progress progress("loops", static_cast<int64_t>(map.keyframes().size()));
+  Progress progress("loops", static_cast<int64_t>(map.keyframes().size()), "keyframes");
   for (const auto& [id, kf] : map.keyframes()) {
     results.push_back(detector.AddKeyframe(map, id));
     progress.Tick();

@@ -20,7 +20,7 @@ loop::VocabularyTree TrainVocabularyOnDataset(const VocabularyTrainingInputs& in
       in.variant.features.corner_surf_scale > 0 ? in.variant.features.corner_surf_scale : 2.0;
   std::vector<loop::TrainingDocument> documents;
   VocabularyTrainingSummary s;
-  Progress progress("vocab: describe", (frames + in.stride - 1) / in.stride);
+  Progress progress("vocab: describe", (frames + in.stride - 1) / in.stride, "images");
   for (int i = 0; i < frames; i += in.stride) {
     cv::Mat left, right;
     dataset->LoadFrame(i, &left, &right);
