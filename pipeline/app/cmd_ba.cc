@@ -20,6 +20,13 @@ void Register(CLI::App& app) {
       "ba",
       "Loop correction: merge duplicates, pose graph and full-loop BA over RUN/local_ba with "
       "RUN/loop_candidates/loops.json -> RUN/full_ba");
+  sub->footer(
+      "Writes: RUN/full_ba/ (replaced as a whole):\n"
+      "  trajectory_frames.tum, trajectory_keyframes.tum  after loop correction (world_from_left)\n"
+      "  map.bin, map.ply                                 the corrected map\n"
+      "  loop_correction.csv                              per loop: candidates, merged, rejected\n"
+      "  last_camera.png                                  before/after top view (Fig. 6.17)\n"
+      "  manifest.json                                    counts, timings, ATE before/after");
   sub->add_option("--run", args->run, "Run folder (with local_ba/ and loop_candidates/)")->required();
   sub->add_option("--variant", args->variant,
                   "Variant file whose \"full_ba\" object sets the options (else defaults)");

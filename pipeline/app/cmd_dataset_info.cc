@@ -54,6 +54,9 @@ void RunDatasetInfo(const DatasetInfoArgs& args) {
 static vismap::app::CommandRegistrar registrar("dataset-info", [](CLI::App& app) {
   auto args = std::make_shared<DatasetInfoArgs>();
   auto* sub = app.add_subcommand("dataset-info", "Open a dataset descriptor and print what it holds (JSON)");
+  sub->footer(
+      "Writes: no file; prints the descriptor's frames, calibration, odometry and ground truth\n"
+      "as JSON on stdout.");
   sub->add_option("descriptor", args->descriptor, "Dataset descriptor JSON")->required();
   sub->add_option("--segment", args->segment,
                   "A named entry of the descriptor's \"segments\" (default: its \"segment\")");

@@ -93,6 +93,9 @@ void RunDetect(const DetectArgs& args) {
 static vismap::app::CommandRegistrar registrar("detect", [](CLI::App& app) {
   auto args = std::make_shared<DetectArgs>();
   CLI::App* sub = app.add_subcommand("detect", "Detect and describe features in one image (one keypoint a line)");
+  sub->footer(
+      "Writes: --out, a text file: a '# x y size angle response laplacian descriptor[D]' header,\n"
+      "then one keypoint a line; with --draw also that PNG. Prints count=N (and median_ms=X with --repeat).");
   sub->add_option("image", args->image, "Input image (converted to greyscale)")->required();
   sub->add_option("--detector", args->config.detector, "surf | harris | fast | sift")
       ->check(CLI::IsMember({"surf", "harris", "fast", "sift"}))

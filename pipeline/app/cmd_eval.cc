@@ -28,6 +28,13 @@ struct EvalArgs {
 void Register(CLI::App& app) {
   auto args = std::make_shared<EvalArgs>();
   CLI::App* sub = app.add_subcommand("eval", "Evaluate a trajectory against ground truth (ATE, RPE, lengths)");
+  sub->footer(
+      "Writes: --out/ (replaced as a whole):\n"
+      "  metrics.json          ATE, RPE, lengths, planarity, alignment, histogram\n"
+      "  errors.csv            per matched sample: time, ground truth, aligned estimate, error\n"
+      "  aligned_estimate.tum  the estimate after the alignment\n"
+      "  config.json           the effective options (--config takes the same keys)\n"
+      "  manifest.json");
   sub->add_option("--est", args->est, "Estimated trajectory file")->required();
   sub->add_option("--est-format", args->est_format, "tum | kitti | rawseeds (default tum)");
   sub->add_option("--gt", args->gt, "Ground-truth file (default: the --dataset's)");

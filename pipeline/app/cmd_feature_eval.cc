@@ -164,6 +164,8 @@ static vismap::app::CommandRegistrar registrar("feature-eval", [](CLI::App& app)
   auto args = std::make_shared<EvalArgs>();
   CLI::App* sub = app.add_subcommand(
       "feature-eval", "Repeatability and matching score of SURF, U-SURF and SIFT on the Oxford affine sets");
+  sub->footer(
+      "Writes: --out (the Markdown table) and --out.json (the same figures); prints the table.");
   sub->add_option("--oxford", args->oxford, "Folder holding graf/, boat/, bikes/, leuven/");
   sub->add_option("--kitti", args->kitti, "A rectified KITTI sequence folder (image_0/, image_1/): stereo figures");
   sub->add_option("--kitti-frames", args->kitti_frames, "How many frames (every 5th) to evaluate")

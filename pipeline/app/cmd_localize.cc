@@ -17,6 +17,9 @@ void Register(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "localize",
       "Localize one left image against a finished run's map (vocabulary tree + SURF + P3P-RANSAC)");
+  sub->footer(
+      "Writes: no file; prints the keyframe matched, inliers and world_from_left (TUM order)\n"
+      "on stdout, or 'not localized: REASON'.");
   sub->add_option("--run", args->run, "Run folder with local_ba/map.bin")->required();
   sub->add_option("--left", args->left, "Left image (the map's left camera)")->required();
   sub->add_option("--vocabulary", args->vocabulary,

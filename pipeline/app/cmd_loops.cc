@@ -20,6 +20,14 @@ void Register(CLI::App& app) {
   auto args = std::make_shared<LoopsArgs>();
   CLI::App* sub =
       app.add_subcommand("loops", "Detect loops in a finished run: RUN/loop_candidates/ (resumable)");
+  sub->footer(
+      "Writes: RUN/loop_candidates/ (replaced as a whole):\n"
+      "  loops.json         the accepted loops: the ba stage's input\n"
+      "  candidates.csv     per keyframe its most similar keyframes, verification, K_B verdict\n"
+      "  nn_matrix.png      the nearest-neighbour matrix (Fig. 5.7)\n"
+      "  ground_truth.json  precision / recall (when the dataset has ground truth)\n"
+      "  vocabulary.bin     the tree trained on the run's keyframes (vocabulary source 'train')\n"
+      "  manifest.json      counts, timings");
   sub->add_option("--run", args->run, "Run folder with local_ba/")->required();
   sub->add_option(
       "--variant", args->variant,

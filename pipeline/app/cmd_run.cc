@@ -14,6 +14,13 @@ void Register(CLI::App& app) {
   auto in = std::make_shared<RunInputs>();
   CLI::App* sub =
       app.add_subcommand("run", "Run features -> track -> eval for one dataset and variant (resumable)");
+  sub->footer(
+      "Writes: in RUN/ each stage's folder (see its --help), skipping stages whose manifests match:\n"
+      "  features/                        vismap features\n"
+      "  keyframes/, local_ba/            vismap track (local_ba/trajectory_frames.tum: the trajectory)\n"
+      "  loop_candidates/, full_ba/       vismap loops, vismap ba (when the variant enables them)\n"
+      "  eval/                            vismap eval of the last trajectory_frames.tum\n"
+      "  run.json                         status Done/Failed, the stages run or skipped, the error");
   sub->add_option("--dataset", in->dataset_descriptor, "Dataset descriptor JSON")->required();
   sub->add_option("--segment", in->segment, "Named segment of the descriptor");
   sub->add_option("--variant", in->variant_path, "Variant file (pipeline/variants/*.json)")->required();

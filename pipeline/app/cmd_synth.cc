@@ -75,6 +75,16 @@ void RunSynth(const SynthArgs& a) {
 static vismap::app::CommandRegistrar registrar("synth", [](CLI::App& app) {
   auto a = std::make_shared<SynthArgs>();
   auto* sub = app.add_subcommand("synth", "Render a synthetic stereo dataset in the Rawseeds layout");
+  sub->footer(
+      "Writes: --out/ (replaced as a whole), the Rawseeds layout:\n"
+      "  dataset.json                      the descriptor to pass to vismap run\n"
+      "  SVS_L/, SVS_R/, PREFIX-LISTS/     the stereo PNGs and their lists\n"
+      "  PREFIX-GT-extended.csv            ground truth of the robot (t, x, y, theta)\n"
+      "  PREFIX-GROUNDTRUTH.csv            the same at 48 Hz with covariance\n"
+      "  PREFIX-ODOMETRY_XYT.csv           wheel odometry\n"
+      "  PREFIX-CAMERA_POSES.tum           the true left-camera poses\n"
+      "  floorplan.json, floorplan.png, world.json\n"
+      "(PREFIX = Synth_<preset>_s<seed>)");
   sub->add_option("--preset", a->preset, "tiny | icg | bicocca")
       ->check(CLI::IsMember({"tiny", "icg", "bicocca"}));
   sub->add_option("--seed", a->seed, "Random seed (world, path, noise)")

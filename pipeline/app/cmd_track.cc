@@ -19,6 +19,13 @@ void Register(CLI::App& app) {
   auto args = std::make_shared<TrackArgs>();
   CLI::App* sub =
       app.add_subcommand("track", "Track a stereo dataset: keyframes/ and local_ba/ in the run folder");
+  sub->footer(
+      "Writes: RUN/keyframes/ (poses as tracked) and RUN/local_ba/ (after local BA):\n"
+      "  keyframes/: frames.csv (status per frame), trajectory_frames.tum, trajectory_keyframes.tum,\n"
+      "              keyframes.bin, manifest.json (counts, lost frames, timings per sub-step)\n"
+      "  local_ba/:  trajectory_frames.tum (the run's trajectory), trajectory_keyframes.tum, map.bin,\n"
+      "              map.ply, local_ba.csv, frame_anchors.csv, manifest.json; with odometry fusion\n"
+      "              also trajectory_odometry.tum, odometry_factors.csv");
   sub->add_option("--dataset", args->dataset, "Dataset descriptor JSON")->required();
   sub->add_option("--segment", args->segment, "Named segment of the descriptor");
   sub->add_option("--variant", args->variant, "Variant file (pipeline/variants/*.json)")->required();

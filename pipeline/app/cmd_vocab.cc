@@ -17,8 +17,12 @@ struct VocabArgs {
 void Register(CLI::App& app) {
   auto args = std::make_shared<VocabArgs>();
   CLI::App* vocab = app.add_subcommand("vocab", "Vocabulary trees for loop detection");
+  vocab->footer("Writes: see vismap vocab train --help (the vocabulary file given by --out).");
   vocab->require_subcommand(1);
   CLI::App* sub = vocab->add_subcommand("train", "Train a vocabulary tree on a dataset's frames");
+  sub->footer(
+      "Writes: --out, the vocabulary tree (binary), for vismap loops --vocabulary and vismap localize\n"
+      "--vocabulary. Prints its word, image and descriptor counts.");
   sub->add_option("--dataset", args->dataset, "Dataset descriptor JSON")->required();
   sub->add_option("--segment", args->segment, "Named segment of the descriptor");
   sub->add_option(
