@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # make demo: the main job on generated data (thesis Table 6.2), then the evaluator on the real
 # Rawseeds files (Table 6.1).
-#  1. `vismap synth --preset icg` and `--preset bicocca`, shortened (README "make demo" says
+#  1. `vismap synth --preset icg` and `--preset bicocca`, shortened (docs/evaluation.md, "make demo", says
 #     which part of each path is shown): synthetic buildings seen by a stereo robot, in the
 #     Rawseeds layout (no download, no real data needed);
 #  2. on each, both variants (Stereo PTAM, SURF PTAM) through `vismap run`: features -> track

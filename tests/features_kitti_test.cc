@@ -38,7 +38,7 @@ TEST(KittiStereo, MatchesLieOnTheRowAndAgreeWithSgbm) {
   std::printf("unconstrained %d matches, %.3f on the row, %.3f outliers; epipolar SURF %d (%.3f vs SGBM), "
               "patch %d (%.3f vs SGBM)\n",
               sum.unconstrained_matches, on_row, outliers, sum.surf.matches, surf_bad, sum.patch.matches, patch_bad);
-  // Margins around the 10-frame figures of the README (78 % on the row, 9 % outliers,
+  // Margins around the 10-frame figures of docs/features.md (78 % on the row, 9 % outliers,
   // 12 % / 19 % disagreeing with SGBM, which has its own errors).
   EXPECT_GT(sum.unconstrained_matches, 3 * 120);
   EXPECT_GT(on_row, 0.68);

@@ -1,5 +1,5 @@
 // SURF on the real Oxford affine sets (Mikolajczyk et al., IJCV 2005): the behaviour of the
-// papers' plots. Thresholds sit well inside the measured values (README, "Features"):
+// papers' plots. Thresholds sit well inside the measured values (docs/features.md):
 // measured boat 1->2 repeatability 56.5 %, matching score 36.5 %; boat 1->3 SURF score 33.1 %
 // vs U-SURF 0.0 %; graf 1->2 57.3 % falling to 15.3 % at 1->6; bikes 1->2 84.2 %.
 #include <fstream>

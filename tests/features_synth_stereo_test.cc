@@ -183,7 +183,7 @@ TEST(SynthStereo, MatchesLandOnTheTrueRightPixel) {
   const double surf_outliers = double(t.surf.outliers) / t.surf.with_truth;
   const double patch_within = double(t.patch.within_1px) / t.patch.with_truth;
   const double patch_outliers = double(t.patch.outliers) / t.patch.with_truth;
-  // Measured (README, "Stereo matching on synthetic pairs"): SURF 2,913 matches, 82.8 %
+  // Measured (docs/features.md, "Stereo matching on synthetic pairs"): SURF 2,913 matches, 82.8 %
   // within 1 px, 4.5 % outliers; patches 1,992, 88.7 %, 5.4 %. The rendering is
   // deterministic, so these margins (about the spread between single frames: SURF 76-92 %
   // within 1 px, 2-7 % outliers) guard against real regressions of the matcher, the

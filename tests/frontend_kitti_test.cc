@@ -38,7 +38,7 @@ TEST(FrontendKitti, SurfPtamTracksEveryFrameWithinTheAteBound) {
   EXPECT_EQ(track.counts.at("lost_frames"), 0);
   EXPECT_EQ(track.counts.at("reinitializations"), 0);
   EXPECT_EQ(m["matched"].get<int>(), 51);
-  // Measured 0.148 m RMSE after Sim(3) (README, Tracking; 0.138 before map points took the
+  // Measured 0.148 m RMSE after Sim(3) (docs/tracking.md; 0.138 before map points took the
   // newest keyframe's appearance); the bound is the target, 0.15 m.
   EXPECT_LT(m["ate"]["rmse"].get<double>(), 0.15);
   // Measured scale 0.946 (our path 5.7 % longer than the slice's ground truth, peers 10-12 %);

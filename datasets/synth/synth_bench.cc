@@ -1,4 +1,4 @@
-// Rendering speed of the synthetic generator (README "Datasets"): one camera image, and a
+// Rendering speed of the synthetic generator (docs/datasets.md): one camera image, and a
 // stereo pair with the two cameras on two threads as `vismap synth` renders them.
 #include <benchmark/benchmark.h>
 
