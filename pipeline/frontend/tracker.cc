@@ -27,6 +27,8 @@ const char* FrameStatusName(FrameStatus status) {
       return "skipped";
     case FrameStatus::kOdometry:
       return "odometry";
+    case FrameStatus::kRelocalized:
+      return "relocalized";
   }
   return "?";
 }
@@ -83,6 +85,7 @@ void Tracker::StoreKeyframeFeatures(KeyframeId id, const KeyframeFeatures& featu
         features.descriptors[0].ptr<float>(0),
         features.descriptors[0].ptr<float>(0) + features.descriptors[0].total());
   }
+  if (relocalization_) relocalization_->OnKeyframe(map_, id);
 }
 
 bool Tracker::StartMap(const StereoFrame& frame, const Rigid3d& world_from_left, FrameResult* result) {
@@ -334,9 +337,13 @@ const FrameResult& Tracker::ProcessFrame(const StereoFrame& frame) {
     last_sbi_ = sbi;
     return FinishOnHookPose(frame, inliers, result);
   }
+  bool relocalized = false;
   if (result.quality == TrackingQuality::kLost) {
     ++consecutive_lost_;
     result.status = FrameStatus::kLost;
+    relocalized = relocalization_ && TryRelocalize(frame, &result, &inliers);
+  }
+  if (result.quality == TrackingQuality::kLost) {
     if (consecutive_lost_ >= options_.lost_frames_before_reinit) {
       FrameResult restart = result;
       if (StartMap(frame, predicted, &restart)) {
@@ -354,7 +361,8 @@ const FrameResult& Tracker::ProcessFrame(const StereoFrame& frame) {
     return Finish(result);
   }
   consecutive_lost_ = 0;
-  result.status = FrameStatus::kTracked;
+  result.status = relocalized ? FrameStatus::kRelocalized : FrameStatus::kTracked;
+  if (relocalized) motion_.Reset();  // no velocity across the gap
   motion_.Update(frame.timestamp, result.world_from_left);
   last_sbi_ = sbi;
 
@@ -384,7 +392,9 @@ const FrameResult& Tracker::FinishOnHookPose(const StereoFrame& frame,
 }
 
 const FrameResult& Tracker::Finish(FrameResult result) {
-  if (!result.keyframe || (result.status != FrameStatus::kTracked && result.status != FrameStatus::kOdometry))
+  if (!result.keyframe ||
+      (result.status != FrameStatus::kTracked && result.status != FrameStatus::kOdometry &&
+       result.status != FrameStatus::kRelocalized))
     result.tracked_world_from_left = result.world_from_left;
   const std::vector<KeyframeId> last = map_.LastKeyframes(1);
   if (!last.empty() && result.status != FrameStatus::kSkipped) {

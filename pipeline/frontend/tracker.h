@@ -13,6 +13,11 @@
 // give the pose of a frame with too few visual inliers ("odometry" frames: a keyframe still
 // after the navigation distance or rotation, no re-initialization), add points for a new
 // keyframe and add factors to its local BA.
+//
+// A RelocalizationHook (relocalization_hook.h; the vocabulary tree in pipeline/loop) is asked
+// for every lost frame that no TrackerHook fallback took, before any re-initialization: when it
+// localizes the frame and tracking at that pose succeeds, the frame is "relocalized" and the
+// track goes on in the same gauge (tracker_relocalization.cc).
 #pragma once
 
 #include <set>
@@ -25,14 +30,16 @@
 #include "pipeline/frontend/map.h"
 #include "pipeline/frontend/map_builder.h"
 #include "pipeline/frontend/motion_model.h"
+#include "pipeline/frontend/relocalization_hook.h"
 #include "pipeline/frontend/small_blurry_image.h"
 #include "pipeline/frontend/tracker_hook.h"
 #include "pipeline/frontend/tracker_options.h"
 
 namespace vismap::frontend {
 
-// kOdometry: the pose came from the hook (too few visual inliers).
-enum class FrameStatus { kInitialized, kTracked, kLost, kReinitialized, kSkipped, kOdometry };
+// kOdometry: the pose came from the hook (too few visual inliers). kRelocalized: lost, then
+// localized by the RelocalizationHook and tracked at that pose (same gauge).
+enum class FrameStatus { kInitialized, kTracked, kLost, kReinitialized, kSkipped, kOdometry, kRelocalized };
 const char* FrameStatusName(FrameStatus status);
 
 // Wall time of each sub-step of one frame, seconds (Fig. 6.20 / 6.21).
@@ -72,6 +79,8 @@ class Tracker {
 
   // Not owned; null (the default) = vision only.
   void SetHook(TrackerHook* hook) { hook_ = hook; }
+  // Not owned; null (the default) = a lost track re-initializes as before.
+  void SetRelocalizationHook(RelocalizationHook* hook) { relocalization_ = hook; }
 
   const FrameResult& ProcessFrame(const StereoFrame& frame);
   // The per-frame pose after all BA so far: the reference keyframe's current pose composed
@@ -105,6 +114,9 @@ class Tracker {
   const std::vector<MapPointId>& TrackingSet();
   // Distance to the nearest keyframe's centre and the rotation [deg] to that keyframe.
   void NearestKeyframe(const Rigid3d& world_from_left, double* distance_m, double* rotation_deg) const;
+  // Asks the relocalization hook for a lost frame's pose and tracks the frame there; true (and
+  // `result`, `inliers` of that tracking) when both succeed (tracker_relocalization.cc).
+  bool TryRelocalize(const StereoFrame& frame, FrameResult* result, std::vector<struct Association>* inliers);
   const FrameResult& Finish(FrameResult result);
   // A frame whose pose the hook gave: a keyframe after the navigation distance or rotation.
   const FrameResult& FinishOnHookPose(const StereoFrame& frame,
@@ -112,6 +124,7 @@ class Tracker {
 
   TrackerOptions options_;
   TrackerHook* hook_ = nullptr;
+  RelocalizationHook* relocalization_ = nullptr;
   Map map_;
   DecayingVelocityModel motion_;
   SmallBlurryImage last_sbi_;

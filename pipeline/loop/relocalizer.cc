@@ -1,5 +1,7 @@
 #include "pipeline/loop/relocalizer.h"
 
+#include "pipeline/core/errors.h"
+
 namespace vismap::loop {
 
 Relocalization Relocalize(const VocabularyTree& tree, const KeyframeDatabase& database,
@@ -35,6 +37,19 @@ Relocalization Relocalize(const VocabularyTree& tree, const KeyframeDatabase& da
                std::to_string(out.matches) + " descriptor matches)";
   }
   return out;
+}
+
+VocabularyTree TrainOnKeyframes(const frontend::Map& map, const VocabularyOptions& options) {
+  std::vector<TrainingDocument> documents;
+  int dims = 0;
+  for (const auto& [id, kf] : map.keyframes()) {
+    const frontend::ImageFeatures& left = kf.features[0];
+    if (left.descriptor_size <= 0 || left.descriptors.empty()) continue;
+    dims = left.descriptor_size;
+    documents.push_back({left.descriptors});
+  }
+  VISMAP_CHECK(!documents.empty(), "no keyframe carries SURF descriptors");
+  return VocabularyTree::Train(documents, dims, options);
 }
 
 void BuildKeyframeDatabase(const VocabularyTree& tree, const frontend::Map& map, KeyframeDatabase* database) {

@@ -39,6 +39,10 @@ Relocalization Relocalize(const VocabularyTree& tree, const KeyframeDatabase& da
                           const frontend::Map& map, const QueryImage& query,
                           const RelocalizerOptions& options);
 
+// A tree trained on the left descriptors of every keyframe of `map` that has them (the
+// "train on the run's own keyframes" case); VISMAP_CHECK: at least one keyframe has them.
+VocabularyTree TrainOnKeyframes(const frontend::Map& map, const VocabularyOptions& options);
+
 // Every keyframe of `map` with left descriptors, inserted under its id.
 void BuildKeyframeDatabase(const VocabularyTree& tree, const frontend::Map& map, KeyframeDatabase* database);
 

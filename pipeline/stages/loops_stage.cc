@@ -10,6 +10,7 @@
 #include "pipeline/core/log.h"
 #include "pipeline/core/version.h"
 #include "pipeline/loop/loop_detector.h"
+#include "pipeline/loop/relocalizer.h"
 #include "pipeline/stages/loops_report.h"
 #include "pipeline/stages/track_outputs.h"
 #include "pipeline/stages/track_stage.h"
@@ -19,18 +20,6 @@ namespace vismap {
 namespace {
 
 constexpr int kLoopCandidatesVersion = 1;
-
-loop::VocabularyTree TrainOnKeyframes(const frontend::Map& map, const loop::VocabularyOptions& options) {
-  std::vector<loop::TrainingDocument> documents;
-  int dims = 0;
-  for (const auto& [id, kf] : map.keyframes()) {
-    const frontend::ImageFeatures& left = kf.features[0];
-    if (left.descriptor_size <= 0 || left.descriptors.empty()) continue;
-    dims = left.descriptor_size;
-    documents.push_back({left.descriptors});
-  }
-  return loop::VocabularyTree::Train(documents, dims, options);
-}
 
 // The dataset the run was tracked on, from the local_ba manifest (null when it cannot be opened).
 std::unique_ptr<StereoDataset> OpenRunDataset(const Manifest& local_ba) {
@@ -102,8 +91,8 @@ LoopsStageResult RunLoopsStage(const LoopsStageInputs& in) {
                     "the keyframes carry no SURF descriptors (a patch-only variant): no loop detection");
   }
   Stopwatch watch;
-  const loop::VocabularyTree tree =
-      from_file ? loop::VocabularyTree::Load(options.vocabulary_file) : TrainOnKeyframes(map, options.tree);
+  const loop::VocabularyTree tree = from_file ? loop::VocabularyTree::Load(options.vocabulary_file)
+                                              : loop::TrainOnKeyframes(map, options.tree);
   const double vocabulary_s = watch.Seconds();
   const int dims = map.keyframes().begin()->second.features[0].descriptor_size;
   if (tree.dims() != dims) {

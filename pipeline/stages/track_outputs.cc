@@ -30,7 +30,8 @@ constexpr uint32_t kMapBinaryVersion = 2;  // 2: the synthetic flag per point
 
 bool HasPose(const FrameResult& r) {
   return r.status == FrameStatus::kTracked || r.status == FrameStatus::kInitialized ||
-         r.status == FrameStatus::kReinitialized || r.status == FrameStatus::kOdometry;
+         r.status == FrameStatus::kReinitialized || r.status == FrameStatus::kOdometry ||
+         r.status == FrameStatus::kRelocalized;
 }
 
 void PutPose(ByteWriter* w, const Rigid3d& pose) {

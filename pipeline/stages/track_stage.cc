@@ -11,6 +11,7 @@
 #include "pipeline/core/version.h"
 #include "pipeline/frontend/tracker.h"
 #include "pipeline/fusion/fusion_run.h"
+#include "pipeline/loop/tracker_relocalizer.h"
 #include "pipeline/stages/features_check.h"
 #include "pipeline/stages/features_stage.h"
 #include "pipeline/stages/input_hash.h"
@@ -37,6 +38,8 @@ Json EffectiveConfig(const TrackStageInputs& in) {
   j["features"] = in.variant.FeaturesJson();
   j["track"] = in.variant.TrackJson();
   if (in.variant.fusion.enabled) j["fusion"] = in.variant.fusion.ToJson();  // absent: hashes as before
+  if (in.variant.relocalization.enabled)
+    j["relocalization"] = in.variant.relocalization.ToJson();  // likewise
   j["segment"] = in.segment;
   j["max_frames"] = in.max_frames;
   return j;
@@ -72,6 +75,9 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     wanted_kf.input_hashes["odometry"] = HashHex(std::string(reinterpret_cast<const char*>(odometry.data()),
                                                              odometry.size() * sizeof(OdometrySample)));
   }
+  const loop::TrackRelocalizationOptions& relocalization = in.variant.relocalization;
+  if (relocalization.enabled && relocalization.vocabulary_source == "file")
+    wanted_kf.input_hashes["relocalization_vocabulary"] = HashFileHex(relocalization.vocabulary_file);
   const std::string features_dir = in.run_dir + "/features";
   const bool have_features = std::filesystem::exists(features_dir + "/manifest.json");
   if (have_features) {
@@ -98,6 +104,11 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   const fusion::FusionRun fusion_run =
       fusion::PrepareFusion(in.variant.fusion, *dataset, n, in.dataset_descriptor);
   if (fusion_run.hook) tracker.SetHook(fusion_run.hook.get());
+  std::unique_ptr<loop::TrackerRelocalizer> relocalizer;
+  if (relocalization.enabled) {
+    relocalizer = std::make_unique<loop::TrackerRelocalizer>(relocalization);
+    tracker.SetRelocalizationHook(relocalizer.get());
+  }
   LogInfo("track: " + fusion_run.mode);
   StageTotals totals;
   Progress progress("track", n);
@@ -129,7 +140,8 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     totals.map_building += r.time.map_building;
     totals.local_ba += r.time.local_ba;
     if (r.status == frontend::FrameStatus::kLost || r.status == frontend::FrameStatus::kSkipped ||
-        r.status == frontend::FrameStatus::kReinitialized) {
+        r.status == frontend::FrameStatus::kReinitialized ||
+        r.status == frontend::FrameStatus::kRelocalized) {
       LogVerbose("track: frame " + std::to_string(r.index) + " " + frontend::FrameStatusName(r.status) +
                  (r.note.empty() ? "" : ": " + r.note));
     }
@@ -139,7 +151,7 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
 
   // Counts and frame lists shared by both manifests.
   std::map<std::string, int64_t> counts;
-  Json lost = Json::array(), skipped = Json::array(), reinit = Json::array();
+  Json lost = Json::array(), skipped = Json::array(), reinit = Json::array(), relocalized = Json::array();
   for (const frontend::FrameResult& r : tracker.results()) {
     ++counts["frames"];
     counts["tracked"] +=
@@ -147,10 +159,15 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     if (r.status == frontend::FrameStatus::kLost) lost.push_back(r.index);
     if (r.status == frontend::FrameStatus::kSkipped) skipped.push_back(r.index);
     if (r.status == frontend::FrameStatus::kReinitialized) reinit.push_back(r.index);
+    if (r.status == frontend::FrameStatus::kRelocalized) relocalized.push_back(r.index);
   }
   counts["lost_frames"] = static_cast<int64_t>(lost.size());
   counts["skipped_frames"] = static_cast<int64_t>(skipped.size());
   counts["reinitializations"] = static_cast<int64_t>(reinit.size());
+  if (relocalizer) {
+    counts["relocalizations"] = static_cast<int64_t>(relocalized.size());
+    counts["relocalization_attempts"] = relocalizer->summary().attempts;
+  }
   if (fusion_run.hook) {
     const fusion::FusionSummary& f = fusion_run.hook->summary();
     counts["frames_on_odometry"] = f.frames_on_odometry;
@@ -170,6 +187,17 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   extra["lost_frames"] = lost;
   extra["skipped_frames"] = skipped;
   extra["reinitialized_frames"] = reinit;
+  if (relocalizer) {
+    const loop::TrackerRelocalizerSummary& rs = relocalizer->summary();
+    extra["relocalized_frames"] = relocalized;
+    extra["relocalization"] = {{"vocabulary", relocalizer->vocabulary_source()},
+                               {"attempts", rs.attempts},
+                               {"localized_by_tree", rs.localized},
+                               {"trainings", rs.trainings},
+                               {"trained_on_keyframes", rs.trained_on},
+                               {"database_keyframes", rs.database_keyframes}};
+    timings["relocalization_training"] = rs.training_s;
+  }
   extra["config"] = config;
   extra["dataset"] = {{"descriptor", in.dataset_descriptor},
                       {"name", dataset->name()},

@@ -28,6 +28,12 @@ Variant LoadVariant(const std::string& path) {
     top.Object("fusion");  // checks it is an object and marks the key as known
     v.fusion.FromJson(j["fusion"], path);
   }
+  if (j.contains("relocalization")) {
+    v.relocalization = loop::TrackRelocalizationOptions::FromJson(top.Object("relocalization"));
+    if (v.relocalization.enabled && v.track.map_points.source != "surf")
+      ThrowInputError(path, 0,
+                      "relocalization needs track.map_points.source 'surf' (keyframes with SURF rows)");
+  }
   v.eval_given = j.contains("eval");
   if (v.eval_given) {
     top.Object("eval");

@@ -1,0 +1,69 @@
+// Tracker::TryRelocalize (tracker.h): a lost frame localized by the RelocalizationHook
+// (relocalization_hook.h) and then tracked at that pose by the tracker's own two passes, so a
+// relocalization counts only when the tracker's quality test accepts it at that pose.
+#include <set>
+
+#include "pipeline/core/log.h"
+#include "pipeline/frontend/association.h"
+#include "pipeline/frontend/map_builder.h"
+#include "pipeline/frontend/tracker.h"
+
+namespace vismap::frontend {
+
+bool Tracker::TryRelocalize(const StereoFrame& frame, FrameResult* result,
+                            std::vector<Association>* inliers) {
+  const Stopwatch watch;
+  const std::vector<Eigen::Vector2d> corners = CornerPixels(frame.corners[0]);
+  if (static_cast<int>(corners.size()) < options_.quality.min_inliers_tracked) {
+    result->note = "relocalization: too few corners (" + std::to_string(corners.size()) + ")";
+    return false;
+  }
+  const cv::Mat descriptors = DescribeCorners(frame, 0, options_.map_points.surf_scale);
+  const RelocalizationAnswer answer = relocalization_->Relocalize(map_, corners, descriptors);
+  result->time.associate += watch.Seconds();
+  if (!answer.localized) {
+    result->note = "relocalization: " + answer.note;
+    LogVerbose("frame " + std::to_string(frame.index) + ": " + result->note);
+    return false;
+  }
+  // Track against the map around the matched keyframe: the tracking set is the last keyframes'
+  // points plus those of the keyframes next to the match (ids within half the set's size), until
+  // the next keyframe recomputes it. A match among the last keyframes changes nothing.
+  const std::vector<MapPointId> usual = TrackingSet();
+  std::set<MapPointId> around(usual.begin(), usual.end());
+  const int64_t half = std::max(1, options_.tracking_set_keyframes / 2);
+  for (const auto& [id, kf] : map_.keyframes()) {
+    if (std::abs(id.value - answer.keyframe.value) > half) continue;
+    for (MapPointId p : map_.PointsObservedBy(id)) {
+      if (!map_.point(p).synthetic) around.insert(p);
+    }
+  }
+  tracking_set_.assign(around.begin(), around.end());
+  tracking_set_valid_ = true;
+
+  FrameResult attempt;
+  attempt.index = result->index;
+  attempt.timestamp = result->timestamp;
+  attempt.time = result->time;
+  std::vector<Association> found;
+  Track(frame, answer.world_from_left, &attempt, &found);
+  const std::string against = "keyframe " + std::to_string(answer.keyframe.value) + " (frame " +
+                              std::to_string(map_.keyframe(answer.keyframe).frame_index) + ", " +
+                              std::to_string(answer.inliers) + " SURF inliers)";
+  if (attempt.quality == TrackingQuality::kLost) {
+    tracking_set_valid_ = false;
+    result->time = attempt.time;
+    result->note = "relocalized against " + against + " but tracking at that pose failed";
+    LogVerbose("frame " + std::to_string(frame.index) + ": " + result->note);
+    return false;
+  }
+  attempt.note =
+      "relocalized against " + against + " after " + std::to_string(consecutive_lost_) + " lost frames";
+  LogVerbose("frame " + std::to_string(frame.index) + ": " + attempt.note + ", " +
+             std::to_string(attempt.inliers) + " tracking inliers");
+  *result = std::move(attempt);
+  *inliers = std::move(found);
+  return true;
+}
+
+}  // namespace vismap::frontend
