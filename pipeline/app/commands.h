@@ -7,11 +7,10 @@
 // stderr and exit code 2.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <functional>
 #include <map>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 namespace vismap::app {
 
@@ -19,6 +18,10 @@ using RegisterFn = std::function<void(CLI::App& app)>;
 
 // Name -> registration function, ordered by name so --help is stable.
 std::map<std::string, RegisterFn>& CommandRegistry();
+
+// The exit code main returns after a command that ran to its end (0 unless the command sets it,
+// e.g. `localize`: 1 = not localized). Bad input stays exit 2, through InputError.
+int& CommandExitCode();
 
 // `text` with its newlines replaced by "; " (error messages are one line).
 std::string OneLine(std::string text);

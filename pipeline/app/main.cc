@@ -14,6 +14,10 @@ std::map<std::string, RegisterFn>& CommandRegistry() {
   static std::map<std::string, RegisterFn> registry;
   return registry;
 }
+int& CommandExitCode() {
+  static int code = 0;
+  return code;
+}
 // Messages are printed as one line: newlines of wrapped library messages become "; ".
 std::string OneLine(std::string text) {
   while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
@@ -31,8 +35,9 @@ int main(int argc, char** argv) {
   app.add_flag("-v,--verbose", verbose, "Print details of every step");
   app.require_subcommand(1);
   app.parse_complete_callback([&] {
-    vismap::SetVerbosity(quiet ? vismap::Verbosity::kQuiet
-                               : verbose ? vismap::Verbosity::kVerbose : vismap::Verbosity::kNormal);
+    vismap::SetVerbosity(quiet     ? vismap::Verbosity::kQuiet
+                         : verbose ? vismap::Verbosity::kVerbose
+                                   : vismap::Verbosity::kNormal);
   });
 
   for (auto& [name, register_fn] : vismap::app::CommandRegistry()) register_fn(app);
@@ -66,5 +71,5 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "vismap: internal error: %s\n", e.what());
     return 3;
   }
-  return 0;
+  return vismap::app::CommandExitCode();
 }

@@ -31,6 +31,7 @@ Relocalization Relocalize(const VocabularyTree& tree, const KeyframeDatabase& da
     out.matches = v.matches;
     out.inliers = v.inliers;
     out.world_from_left = v.cam_from_world.Inverse();
+    out.inlier_matches = v.inlier_matches;
   }
   if (!out.localized) {
     out.note = "none of the " + std::to_string(hits.size()) + " most similar keyframes verified (best " +

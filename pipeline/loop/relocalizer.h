@@ -12,6 +12,8 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "pipeline/core/geometry.h"
 #include "pipeline/frontend/map.h"
@@ -32,6 +34,8 @@ struct Relocalization {
   int matches = 0;
   int inliers = 0;
   Rigid3d world_from_left;
+  // (query keypoint, map point) of the pose inliers against `keyframe`, by keypoint index.
+  std::vector<std::pair<int, frontend::MapPointId>> inlier_matches;
   std::string note;  // why not localized
 };
 
