@@ -12,6 +12,8 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "pipeline/core/geometry.h"
 #include "pipeline/frontend/map.h"
@@ -32,12 +34,18 @@ struct Relocalization {
   int matches = 0;
   int inliers = 0;
   Rigid3d world_from_left;
+  // (query keypoint, map point) of the pose inliers against `keyframe`, by keypoint index.
+  std::vector<std::pair<int, frontend::MapPointId>> inlier_matches;
   std::string note;  // why not localized
 };
 
 Relocalization Relocalize(const VocabularyTree& tree, const KeyframeDatabase& database,
                           const frontend::Map& map, const QueryImage& query,
                           const RelocalizerOptions& options);
+
+// A tree trained on the left descriptors of every keyframe of `map` that has them (the
+// "train on the run's own keyframes" case); VISMAP_CHECK: at least one keyframe has them.
+VocabularyTree TrainOnKeyframes(const frontend::Map& map, const VocabularyOptions& options);
 
 // Every keyframe of `map` with left descriptors, inserted under its id.
 void BuildKeyframeDatabase(const VocabularyTree& tree, const frontend::Map& map, KeyframeDatabase* database);
