@@ -98,7 +98,7 @@ static vismap::app::CommandRegistrar registrar("detect", [](CLI::App& app) {
       ->check(CLI::IsMember({"surf", "harris", "fast", "sift"}))
       ->default_val("surf");
   sub->add_option("--threshold", args->config.threshold,
-                  "SURF Hessian threshold (100), FAST threshold (20), Harris quality (0.01), SIFT contrast (0.04)");
+                  "SURF Hessian threshold (1550; OpenCV's scale), FAST threshold (20), Harris quality (0.01), SIFT contrast (0.04)");
   sub->add_option("--octaves", args->config.octaves, "SURF octaves (4) / corner pyramid levels (4)")
       ->check(CLI::Range(1, 8));
   sub->add_option("--layers", args->config.layers, "SURF layers per octave (2) / SIFT layers (3)")

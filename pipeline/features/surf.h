@@ -3,7 +3,7 @@
 // Bay, Ess, Tuytelaars, Van Gool, "Speeded-Up Robust Features (SURF)", CVIU 110(3), 2008.
 //
 // API note (for the front-end and stages):
-//   SurfOptions opt;                              // threshold 100 as in OpenCV, 4 octaves, 2 layers
+//   SurfOptions opt;                              // 4 octaves, 2 layers (threshold: see below)
 //   SurfFeatures f = DetectAndDescribeSurf(grey, opt);   // grey: CV_8UC1
 //   f.keypoints[i]  <->  f.descriptors.row(i)     // CV_32F, 64 (or 128 if extended) columns
 // or DetectSurf() then DescribeSurf() when the keypoints come from elsewhere.
@@ -11,35 +11,47 @@
 // throws InputError. Single-threaded and deterministic: keypoints are ordered by response
 // (strongest first), ties by octave, layer, y, x.
 //
-// Conventions:
+// Conventions (OpenCV 4.x contrib's SURF, xfeatures2d/src/surf.cpp, so its thresholds carry
+// over: on the Oxford img1 images the keypoint counts are OpenCV's within 1.2 % at thresholds
+// 100 / 400 / 1000 with 2 and 3 layers, tests/features_oxford_test.cc, docs/features.md):
 //  - pixel (0, 0) is the centre of the top-left pixel (as pipeline/core/camera.h);
-//  - responses on intensities 0..255, each box-filter response divided by the whole filter's
-//    area, det = Dxx Dyy - (0.9 Dxy)^2. This is NOT OpenCV's scale (OpenCV normalizes each lobe
-//    by its own area and sizes lobes differently): OpenCV thresholds do not carry over
-//    (docs/features.md);
-//  - filter sizes per the papers: octave o (0-based), layer l: L = 3 (2^(o+1) (l+1) + 1),
-//    i.e. 9,15,21,27 | 15,27,39,51 | 27,51,75,99 | 51,99,147,195, sample step 2^o;
-//  - scale s = 1.2 L / 9; `size` = L (OpenCV KeyPoint::size convention);
+//  - responses on intensities 0..255; the box filters are the 9x9 pattern of the papers
+//    scaled to side L with rounded lobe edges (round(L v / 9) for the pattern's coordinates
+//    v, OpenCV's resizeHaarPattern), each lobe divided by its own area;
+//    det = Dxx Dyy - (0.9 Dxy)^2 (CVIU 2008, Eq. 4);
+//  - filter sizes L = (9 + 6 l) 2^o for octave o and layer l (0-based), i.e.
+//    9,15,21,27 | 18,30,42,54 | 36,60,84,108 | 72,120,168,216 with 2 layers (octave_layers + 2
+//    filters an octave), sample step 2^o; these are OpenCV's, not the papers' table
+//    (9,15,21,27 | 15,27,39,51 | ...): each octave doubles the first one's sizes;
+//  - a maximum must exceed its 26 neighbours in (x, y, layer) and the threshold, lie in
+//    [m + 1, image / step - m - 1) cells of the border (m = (L_above / 2) / step), and its
+//    quadratic fit must move it by at most one cell in x, y and layer (else it is dropped);
+//  - scale s = 1.2 L / 9; `size` = L interpolated between layers (OpenCV's KeyPoint::size,
+//    which OpenCV rounds to an integer and we do not);
 //  - angle in degrees [0, 360) in the image frame (x right, y down), as OpenCV.
+// The default threshold is not OpenCV's 100 (see SurfOptions).
 #pragma once
 
 #include <cstdint>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <opencv2/core.hpp>
 
 #include "pipeline/features/integral_image.h"
 
 namespace vismap::features {
 
 struct SurfOptions {
-  double hessian_threshold = 100.0;  // on det(H_approx), OpenCV convention (see above)
-  int octaves = 4;                   // 1..6
-  int octave_layers = 2;             // layers searched per octave; each octave has layers + 2 filters
-  bool upright = false;              // U-SURF: no orientation (angle 0)
-  bool extended = false;             // 128-d descriptor (sums split by the sign of the other gradient)
-  int max_keypoints = 0;             // keep the strongest N after detection (0: all)
+  // On det(H_approx), OpenCV's convention (see above). Not OpenCV's default 100: 1550 keeps
+  // the keypoint counts of this detector's former default (100 on the whole-filter scale)
+  // on the presets' frames: 47 icg frames 24,007 vs 24,074, 47 bicocca frames 17,446 vs
+  // 17,503 (docs/features.md). OpenCV's 100 finds about 3x as many.
+  double hessian_threshold = 1550.0;
+  int octaves = 4;        // 1..6
+  int octave_layers = 2;  // layers searched per octave; each octave has layers + 2 filters
+  bool upright = false;   // U-SURF: no orientation (angle 0)
+  bool extended = false;  // 128-d descriptor (sums split by the sign of the other gradient)
+  int max_keypoints = 0;  // keep the strongest N after detection (0: all)
 
   // False with *error naming the field when a value is unusable.
   bool Check(std::string* error) const;
@@ -62,7 +74,7 @@ struct SurfFeatures {
   cv::Mat descriptors;  // CV_32F, keypoints.size() x descriptor_size(), unit rows
 };
 
-// Box filter side of (octave, layer), both 0-based (the papers' table).
+// Box filter side of (octave, layer), both 0-based: (9 + 6 layer) 2^octave (OpenCV's).
 int SurfFilterSize(int octave, int layer);
 
 // Fast-Hessian detector: box-filter Hessian determinant per layer, 3x3x3 non-maximum
@@ -72,20 +84,32 @@ std::vector<SurfKeypoint> DetectSurf(const IntegralImage& integral, const SurfOp
 
 // Assigns orientation (unless options.upright) and computes descriptors, one row per
 // keypoint. Samples falling outside the image contribute zero (no out-of-bounds reads).
-cv::Mat DescribeSurf(const cv::Mat& grey, std::vector<SurfKeypoint>* keypoints,
-                     const SurfOptions& options);
+cv::Mat DescribeSurf(const cv::Mat& grey, std::vector<SurfKeypoint>* keypoints, const SurfOptions& options);
 cv::Mat DescribeSurf(const IntegralImage& integral, std::vector<SurfKeypoint>* keypoints,
                      const SurfOptions& options);
 
 SurfFeatures DetectAndDescribeSurf(const cv::Mat& grey, const SurfOptions& options);
 
-// Building blocks, exposed for tests: box-filter second derivatives at pixel centre (x, y)
-// for filter side L, each divided by L^2. The filter must fit inside the image.
+// Building blocks, exposed for tests. The lobes of the filter of side L (a multiple of 3,
+// >= 9), relative to its top-left pixel: Dxx's lobes are columns [0, L/3), [L/3, 2L/3),
+// [2L/3, L) (weights +1 -2 +1) over rows [band_begin, band_end); Dyy is its transpose; Dxy's
+// four lobes are [mixed_begin, mixed_end) and [L - mixed_end, L - mixed_begin) on each axis
+// (weights + - - +). At L = 9: band [2, 7), mixed [1, 4).
+struct BoxFilterLobes {
+  int band_begin = 0, band_end = 0;
+  int mixed_begin = 0, mixed_end = 0;
+  float inv_second_area = 0.f;  // 1 / area of one Dxx (Dyy) lobe
+  float inv_mixed_area = 0.f;   // 1 / area of one Dxy lobe
+};
+BoxFilterLobes SurfFilterLobes(int filter_size);
+// Box-filter second derivatives of the filter of side L covering [left, left + L) x
+// [top, top + L) (centre (left + (L - 1) / 2, top + (L - 1) / 2)), each lobe's sum divided by
+// that lobe's area. The filter must fit inside the image.
 struct HessianResponse {
   float dxx = 0.f, dyy = 0.f, dxy = 0.f;
   float det() const { return dxx * dyy - 0.81f * dxy * dxy; }
 };
-HessianResponse BoxHessian(const IntegralImage& integral, int x, int y, int filter_size);
+HessianResponse BoxHessianAt(const IntegralImage& integral, int left, int top, int filter_size);
 // Haar wavelet responses (right minus left, bottom minus top) of side `size` (even) centred
 // between pixels at (x, y): the box [x - size/2, x + size/2) x [y - size/2, y + size/2).
 // Returns false (and zeros) when the box leaves the image.

@@ -13,15 +13,17 @@
 namespace vismap::features {
 namespace {
 
-// One layer of an octave: det on the octave's sample grid. Grid cell (r, c)
-// is the pixel (c * step, r * step); cells where the filter does not fit hold 0.
+// One layer of an octave: det on the octave's sample grid. Grid cell (r, c) holds the filter
+// whose top-left pixel is (step (c - m), step (r - m)), m = (L / 2) / step (integer
+// division), i.e. whose centre is the pixel position (step c + (step - 1) / 2, step r +
+// (step - 1) / 2) for every layer of the octave (OpenCV's layout, so the 3x3x3 neighbours of
+// a cell are centred at the same point in all layers). Cells where the filter does not fit
+// hold 0.
 struct Layer {
   int filter_size = 0;
   int c_min = 0, c_max = -1, r_min = 0, r_max = -1;  // where the filter fits
   std::vector<float> det;  // the Laplacian sign is recomputed at the few maxima only
 };
-
-int CeilDiv(int a, int b) { return (a + b - 1) / b; }
 
 // Box sum of the rectangle whose four integral-image corners are the pointers, at column i.
 struct BoxCorners {
@@ -34,63 +36,70 @@ struct BoxCorners {
 // One grid row of a layer. kStep is the sample step when known at compile time (1 in the
 // first octave, which is most of the work: the loop then vectorizes), or 0 for `step`.
 template <int kStep>
-void ComputeRow(const BoxCorners boxes[8], int c_min, int c_max, int step, float inv_area,
+void ComputeRow(const BoxCorners boxes[8], int c_min, int c_max, int step, const BoxFilterLobes& lobes,
                 float* __restrict det_out) {
   const int st = kStep > 0 ? kStep : step;
+  const float inv_second = lobes.inv_second_area, inv_mixed = lobes.inv_mixed_area;
   for (int c = c_min; c <= c_max; ++c) {
     const int i = c * st;
-    // Dyy, Dxx: whole 3-lobe box minus 3 x the middle lobe (weights +1 -2 +1); Dxy: 4 lobes.
-    const float dyy = static_cast<float>(boxes[0].At(i) - 3 * boxes[1].At(i)) * inv_area;
-    const float dxx = static_cast<float>(boxes[2].At(i) - 3 * boxes[3].At(i)) * inv_area;
-    const float dxy = static_cast<float>(boxes[4].At(i) - boxes[5].At(i) - boxes[6].At(i) + boxes[7].At(i)) * inv_area;
+    // Dyy, Dxx: whole 3-lobe box minus 3 x the middle lobe (weights +1 -2 +1, three lobes of
+    // one area); Dxy: 4 lobes of one area. Each lobe divided by its own area.
+    const float dyy = static_cast<float>(boxes[0].At(i) - 3 * boxes[1].At(i)) * inv_second;
+    const float dxx = static_cast<float>(boxes[2].At(i) - 3 * boxes[3].At(i)) * inv_second;
+    const float dxy =
+        static_cast<float>(boxes[4].At(i) - boxes[5].At(i) - boxes[6].At(i) + boxes[7].At(i)) * inv_mixed;
     det_out[c] = dxx * dyy - 0.81f * dxy * dxy;
   }
 }
 
+// Offset m of the grid: cell c's filter starts at pixel step (c - m).
+int GridOffset(int filter_size, int step) { return (filter_size / 2) / step; }
+
 void ComputeLayer(const IntegralImage& ii, int step, int grid_w, int grid_h, Layer* layer) {
   const int L = layer->filter_size;
-  const int half = (L - 1) / 2;
-  const int lobe = L / 3;
+  const BoxFilterLobes lobes = SurfFilterLobes(L);
+  const int m = GridOffset(L, step);
   layer->det.assign(static_cast<size_t>(grid_w) * grid_h, 0.f);
-  layer->c_min = CeilDiv(half, step);
-  layer->r_min = CeilDiv(half, step);
-  layer->c_max = ii.width() - 1 - half < 0 ? -1 : (ii.width() - 1 - half) / step;
-  layer->r_max = ii.height() - 1 - half < 0 ? -1 : (ii.height() - 1 - half) / step;
+  layer->c_min = layer->r_min = m;
+  layer->c_max = ii.width() < L ? -1 : m + (ii.width() - L) / step;
+  layer->r_max = ii.height() < L ? -1 : m + (ii.height() - L) / step;
   if (layer->c_min > layer->c_max || layer->r_min > layer->r_max) return;
 
-  const float inv_area = 1.f / (static_cast<float>(L) * L);
   const uint32_t* base = ii.data();
   const size_t stride = ii.stride();
-  // Rectangle [x + dx0, x + dx1) x [y + dy0, y + dy1) relative to the filter centre (x, y),
-  // as corner pointers already offset for x = 0 so that column i is simply index i.
-  auto box = [&](int y, int dx0, int dy0, int dx1, int dy1) {
-    const uint32_t* top = base + static_cast<size_t>(y + dy0) * stride;
-    const uint32_t* bottom = base + static_cast<size_t>(y + dy1) * stride;
+  const int third = L / 3, band0 = lobes.band_begin, band1 = lobes.band_end;
+  const int a0 = lobes.mixed_begin, a1 = lobes.mixed_end, b0 = L - a1, b1 = L - a0;
+  // Rectangle [x0 + dx0, x0 + dx1) x [y0 + dy0, y0 + dy1) relative to the filter's top-left
+  // pixel (x0, y0), as corner pointers offset so that column index i = c * step gives x0.
+  auto box = [&](int y0, int dx0, int dy0, int dx1, int dy1) {
+    const uint32_t* top = base + static_cast<size_t>(y0 + dy0) * stride - step * m;
+    const uint32_t* bottom = base + static_cast<size_t>(y0 + dy1) * stride - step * m;
     return BoxCorners{top + dx0, top + dx1, bottom + dx0, bottom + dx1};
   };
   for (int r = layer->r_min; r <= layer->r_max; ++r) {
-    const int y = r * step;
+    const int y0 = step * (r - m);
     const BoxCorners boxes[8] = {
-        box(y, -lobe + 1, -half, lobe, half + 1),                // Dyy: all three lobes
-        box(y, -lobe + 1, -half + lobe, lobe, -half + 2 * lobe),  // Dyy: middle lobe
-        box(y, -half, -lobe + 1, half + 1, lobe),                 // Dxx: all three lobes
-        box(y, -half + lobe, -lobe + 1, -half + 2 * lobe, lobe),  // Dxx: middle lobe
-        box(y, -lobe, -lobe, 0, 0),                               // Dxy: top-left (+)
-        box(y, 1, -lobe, lobe + 1, 0),                            // Dxy: top-right (-)
-        box(y, -lobe, 1, 0, lobe + 1),                            // Dxy: bottom-left (-)
-        box(y, 1, 1, lobe + 1, lobe + 1),                         // Dxy: bottom-right (+)
+        box(y0, band0, 0, band1, L),              // Dyy: all three lobes
+        box(y0, band0, third, band1, 2 * third),  // Dyy: middle lobe
+        box(y0, 0, band0, L, band1),              // Dxx: all three lobes
+        box(y0, third, band0, 2 * third, band1),  // Dxx: middle lobe
+        box(y0, a0, a0, a1, a1),                  // Dxy: top-left (+)
+        box(y0, b0, a0, b1, a1),                  // Dxy: top-right (-)
+        box(y0, a0, b0, a1, b1),                  // Dxy: bottom-left (-)
+        box(y0, b0, b0, b1, b1),                  // Dxy: bottom-right (+)
     };
     float* det_out = layer->det.data() + static_cast<size_t>(r) * grid_w;
     if (step == 1)
-      ComputeRow<1>(boxes, layer->c_min, layer->c_max, step, inv_area, det_out);
+      ComputeRow<1>(boxes, layer->c_min, layer->c_max, step, lobes, det_out);
     else
-      ComputeRow<0>(boxes, layer->c_min, layer->c_max, step, inv_area, det_out);
+      ComputeRow<0>(boxes, layer->c_min, layer->c_max, step, lobes, det_out);
   }
 }
 
 // Quadratic fit of det around (r, c) in layers below/at/above (Brown & Lowe 2002, Eq. 2-3):
-// offset = -H^-1 g. False when the fit is degenerate or the offset leaves the cell's
-// neighbourhood (|offset| >= 1 in any dimension, as OpenCV).
+// offset = -H^-1 g. False when the fit is degenerate (or gives a zero offset) or the offset
+// leaves the 3x3x3 neighbourhood (|offset| > 1 in some dimension), as OpenCV's
+// interpolateKeypoint.
 bool Interpolate(const Layer& below, const Layer& mid, const Layer& above, int grid_w, int r, int c,
                  double offset[3]) {
   auto v = [&](const Layer& l, int dr, int dc) {
@@ -114,7 +123,8 @@ bool Interpolate(const Layer& below, const Layer& mid, const Layer& above, int g
   offset[0] = (g[0] * (e * i - f * f) - b * (g[1] * i - f * g[2]) + d * (g[1] * f - e * g[2])) / det;
   offset[1] = (a * (g[1] * i - f * g[2]) - g[0] * (b * i - f * d) + d * (b * g[2] - g[1] * d)) / det;
   offset[2] = (a * (e * g[2] - g[1] * f) - b * (b * g[2] - g[1] * d) + g[0] * (b * f - e * d)) / det;
-  return std::abs(offset[0]) < 1.0 && std::abs(offset[1]) < 1.0 && std::abs(offset[2]) < 1.0;
+  if (offset[0] == 0.0 && offset[1] == 0.0 && offset[2] == 0.0) return false;
+  return std::abs(offset[0]) <= 1.0 && std::abs(offset[1]) <= 1.0 && std::abs(offset[2]) <= 1.0;
 }
 
 bool IsStrictMaximum(const Layer* layers[3], int grid_w, int r, int c, float value) {
@@ -145,21 +155,39 @@ bool SurfOptions::Check(std::string* error) const {
   return true;
 }
 
-int SurfFilterSize(int octave, int layer) { return 3 * ((1 << (octave + 1)) * (layer + 1) + 1); }
+int SurfFilterSize(int octave, int layer) { return (9 + 6 * layer) << octave; }
 
-HessianResponse BoxHessian(const IntegralImage& ii, int x, int y, int L) {
-  const int half = (L - 1) / 2, lobe = L / 3;
-  VISMAP_CHECK(L % 3 == 0 && L % 2 == 1, "filter size " << L << " must be an odd multiple of 3");
-  VISMAP_CHECK(x - half >= 0 && y - half >= 0 && x + half < ii.width() && y + half < ii.height(),
-               "filter of size " << L << " at (" << x << ", " << y << ") leaves the image");
-  const float inv_area = 1.f / (static_cast<float>(L) * L);
+BoxFilterLobes SurfFilterLobes(int L) {
+  VISMAP_CHECK(L >= 9 && L % 3 == 0, "filter size " << L << " must be a multiple of 3, at least 9");
+  // round(L v / 9) for the 9x9 pattern's coordinate v, as (2 L v + 9) / 18. L v / 9 is never
+  // k + 1/2 (2 L v is even, 9 (2k + 1) odd), so there is no tie and this is OpenCV's cvRound.
+  auto scaled = [L](int v) { return (2 * L * v + 9) / 18; };
+  BoxFilterLobes lobes;
+  lobes.band_begin = scaled(2);
+  lobes.band_end = scaled(7);
+  lobes.mixed_begin = scaled(1);
+  lobes.mixed_end = scaled(4);
+  lobes.inv_second_area = 1.f / (static_cast<float>(L / 3) * (lobes.band_end - lobes.band_begin));
+  const float mixed = static_cast<float>(lobes.mixed_end - lobes.mixed_begin);
+  lobes.inv_mixed_area = 1.f / (mixed * mixed);
+  return lobes;
+}
+
+HessianResponse BoxHessianAt(const IntegralImage& ii, int left, int top, int L) {
+  const BoxFilterLobes lobes = SurfFilterLobes(L);
+  VISMAP_CHECK(ii.BoxInside(left, top, L, L),
+               "filter of size " << L << " at (" << left << ", " << top << ") leaves the image");
+  const int third = L / 3, band = lobes.band_end - lobes.band_begin;
+  const int a = lobes.mixed_begin, w = lobes.mixed_end - lobes.mixed_begin, b = L - lobes.mixed_end;
+  auto sum = [&](int x0, int y0, int width, int height) {
+    return ii.BoxSum(left + x0, top + y0, width, height);
+  };
   HessianResponse h;
-  h.dyy = (ii.BoxSum(x - lobe + 1, y - half, 2 * lobe - 1, L) -
-           3.f * ii.BoxSum(x - lobe + 1, y - half + lobe, 2 * lobe - 1, lobe)) * inv_area;
-  h.dxx = (ii.BoxSum(x - half, y - lobe + 1, L, 2 * lobe - 1) -
-           3.f * ii.BoxSum(x - half + lobe, y - lobe + 1, lobe, 2 * lobe - 1)) * inv_area;
-  h.dxy = (ii.BoxSum(x - lobe, y - lobe, lobe, lobe) - ii.BoxSum(x + 1, y - lobe, lobe, lobe) -
-           ii.BoxSum(x - lobe, y + 1, lobe, lobe) + ii.BoxSum(x + 1, y + 1, lobe, lobe)) * inv_area;
+  h.dyy = (sum(lobes.band_begin, 0, band, L) - 3.f * sum(lobes.band_begin, third, band, third)) *
+          lobes.inv_second_area;
+  h.dxx = (sum(0, lobes.band_begin, L, band) - 3.f * sum(third, lobes.band_begin, third, band)) *
+          lobes.inv_second_area;
+  h.dxy = (sum(a, a, w, w) - sum(b, a, w, w) - sum(a, b, w, w) + sum(b, b, w, w)) * lobes.inv_mixed_area;
   return h;
 }
 
@@ -186,24 +214,31 @@ std::vector<SurfKeypoint> DetectSurf(const IntegralImage& ii, const SurfOptions&
       layers[l].filter_size = SurfFilterSize(octave, l);
       ComputeLayer(ii, step, grid_w, grid_h, &layers[l]);
     }
+    // Cell centre in pixels: step * cell + (step - 1) / 2 (see Layer).
+    const double centre_shift = 0.5 * (step - 1);
     for (int l = 1; l + 1 < n_layers; ++l) {
       const Layer* trio[3] = {&layers[l - 1], &layers[l], &layers[l + 1]};
-      const Layer& top = layers[l + 1];  // the largest filter bounds where all 27 values exist
-      for (int r = top.r_min + 1; r <= top.r_max - 1; ++r) {
+      // OpenCV's border: cells with a full 3x3x3 neighbourhood in the layer above, i.e.
+      // [margin, image / step - margin) with margin = m(above) + 1.
+      const int margin = GridOffset(layers[l + 1].filter_size, step) + 1;
+      const int r_end = ii.height() / step - margin, c_end = ii.width() / step - margin;
+      for (int r = margin; r < r_end; ++r) {
         const float* det_row = layers[l].det.data() + static_cast<size_t>(r) * grid_w;
-        for (int c = top.c_min + 1; c <= top.c_max - 1; ++c) {
+        for (int c = margin; c < c_end; ++c) {
           const float value = det_row[c];
           if (!(value > threshold) || !IsStrictMaximum(trio, grid_w, r, c, value)) continue;
           double offset[3];
           if (!Interpolate(layers[l - 1], layers[l], layers[l + 1], grid_w, r, c, offset)) continue;
-          const float size_step = static_cast<float>(layers[l + 1].filter_size - layers[l].filter_size);
+          const int filter_size = layers[l].filter_size;
+          const float size_step = static_cast<float>(filter_size - layers[l - 1].filter_size);
           SurfKeypoint kp;
-          kp.x = static_cast<float>((c + offset[0]) * step);
-          kp.y = static_cast<float>((r + offset[1]) * step);
-          kp.size = static_cast<float>(layers[l].filter_size + offset[2] * size_step);
+          kp.x = static_cast<float>((c + offset[0]) * step + centre_shift);
+          kp.y = static_cast<float>((r + offset[1]) * step + centre_shift);
+          kp.size = static_cast<float>(filter_size + offset[2] * size_step);
           kp.scale = 1.2f * kp.size / 9.f;
           kp.response = value;
-          const HessianResponse h = BoxHessian(ii, c * step, r * step, layers[l].filter_size);
+          const int m = GridOffset(filter_size, step);
+          const HessianResponse h = BoxHessianAt(ii, step * (c - m), step * (r - m), filter_size);
           kp.laplacian = (h.dxx + h.dyy) >= 0.f ? 1 : -1;
           kp.octave = static_cast<int8_t>(octave);
           kp.layer = static_cast<int8_t>(l);

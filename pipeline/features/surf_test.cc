@@ -1,11 +1,11 @@
 #include "pipeline/features/surf.h"
 
-#include <cmath>
-#include <random>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <random>
 
 #include "pipeline/core/errors.h"
 #include "pipeline/features/test_images.h"
@@ -44,43 +44,81 @@ TEST(IntegralImage, RejectsWrongType) {
   EXPECT_TRUE(IntegralImage(cv::Mat()).empty());
 }
 
-TEST(SurfFilters, SizesFollowThePapers) {
+TEST(SurfFilters, SizesAreOpenCVs) {
+  // (9 + 6 l) 2^o: each octave doubles the first octave's sizes (not the papers' 15, 27, ...).
   EXPECT_EQ(SurfFilterSize(0, 0), 9);
   EXPECT_EQ(SurfFilterSize(0, 3), 27);
-  EXPECT_EQ(SurfFilterSize(1, 0), 15);
-  EXPECT_EQ(SurfFilterSize(1, 3), 51);
-  EXPECT_EQ(SurfFilterSize(2, 1), 51);
-  EXPECT_EQ(SurfFilterSize(3, 3), 195);
+  EXPECT_EQ(SurfFilterSize(1, 0), 18);
+  EXPECT_EQ(SurfFilterSize(1, 3), 54);
+  EXPECT_EQ(SurfFilterSize(2, 1), 60);
+  EXPECT_EQ(SurfFilterSize(3, 3), 216);
+}
+
+TEST(SurfFilters, LobesAreThe9x9PatternScaledAndRounded) {
+  // round(L v / 9) of the pattern's edges v = 2, 7 (band) and 1, 4 (Dxy lobe), by hand:
+  // L = 15: 3.33, 11.67, 1.67, 6.67; L = 18: 4, 14, 2, 8; L = 21: 4.67, 16.33, 2.33, 9.33.
+  const int expected[4][5] = {{9, 2, 7, 1, 4}, {15, 3, 12, 2, 7}, {18, 4, 14, 2, 8}, {21, 5, 16, 2, 9}};
+  for (const auto& e : expected) {
+    const BoxFilterLobes lobes = SurfFilterLobes(e[0]);
+    EXPECT_EQ(lobes.band_begin, e[1]) << e[0];
+    EXPECT_EQ(lobes.band_end, e[2]) << e[0];
+    EXPECT_EQ(lobes.mixed_begin, e[3]) << e[0];
+    EXPECT_EQ(lobes.mixed_end, e[4]) << e[0];
+  }
+  // The papers' geometry would have a 2 * 7 - 1 = 13 pixel band at L = 21, not 11.
+  EXPECT_FLOAT_EQ(SurfFilterLobes(21).inv_second_area, 1.f / (7 * 11));
+  EXPECT_FLOAT_EQ(SurfFilterLobes(21).inv_mixed_area, 1.f / (7 * 7));
 }
 
 TEST(SurfFilters, BoxHessianMatchesHandComputedValues) {
-  // A single bright pixel (value 90) at the centre of a 9x9 filter at (10, 10):
-  // Dyy and Dxx see it in their middle lobe (weight -2), Dxy in none of its lobes.
+  // A single bright pixel (value 90) at the centre of a 9x9 filter whose top-left pixel is
+  // (6, 6): Dyy and Dxx see it in their middle lobe (weight -2, lobe area 3 x 5 = 15), Dxy in
+  // none of its lobes.
   cv::Mat image(21, 21, CV_8U, cv::Scalar(0));
   image.at<uint8_t>(10, 10) = 90;
   const IntegralImage ii(image);
-  HessianResponse h = BoxHessian(ii, 10, 10, 9);
-  EXPECT_FLOAT_EQ(h.dxx, -2.f * 90 / 81);
-  EXPECT_FLOAT_EQ(h.dyy, -2.f * 90 / 81);
+  HessianResponse h = BoxHessianAt(ii, 6, 6, 9);
+  EXPECT_FLOAT_EQ(h.dxx, -2.f * 90 / 15);
+  EXPECT_FLOAT_EQ(h.dyy, -2.f * 90 / 15);
   EXPECT_FLOAT_EQ(h.dxy, 0.f);
-  EXPECT_FLOAT_EQ(h.det(), (180.f / 81) * (180.f / 81));
-  // The pixel at (x - 2, y - 2) lies in the Dxy top-left lobe (+1) and in the outer lobes
-  // of neither Dxx (rows y-2..y+2, columns x-4..x-2: left lobe, +1) nor... check both.
+  EXPECT_FLOAT_EQ(h.det(), 12.f * 12.f);
+  // The pixel at (x - 2, y - 2) = filter pixel (2, 2) lies in the Dxy top-left lobe ([1, 4)^2,
+  // weight +1, area 9), in Dxx's left lobe (columns [0, 3), rows [2, 7)) and Dyy's top lobe.
   image.at<uint8_t>(10, 10) = 0;
-  image.at<uint8_t>(8, 8) = 81;
+  image.at<uint8_t>(8, 8) = 45;
   const IntegralImage ii2(image);
-  h = BoxHessian(ii2, 10, 10, 9);
-  EXPECT_FLOAT_EQ(h.dxy, 1.f);   // top-left lobe, weight +1, 81 / 81
-  EXPECT_FLOAT_EQ(h.dxx, 1.f);   // column 8 = x-2 is in the left lobe (x-4..x-2), row within y+-2
-  EXPECT_FLOAT_EQ(h.dyy, 1.f);   // symmetric
-  // Outside Dxx's 5-row band (row y-3) but inside Dyy's top lobe and Dxy's top-left lobe.
+  h = BoxHessianAt(ii2, 6, 6, 9);
+  EXPECT_FLOAT_EQ(h.dxy, 5.f);  // 45 / 9
+  EXPECT_FLOAT_EQ(h.dxx, 3.f);  // 45 / 15
+  EXPECT_FLOAT_EQ(h.dyy, 3.f);
+  // Filter row 1 (outside Dxx's band [2, 7)), column 3: Dyy's top lobe, Dxy's top-left lobe.
   image.at<uint8_t>(8, 8) = 0;
-  image.at<uint8_t>(7, 9) = 81;
+  image.at<uint8_t>(7, 9) = 45;
   const IntegralImage ii3(image);
-  h = BoxHessian(ii3, 10, 10, 9);
+  h = BoxHessianAt(ii3, 6, 6, 9);
   EXPECT_FLOAT_EQ(h.dxx, 0.f);
-  EXPECT_FLOAT_EQ(h.dyy, 1.f);
+  EXPECT_FLOAT_EQ(h.dyy, 3.f);
+  EXPECT_FLOAT_EQ(h.dxy, 5.f);
+  EXPECT_THROW(BoxHessianAt(ii3, 13, 6, 9), std::logic_error);  // leaves the image
+}
+
+TEST(SurfFilters, EachLobeIsDividedByItsOwnArea) {
+  // L = 21 (top-left (0, 0)): thirds of 7, band [5, 16) (11 wide), Dxy lobes [2, 9) and
+  // [12, 19). A bright square (100) on Dxx's middle lobe, columns [7, 14) x rows [5, 16):
+  //   Dxx = -2 * 100 * 77 / 77 = -200;
+  //   Dyy (columns [5, 16)): rows 5-6 in the top lobe (2 x 7 px), 7-13 in the middle (7 x 7),
+  //       14-15 in the bottom (2 x 7): (1400 - 2 * 4900 + 1400) / 77 = -7000 / 77;
+  //   Dxy: 2 x 4 pixels in each of the four lobes, + - - +: 0.
+  // Plus one pixel of 49 at (2, 2): in Dxy's top-left lobe only (outside both bands):
+  //   Dxy = 49 / 49 = 1. (Dividing by L^2 = 441 instead would give Dxx = -200 * 77 / 441.)
+  cv::Mat image(21, 21, CV_8U, cv::Scalar(0));
+  image(cv::Rect(7, 5, 7, 11)).setTo(100);
+  image.at<uint8_t>(2, 2) = 49;
+  const HessianResponse h = BoxHessianAt(IntegralImage(image), 0, 0, 21);
+  EXPECT_FLOAT_EQ(h.dxx, -200.f);
+  EXPECT_FLOAT_EQ(h.dyy, -7000.f / 77);
   EXPECT_FLOAT_EQ(h.dxy, 1.f);
+  EXPECT_FLOAT_EQ(h.det(), 200.f * 7000.f / 77 - 0.81f);
 }
 
 TEST(SurfFilters, HaarOfARampIsItsSlopeTimesArea) {
@@ -184,8 +222,9 @@ TEST(SurfDetector, FindsABlobAtItsPositionAndScaleCovariantly) {
 }
 
 TEST(SurfDetector, Rotation90GivesTheSameKeypointsRotated) {
-  // Odd sizes with (size - 1) divisible by 8 keep every octave's sample grid aligned.
-  const cv::Mat image = TexturedImage(321, 257, 7);
+  // Sizes divisible by 8 keep every octave's sample grid (centres step c + (step - 1) / 2)
+  // symmetric under the rotation.
+  const cv::Mat image = TexturedImage(320, 256, 7);
   cv::Mat rotated;
   cv::rotate(image, rotated, cv::ROTATE_90_CLOCKWISE);  // (x, y) -> (H - 1 - y, x)
   SurfOptions opt;
@@ -197,7 +236,7 @@ TEST(SurfDetector, Rotation90GivesTheSameKeypointsRotated) {
   int same_angle = 0, close_descriptor = 0;
   for (size_t i = 0; i < a.keypoints.size(); ++i) {
     const SurfKeypoint& p = a.keypoints[i];
-    const float ex = 256.f - p.y, ey = p.x;
+    const float ex = 255.f - p.y, ey = p.x;
     size_t best = 0;
     float best_d = 1e9f;
     for (size_t j = 0; j < b.keypoints.size(); ++j) {
