@@ -23,7 +23,7 @@ const cv::Mat& Image() {
 // The threshold that gives about 1,000 SURF keypoints on the benchmark image.
 vf::SurfOptions BenchSurfOptions() {
   vf::SurfOptions opt;
-  opt.hessian_threshold = 75;  // measured: 1,003 keypoints
+  opt.hessian_threshold = 1590;  // measured: 1,005 keypoints (1,003 at 75 before the OpenCV convention)
   return opt;
 }
 

@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kStage = "features";
-constexpr int kManifestVersion = 2;  // 2: SURF on OpenCV's filter geometry (docs/features.md)
+constexpr int kManifestVersion = 1;
 
 }  // namespace
 
