@@ -12,8 +12,8 @@
 // (strongest first), ties by octave, layer, y, x.
 //
 // Conventions (OpenCV 4.x contrib's SURF, xfeatures2d/src/surf.cpp, so its thresholds carry
-// over: on the Oxford img1 images the keypoint counts are OpenCV's within 1.2 % at thresholds
-// 100 / 400 / 1000 with 2 and 3 layers, tests/features_oxford_test.cc, docs/features.md):
+// over: on img1.png of the four Oxford sets the keypoint counts equal OpenCV 4.6's exactly at
+// thresholds 100 / 400 / 1000 (3 layers) and 400 (2 layers), tests/features_surf_opencv_counts_test.cc):
 //  - pixel (0, 0) is the centre of the top-left pixel (as pipeline/core/camera.h);
 //  - responses on intensities 0..255; the box filters are the 9x9 pattern of the papers
 //    scaled to side L with rounded lobe edges (round(L v / 9) for the pattern's coordinates
@@ -23,9 +23,11 @@
 //    9,15,21,27 | 18,30,42,54 | 36,60,84,108 | 72,120,168,216 with 2 layers (octave_layers + 2
 //    filters an octave), sample step 2^o; these are OpenCV's, not the papers' table
 //    (9,15,21,27 | 15,27,39,51 | ...): each octave doubles the first one's sizes;
-//  - a maximum must exceed its 26 neighbours in (x, y, layer) and the threshold, lie in
-//    [m + 1, image / step - m - 1) cells of the border (m = (L_above / 2) / step), and its
-//    quadratic fit must move it by at most one cell in x, y and layer (else it is dropped);
+//  - sample cell c of an octave is centred at pixel step c + (step - 1) / 2 in every layer;
+//    a maximum must exceed its 26 neighbours in (x, y, layer) and the threshold, have its
+//    cell index in [M, image_size / step - M) with M = (L_above / 2) / step + 1 (integer
+//    division; L_above: the next layer's filter), and its quadratic fit must move it by at
+//    most one cell in x, y and layer (else it is dropped);
 //  - scale s = 1.2 L / 9; `size` = L interpolated between layers (OpenCV's KeyPoint::size,
 //    which OpenCV rounds to an integer and we do not);
 //  - angle in degrees [0, 360) in the image frame (x right, y down), as OpenCV.
@@ -45,7 +47,7 @@ struct SurfOptions {
   // On det(H_approx), OpenCV's convention (see above). Not OpenCV's default 100: 1550 keeps
   // the keypoint counts of this detector's former default (100 on the whole-filter scale)
   // on the presets' frames: 47 icg frames 24,007 vs 24,074, 47 bicocca frames 17,446 vs
-  // 17,503 (docs/features.md). OpenCV's 100 finds about 3x as many.
+  // 17,503 (docs/features.md). OpenCV's 100 finds about 5x as many.
   double hessian_threshold = 1550.0;
   int octaves = 4;        // 1..6
   int octave_layers = 2;  // layers searched per octave; each octave has layers + 2 filters
