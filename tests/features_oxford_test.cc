@@ -1,10 +1,12 @@
 // SURF on the real Oxford affine sets (Mikolajczyk et al., IJCV 2005): the behaviour of the
-// papers' plots. Thresholds sit well inside the measured values (README, "Features"):
-// measured boat 1->2 repeatability 56.5 %, matching score 36.5 %; boat 1->3 SURF score 33.1 %
-// vs U-SURF 0.0 %; graf 1->2 57.3 % falling to 15.3 % at 1->6; bikes 1->2 84.2 %.
-#include <fstream>
-
+// papers' plots. Thresholds sit well inside the measured values (docs/features.md, OpenCV's
+// filter geometry, default threshold 1550): boat 1->2 repeatability 59.0 %, matching score
+// 38.2 %; boat 1->3 SURF score 29.5 % vs U-SURF 0.2 %; graf 1->2 55.8 % falling to 12.9 % at
+// 1->6 (score 0.3 %); bikes 1->2 84.8 %, score 71.5 %. (The papers' geometry measured 56.5,
+// 36.5, 33.1 / 0.0, 57.3 -> 15.3, 84.2 %.)
 #include <gtest/gtest.h>
+
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
 #include "pipeline/features/any_detector.h"
@@ -33,8 +35,8 @@ HomographyEvalResult Pair(const std::string& dir, int n, bool upright) {
   config.upright = upright;
   config.max_keypoints = 3000;
   const cv::Mat a = Grey(dir + "/img1.png"), b = Grey(dir + "/img" + std::to_string(n) + ".png");
-  return EvaluateHomographyPair(DetectAndDescribeAny(a, config), a.size(), DetectAndDescribeAny(b, config), b.size(),
-                                Homography(dir + "/H1to" + std::to_string(n) + "p"));
+  return EvaluateHomographyPair(DetectAndDescribeAny(a, config), a.size(), DetectAndDescribeAny(b, config),
+                                b.size(), Homography(dir + "/H1to" + std::to_string(n) + "p"));
 }
 
 TEST(OxfordSurf, BoatIsRepeatableAndUprightSurfLosesRotationInvariance) {
