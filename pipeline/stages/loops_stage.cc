@@ -22,7 +22,6 @@ namespace {
 
 constexpr int kLoopCandidatesVersion = 1;
 
-
 }  // namespace
 
 LoopsStageResult RunLoopsStage(const LoopsStageInputs& in) {
