@@ -12,3 +12,8 @@ vismap_add_benchmark(frontend_benchmark
 vismap_add_test(frontend_variants_test
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/frontend_variants_test.cc
   DEPS vismap_stages TIMEOUT 60)
+
+# PTAM's coarse stage by patches on an in-memory rendered 1 m jump (seconds).
+vismap_add_test(frontend_coarse_search_test
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/frontend_coarse_search_test.cc
+  DEPS vismap_stages TIMEOUT 120)

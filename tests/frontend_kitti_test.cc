@@ -1,5 +1,5 @@
 // The KITTI slice (51 frames, ~52 m, a 98 deg turn, rectified) through track -> eval with the
-// SURF PTAM variant, and determinism of the track stage.
+// SURF PTAM and Stereo PTAM variants, and determinism of the track stage.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -16,6 +16,7 @@ namespace {
 
 const std::string kDescriptor = std::string(VISMAP_SOURCE_DIR) + "/datasets/descriptors/kitti_01_slice.json";
 const std::string kSurfPtam = std::string(VISMAP_SOURCE_DIR) + "/pipeline/variants/surf_ptam.json";
+const std::string kStereoPtam = std::string(VISMAP_SOURCE_DIR) + "/pipeline/variants/stereo_ptam.json";
 
 std::string Slurp(const std::string& path) {
   std::ifstream in(path);
@@ -24,27 +25,39 @@ std::string Slurp(const std::string& path) {
   return s.str();
 }
 
-TEST(FrontendKitti, SurfPtamTracksEveryFrameWithinTheAteBound) {
-  VISMAP_REAL_DATA(slice, "kitti/sequences/01_frames_000000-000050");
-  const std::string dir = testing::ScratchDir("frontend_kitti");
+// The slice through features -> track -> eval with Sim(3), as the README's KITTI table.
+RunInputs SliceRun(const std::string& variant, const std::string& dir) {
   RunInputs in;
   in.dataset_descriptor = kDescriptor;
-  in.variant_path = kSurfPtam;
+  in.variant_path = variant;
   in.out_dir = dir;
   in.align = "sim3";
-  const Json m = RunPipeline(in);
+  return in;
+}
+
+// All 51 frames tracked: none lost, no re-initialization, all matched to the ground truth,
+// and the Sim(3) scale in range. Measured scale 0.946 with SURF PTAM (our path 5.7 % longer
+// than the slice's ground truth, peers 10-12 %), 0.940 with Stereo PTAM: a scale outside
+// [0.92, 0.98] means a stereo or calibration error.
+void ExpectEveryFrameTracked(const std::string& dir, const Json& metrics) {
   const Manifest track = ReadManifest(dir + "/local_ba", "local_ba", kLocalBaFormatVersion);
   EXPECT_EQ(track.counts.at("frames"), 51);
   EXPECT_EQ(track.counts.at("lost_frames"), 0);
   EXPECT_EQ(track.counts.at("reinitializations"), 0);
-  EXPECT_EQ(m["matched"].get<int>(), 51);
+  EXPECT_EQ(metrics["matched"].get<int>(), 51);
+  EXPECT_GT(metrics["alignment"]["scale"].get<double>(), 0.92);
+  EXPECT_LT(metrics["alignment"]["scale"].get<double>(), 0.98);
+}
+
+TEST(FrontendKitti, SurfPtamTracksEveryFrameWithinTheAteBound) {
+  VISMAP_REAL_DATA(slice, "kitti/sequences/01_frames_000000-000050");
+  const std::string dir = testing::ScratchDir("frontend_kitti");
+  const RunInputs in = SliceRun(kSurfPtam, dir);
+  const Json m = RunPipeline(in);
+  ExpectEveryFrameTracked(dir, m);
   // Measured 0.148 m RMSE after Sim(3) (README, Tracking; 0.138 before map points took the
   // newest keyframe's appearance); the bound is the target, 0.15 m.
   EXPECT_LT(m["ate"]["rmse"].get<double>(), 0.15);
-  // Measured scale 0.946 (our path 5.7 % longer than the slice's ground truth, peers 10-12 %);
-  // a scale outside [0.92, 0.98] means a stereo or calibration error.
-  EXPECT_GT(m["alignment"]["scale"].get<double>(), 0.92);
-  EXPECT_LT(m["alignment"]["scale"].get<double>(), 0.98);
   // The files a user reads.
   for (const char* f : {"/keyframes/manifest.json", "/keyframes/frames.csv",
                         "/keyframes/trajectory_frames.tum", "/local_ba/trajectory_keyframes.tum",
@@ -56,6 +69,21 @@ TEST(FrontendKitti, SurfPtamTracksEveryFrameWithinTheAteBound) {
   RunPipeline(in);
   EXPECT_EQ(Slurp(dir + "/local_ba/trajectory_frames.tum"), before);
   EXPECT_NE(Slurp(dir + "/run.json").find("skipped (manifest matches)"), std::string::npos);
+}
+
+// Stereo PTAM (patches only, no SURF) on the car's 1 m a frame: PTAM's coarse stage at pyramid
+// level 2 (coarse_patch_search.h). Before it every frame after the first was lost (40 lost,
+// a re-initialization every 5 frames, SE(3) RMSE 14.0 m; docs/tracking.md).
+TEST(FrontendKitti, StereoPtamTracksTheSliceWithoutSurf) {
+  VISMAP_REAL_DATA(slice, "kitti/sequences/01_frames_000000-000050");
+  const std::string dir = testing::ScratchDir("frontend_kitti_stereo");
+  const RunInputs in = SliceRun(kStereoPtam, dir);
+  const Json m = RunPipeline(in);
+  ExpectEveryFrameTracked(dir, m);
+  // Measured 0.157 m RMSE after Sim(3); the neighbouring settings (RANSAC threshold 4-8 px,
+  // level 1 or 2, radius 80-120 px, rotation pre-alignment on or off) gave 0.137-0.185 m
+  // (docs/tracking.md). Bound 0.30 m: about 2x the measurement, below the 0.5 m.
+  EXPECT_LT(m["ate"]["rmse"].get<double>(), 0.30);
 }
 
 TEST(FrontendKitti, TwoRunsGiveIdenticalTrajectories) {

@@ -45,9 +45,6 @@ std::vector<int> PointGrid::Near(const Eigen::Vector2d& c, double radius) const 
   return out;
 }
 
-namespace {
-
-// Keeps, for every claimed feature, the association with the lowest score.
 std::vector<Association> UniqueByFeature(const std::vector<Association>& all) {
   std::map<int, Association> best;
   for (const Association& a : all) {
@@ -59,8 +56,6 @@ std::vector<Association> UniqueByFeature(const std::vector<Association>& all) {
   std::sort(out.begin(), out.end(), [](const Association& a, const Association& b) { return a.id < b.id; });
   return out;
 }
-
-}  // namespace
 
 std::vector<Association> AssociateByPatches(const Map& map, const std::vector<ProjectedPoint>& projected,
                                             const cv::Mat& image,

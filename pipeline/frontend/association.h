@@ -65,6 +65,10 @@ struct Association {
   int feature = -1;       // index of the matched corner / SURF keypoint
 };
 
+// Keeps, for every claimed feature, the association with the lowest score (ties: the first);
+// the result is sorted by map point id.
+std::vector<Association> UniqueByFeature(const std::vector<Association>& all);
+
 // Patch association against the corners of `image` (corners' pixels in `corner_pixels`).
 std::vector<Association> AssociateByPatches(const Map& map, const std::vector<ProjectedPoint>& projected,
                                             const cv::Mat& image,

@@ -35,6 +35,7 @@ Tracker::Tracker(StereoRig rig, TrackerOptions options)
     : options_(std::move(options)), map_(std::move(rig)), motion_(options_.motion) {
   std::string error;
   VISMAP_CHECK(options_.Check(&error), error);
+  if (options_.patches.coarse == "pyramid") coarse_patches_ = CoarsePatchSearch(options_.CoarsePatches());
 }
 
 const std::vector<MapPointId>& Tracker::TrackingSet() {
@@ -116,6 +117,7 @@ bool Tracker::StartMap(const StereoFrame& frame, const Rigid3d& world_from_left,
     return false;
   }
   StoreKeyframeFeatures(id, features);
+  if (options_.patches.coarse == "pyramid") coarse_patches_.AddKeyframe(id, frame.image[0]);
   anchors_.insert(id);
   tracking_set_valid_ = false;
   result->keyframe = true;
@@ -190,6 +192,15 @@ void Tracker::Track(const StereoFrame& frame, const Rigid3d& world_from_predicte
       projected_count = best.projected;
       matches = std::move(best.matches);
       candidate = best.cam_from_world;
+    } else if (pass == 0 && options_.patches.coarse == "pyramid") {
+      CoarsePatchResult coarse = coarse_patches_.Search(map_, TrackingSet(), frame.image[0], frame.corners[0],
+                                                        cam_from_world, border);
+      LogVerbose("frame " + std::to_string(frame.index) + " coarse level " +
+                 std::to_string(options_.patches.coarse_level) + ": " + std::to_string(coarse.matched) +
+                 " patch matches, RANSAC " + (coarse.ok ? std::to_string(coarse.matches.size()) : "failed"));
+      projected_count = coarse.projected;
+      matches = std::move(coarse.matches);
+      candidate = coarse.cam_from_world;
     } else {
       const std::vector<ProjectedPoint> projected =
           ProjectPoints(map_, TrackingSet(), cam_from_world, camera, border);
@@ -213,7 +224,7 @@ void Tracker::Track(const StereoFrame& frame, const Rigid3d& world_from_predicte
     // RANSAC pose whose refinement was rejected (sigma too high, e.g. SURF on a blurred turn)
     // still seeds the fine search, whose own refinement then decides.
     if (!summary.success) {
-      if (pass == 0 && options_.patches.coarse == "surf" && !matches.empty()) cam_from_world = candidate;
+      if (pass == 0 && options_.patches.coarse != "patch" && !matches.empty()) cam_from_world = candidate;
       continue;
     }
     refined = true;
@@ -266,6 +277,7 @@ void Tracker::AddKeyframe(const StereoFrame& frame, const std::vector<Associatio
              " by patches (median " + std::to_string(reobserved.median_patch_px) + " px)" +
              (reobserved.patches_used ? "" : ", patches rejected"));
   StoreKeyframeFeatures(id, features);
+  if (options_.patches.coarse == "pyramid") coarse_patches_.AddKeyframe(id, frame.image[0]);
   tracking_set_valid_ = false;
   result->keyframe = true;
   result->new_points = created.created;

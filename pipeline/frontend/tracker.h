@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "pipeline/frontend/association.h"
+#include "pipeline/frontend/coarse_patch_search.h"
 #include "pipeline/frontend/frame.h"
 #include "pipeline/frontend/local_ba.h"
 #include "pipeline/frontend/map.h"
@@ -114,6 +115,7 @@ class Tracker {
   TrackerHook* hook_ = nullptr;
   Map map_;
   DecayingVelocityModel motion_;
+  CoarsePatchSearch coarse_patches_;  // the "pyramid" coarse pass (keyframe images at its level)
   SmallBlurryImage last_sbi_;
   std::set<KeyframeId> anchors_;
   std::vector<FrameResult> results_;

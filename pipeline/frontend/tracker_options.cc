@@ -24,7 +24,8 @@ void Visit(V& v, TrackerOptions& o) {
     m("max_iterations", &o.sbi.max_iterations);
   });
   v.Object("patch_tracking", [&](auto& m) {
-    m.Choice("coarse", {"patch", "surf"}, &o.patches.coarse);
+    m.Choice("coarse", {"patch", "surf", "pyramid"}, &o.patches.coarse);
+    m("coarse_level", &o.patches.coarse_level);
     m("patch_size", &o.patches.patch_size);
     m("coarse_radius_px", &o.patches.coarse_radius_px);
     m("coarse_fallback_radius_px", &o.patches.coarse_fallback_radius_px);
@@ -120,6 +121,7 @@ bool TrackerOptions::Check(std::string* error) const {
     *error = "track.patch_tracking: patch_size >= 4, positive radii and threshold, fallback radius >= 0";
     return false;
   }
+  if (patches.coarse == "pyramid" && !CoarsePatches().Check(error)) return false;
   if (map_points.suppression_px < 0 || map_points.max_new_points_per_keyframe < 1) {
     *error = "track.map_points: suppression_px >= 0, max_new_points_per_keyframe >= 1";
     return false;
@@ -131,6 +133,16 @@ bool TrackerOptions::Check(std::string* error) const {
   return motion.Check(error) && sbi.Check(error) && pose.Check(error) && quality.Check(error) &&
          keyframes.Check(error) && map_points.stereo.Check(error) && map_points.triangulation.Check(error) &&
          local_ba.Check(error);
+}
+
+CoarsePatchSearchOptions TrackerOptions::CoarsePatches() const {
+  CoarsePatchSearchOptions c;
+  c.level = patches.coarse_level;
+  c.radius_px = patches.coarse_radius_px;
+  c.patch_size = patches.patch_size;
+  c.max_mean_zmssd = patches.max_mean_zmssd;
+  c.ransac.min_inliers = quality.min_inliers_tracked;
+  return c;
 }
 
 }  // namespace vismap::frontend

@@ -6,6 +6,7 @@
 
 #include "pipeline/core/config.h"
 #include "pipeline/features/stereo_matching.h"
+#include "pipeline/frontend/coarse_patch_search.h"
 #include "pipeline/frontend/keyframe_policy.h"
 #include "pipeline/frontend/local_ba.h"
 #include "pipeline/frontend/motion_model.h"
@@ -17,11 +18,14 @@
 namespace vismap::frontend {
 
 struct PatchTrackingOptions {
-  // The first pass: "patch" (PTAM, §4.2.2.1) or "surf": SURF descriptors at the frame's
-  // corners against the map points' descriptors within coarse_radius_px, for motion between
-  // frames too large for a patch search around the motion model's prediction (KITTI drives
-  // 1 m a frame). The fine pass is always by patches.
+  // The first pass: "patch" (§4.2.2.1: patches at level 0 within coarse_radius_px of the
+  // motion model's prediction), "surf": SURF descriptors at the frame's corners against the map
+  // points' descriptors within coarse_radius_px, for motion between frames too large for a
+  // patch search around the motion model's prediction (KITTI drives 1 m a frame), or "pyramid":
+  // PTAM's coarse stage, patches at pyramid level coarse_level within coarse_radius_px (level-0
+  // pixels) and P3P-RANSAC (coarse_patch_search.h). The fine pass is always by patches.
   std::string coarse = "patch";
+  int coarse_level = 2;          // "pyramid": the pyramid level searched (features.corners has 3)
   int patch_size = 8;            // PTAM's 8x8 (§3.2.1)
   double coarse_radius_px = 20;  // first search around the motion-model prediction
   // When the SURF coarse pass finds fewer than tracking_quality.min_inliers_good inliers, it is
@@ -29,8 +33,8 @@ struct PatchTrackingOptions {
   // this wider radius (the motion changed faster than the decaying velocity follows, e.g. the
   // start and end of a tight turn); the hypothesis with most RANSAC inliers wins. 0: no retry.
   double coarse_fallback_radius_px = 0;
-  double fine_radius_px = 4;     // second search around the pose of the first refinement
-  double max_mean_zmssd = 400;   // accept when ZMSSD / n^2 is below (RMS 20 grey levels)
+  double fine_radius_px = 4;    // second search around the pose of the first refinement
+  double max_mean_zmssd = 400;  // accept when ZMSSD / n^2 is below (RMS 20 grey levels)
 };
 
 struct MapPointOptions {
@@ -78,6 +82,8 @@ struct TrackerOptions {
   void FromJson(const Json& track, const std::string& source);
   Json ToJson() const;
   bool Check(std::string* error) const;
+  // The options of the "pyramid" coarse pass.
+  CoarsePatchSearchOptions CoarsePatches() const;
 };
 
 }  // namespace vismap::frontend
