@@ -13,17 +13,20 @@
 // by the relative pose, which on a car's 1 m a frame changes the scale of a point 10 m ahead by
 // 10 %, which ZMSSD at level 2 tolerates.
 //
-// Search (per map point projected with the prior pose inside the image): the corners of the
-// current frame detected at that level (features::Corner::level) within radius_px (level-0
-// pixels) of the prediction; the lowest ZMSSD wins if its mean is below max_mean_zmssd; each
-// corner is claimed by one point. The wide window holds wrong neighbours (repetitive road
-// texture, KITTI): P3P-RANSAC (coarse_pose.h) then keeps the matches that agree on one pose,
-// with an inlier threshold in level-0 pixels that allows for the coarse level's quantization.
+// Search (per map point projected with the prior pose inside the image): the frame's corners
+// of every level within radius_px (level-0 pixels) of the prediction, each compared at its
+// pixel on the coarse level; the lowest ZMSSD wins if its mean is below max_mean_zmssd. Corners
+// closer than one coarse pixel look alike there, so the point's own level-0 patch then picks
+// among the corners within 2^level px of the winner (PTAM refines its coarse matches to
+// sub-pixel instead); the match is that corner's level-0 pixel. Each corner is claimed by one
+// point. The wide window holds wrong neighbours (repetitive road texture, KITTI): P3P-RANSAC
+// (coarse_pose.h, its 4 px threshold) keeps the matches that agree on one pose.
 //
 // Our departures from PTAM: PTAM's coarse stage refines by robust Gauss-Newton from the
 // prediction; a car's 1 m a frame is outside that basin (docs/tracking.md: the unmoved prior
 // refined to sigma 14 px), so RANSAC first, as the SURF coarse pass does. PTAM searches 30-60
-// points; we search all, the cost is small (a few ms on KITTI).
+// points and only when the motion model predicts a large motion; we search every projected
+// point in every frame, which costs CPU (docs/tracking.md: +33 % track CPU on icg).
 //
 // API note:
 //   CoarsePatchSearch coarse(options);
