@@ -71,7 +71,9 @@ bool CoarsePatchSearch::CoarsePatch(const MapPoint& point, features::Patch* patc
 CoarsePatchResult CoarsePatchSearch::Search(const Map& map, const std::vector<MapPointId>& ids,
                                             const cv::Mat& image,
                                             const std::vector<features::Corner>& corners,
-                                            const Rigid3d& prior_cam_from_world, double border_px) const {
+                                            const Rigid3d& prior_cam_from_world, double border_px,
+                                            double radius_px) const {
+  const double radius = radius_px > 0 ? radius_px : options_.radius_px;
   CoarsePatchResult result;
   result.cam_from_world = prior_cam_from_world;
   const cv::Mat level_image = PyramidLevel(image, options_.level);
@@ -99,7 +101,7 @@ CoarsePatchResult CoarsePatchSearch::Search(const Map& map, const std::vector<Ma
     ++result.projected;
     float best = std::numeric_limits<float>::infinity();
     int best_index = -1;
-    grid.ForEachNear(pp.pixel, options_.radius_px, [&](int i) {
+    grid.ForEachNear(pp.pixel, radius, [&](int i) {
       const float d = features::ZmssdAt(level_image, templ, at_level[i].x, at_level[i].y);
       if (d < best || (d == best && i < best_index)) {
         best = d;
@@ -139,6 +141,23 @@ CoarsePatchResult CoarsePatchSearch::Search(const Map& map, const std::vector<Ma
     if (inlier[i]) result.matches.push_back(matches[i]);
   }
   return result;
+}
+
+CoarsePatchResult CoarsePatchSearch::SearchWithFallback(const Map& map, const std::vector<MapPointId>& ids,
+                                                        const cv::Mat& image,
+                                                        const std::vector<features::Corner>& corners,
+                                                        const Rigid3d& prior, const Rigid3d& held,
+                                                        double border_px, int enough,
+                                                        double fallback_radius_px) const {
+  CoarsePatchResult best = Search(map, ids, image, corners, prior, border_px);
+  if (static_cast<int>(best.matches.size()) >= enough || !(fallback_radius_px > 0)) return best;
+  const int before = static_cast<int>(best.matches.size());
+  for (const auto& [from, radius] : {std::pair(held, 0.0), std::pair(prior, fallback_radius_px)}) {
+    CoarsePatchResult retry = Search(map, ids, image, corners, from, border_px, radius);
+    if (retry.matches.size() > best.matches.size()) best = std::move(retry);
+  }
+  if (static_cast<int>(best.matches.size()) > before) best.inliers_before_fallback = before;
+  return best;
 }
 
 }  // namespace vismap::frontend

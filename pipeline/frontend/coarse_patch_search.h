@@ -66,6 +66,7 @@ struct CoarsePatchResult {
   bool ok = false;                   // RANSAC found a pose with ransac.min_inliers inliers
   Rigid3d cam_from_world;            // the RANSAC pose; the prior when !ok
   std::vector<Association> matches;  // RANSAC inliers (empty when !ok), by map point id
+  int inliers_before_fallback = -1;  // SearchWithFallback: the first search's, when a retry won
 };
 
 class CoarsePatchSearch {
@@ -77,10 +78,20 @@ class CoarsePatchSearch {
   int num_keyframes() const { return static_cast<int>(images_.size()); }
 
   // The coarse stage for the points `ids` of `map` in the image `image` (left, level 0) with
-  // its corners `corners` (all levels; those at options.level are searched).
+  // its corners `corners` (all levels); radius_px > 0 replaces options.radius_px.
   CoarsePatchResult Search(const Map& map, const std::vector<MapPointId>& ids, const cv::Mat& image,
                            const std::vector<features::Corner>& corners, const Rigid3d& prior_cam_from_world,
-                           double border_px) const;
+                           double border_px, double radius_px = 0.0) const;
+
+  // Search around `prior`; with fewer than `enough` RANSAC inliers and fallback_radius_px > 0
+  // also around `held` (the last tracked pose: the motion stopped) and within
+  // fallback_radius_px of `prior` (the motion changed faster than the decaying velocity
+  // follows, e.g. where a tight turn starts or ends), as the SURF coarse pass does: the result
+  // with most inliers.
+  CoarsePatchResult SearchWithFallback(const Map& map, const std::vector<MapPointId>& ids,
+                                       const cv::Mat& image, const std::vector<features::Corner>& corners,
+                                       const Rigid3d& prior, const Rigid3d& held, double border_px,
+                                       int enough, double fallback_radius_px) const;
 
   const CoarsePatchSearchOptions& options() const { return options_; }
 

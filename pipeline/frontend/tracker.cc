@@ -193,13 +193,18 @@ void Tracker::Track(const StereoFrame& frame, const Rigid3d& world_from_predicte
       matches = std::move(best.matches);
       candidate = best.cam_from_world;
     } else if (pass == 0 && options_.patches.coarse == "pyramid") {
-      CoarsePatchResult coarse = coarse_patches_.Search(map_, TrackingSet(), frame.image[0], frame.corners[0],
-                                                        cam_from_world, border);
+      const CoarsePatchResult coarse = coarse_patches_.SearchWithFallback(
+          map_, TrackingSet(), frame.image[0], frame.corners[0], cam_from_world,
+          motion_.last_pose().Inverse(), border, options_.quality.min_inliers_good,
+          options_.patches.coarse_fallback_radius_px);
+      if (coarse.inliers_before_fallback >= 0)
+        result->note = "coarse fallback: " + std::to_string(coarse.inliers_before_fallback) + " -> " +
+                       std::to_string(coarse.matches.size()) + " inliers";
       LogVerbose("frame " + std::to_string(frame.index) + " coarse level " +
                  std::to_string(options_.patches.coarse_level) + ": " + std::to_string(coarse.matched) +
                  " patch matches, RANSAC " + (coarse.ok ? std::to_string(coarse.matches.size()) : "failed"));
       projected_count = coarse.projected;
-      matches = std::move(coarse.matches);
+      matches = coarse.matches;
       candidate = coarse.cam_from_world;
     } else {
       const std::vector<ProjectedPoint> projected =

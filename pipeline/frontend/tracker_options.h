@@ -28,10 +28,11 @@ struct PatchTrackingOptions {
   int coarse_level = 2;          // "pyramid": the pyramid level searched (features.corners has 3)
   int patch_size = 8;            // PTAM's 8x8 (§3.2.1)
   double coarse_radius_px = 20;  // first search around the motion-model prediction
-  // When the SURF coarse pass finds fewer than tracking_quality.min_inliers_good inliers, it is
-  // retried around the last tracked pose (the motion stopped) and around the prediction with
-  // this wider radius (the motion changed faster than the decaying velocity follows, e.g. the
-  // start and end of a tight turn); the hypothesis with most RANSAC inliers wins. 0: no retry.
+  // When the SURF or pyramid coarse pass finds fewer than tracking_quality.min_inliers_good
+  // inliers, it is retried around the last tracked pose (the motion stopped) and around the
+  // prediction with this wider radius (the motion changed faster than the decaying velocity
+  // follows, e.g. the start and end of a tight turn); the hypothesis with most RANSAC inliers
+  // wins. 0: no retry.
   double coarse_fallback_radius_px = 0;
   double fine_radius_px = 4;    // second search around the pose of the first refinement
   double max_mean_zmssd = 400;  // accept when ZMSSD / n^2 is below (RMS 20 grey levels)
