@@ -48,7 +48,7 @@ const std::vector<MapPointId>& Tracker::TrackingSet() {
       if (!p.synthetic) ids.insert(id);
     }
   } else {
-    for (KeyframeId k : map_.LastKeyframes(options_.tracking_set_keyframes)) {
+    for (KeyframeId k : TrackingKeyframes()) {
       for (MapPointId p : map_.PointsObservedBy(k)) {
         if (!map_.point(p).synthetic) ids.insert(p);  // synthetic points have no appearance
       }
@@ -121,6 +121,7 @@ bool Tracker::StartMap(const StereoFrame& frame, const Rigid3d& world_from_left,
   }
   StoreKeyframeFeatures(id, features);
   if (options_.patches.coarse == "pyramid") coarse_patches_.AddKeyframe(id, frame.image[0]);
+  OfferToLoopClosing(id, !anchors_.empty(), result);
   anchors_.insert(id);
   tracking_set_valid_ = false;
   result->keyframe = true;
@@ -286,6 +287,7 @@ void Tracker::AddKeyframe(const StereoFrame& frame, const std::vector<Associatio
              (reobserved.patches_used ? "" : ", patches rejected"));
   StoreKeyframeFeatures(id, features);
   if (options_.patches.coarse == "pyramid") coarse_patches_.AddKeyframe(id, frame.image[0]);
+  OfferToLoopClosing(id, false, result);
   tracking_set_valid_ = false;
   result->keyframe = true;
   result->new_points = created.created;
@@ -343,6 +345,10 @@ const FrameResult& Tracker::ProcessFrame(const StereoFrame& frame) {
     }
   }
   if (hook_) hook_->Predict(motion_.last_timestamp(), motion_.last_pose(), frame.timestamp, &predicted);
+  if (map_reuse_) {
+    UpdateReuseKeyframes(predicted);
+    ++map_reuse_frames_;
+  }
   result.time.predict = watch.Seconds();
 
   std::vector<Association> inliers;
@@ -366,7 +372,9 @@ const FrameResult& Tracker::ProcessFrame(const StereoFrame& frame) {
       if (StartMap(frame, predicted, &restart)) {
         result = restart;
         result.status = FrameStatus::kReinitialized;
-        result.world_from_left = predicted;
+        // The new anchor's pose: the prediction, unless the loop-closing hook moved it.
+        result.world_from_left = map_.keyframe(*anchors_.rbegin()).world_from_left;
+        predicted = result.world_from_left;
         result.note = "re-initialized after " + std::to_string(consecutive_lost_) + " lost frames";
         consecutive_lost_ = 0;
         motion_.Update(frame.timestamp, predicted);

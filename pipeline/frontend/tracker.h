@@ -18,6 +18,12 @@
 // for every lost frame that no TrackerHook fallback took, before any re-initialization: when it
 // localizes the frame and tracking at that pose succeeds, the frame is "relocalized" and the
 // track goes on in the same gauge (tracker_relocalization.cc).
+//
+// A LoopClosingHook (loop_closing_hook.h; the vocabulary tree in pipeline/loop) is offered
+// every new keyframe before its local BA: when it closes a loop (and has corrected the map),
+// the tracking set is from then on the points of the keyframes nearest to the current pose
+// instead of the last ones (map reuse, thesis §6.8; tracker_map_reuse.cc), until a
+// re-initialization starts a new gauge.
 #pragma once
 
 #include <set>
@@ -28,6 +34,7 @@
 #include "pipeline/frontend/coarse_patch_search.h"
 #include "pipeline/frontend/frame.h"
 #include "pipeline/frontend/local_ba.h"
+#include "pipeline/frontend/loop_closing_hook.h"
 #include "pipeline/frontend/map.h"
 #include "pipeline/frontend/map_builder.h"
 #include "pipeline/frontend/motion_model.h"
@@ -82,6 +89,12 @@ class Tracker {
   void SetHook(TrackerHook* hook) { hook_ = hook; }
   // Not owned; null (the default) = a lost track re-initializes as before.
   void SetRelocalizationHook(RelocalizationHook* hook) { relocalization_ = hook; }
+  // Not owned; null (the default) = no online loop closing, the tracking set is always the
+  // last keyframes' points.
+  void SetLoopClosingHook(LoopClosingHook* hook, MapReuseOptions reuse) {
+    loop_closing_ = hook;
+    reuse_options_ = reuse;
+  }
 
   const FrameResult& ProcessFrame(const StereoFrame& frame);
   // The per-frame pose after all BA so far: the reference keyframe's current pose composed
@@ -93,6 +106,9 @@ class Tracker {
   const std::vector<LocalBaSummary>& local_ba_summaries() const { return ba_summaries_; }
   // The keyframes whose pose defines a gauge (the first, and each re-initialization).
   const std::set<KeyframeId>& anchors() const { return anchors_; }
+  // Loops the LoopClosingHook closed, and frames tracked with the nearest keyframes' points.
+  int loops_closed() const { return loops_closed_; }
+  int map_reuse_frames() const { return map_reuse_frames_; }
 
  private:
   bool StartMap(const StereoFrame& frame, const Rigid3d& world_from_left, FrameResult* result);
@@ -113,6 +129,16 @@ class Tracker {
   void AddKeyframe(const StereoFrame& frame, const std::vector<struct Association>& inliers,
                    FrameResult* result);
   const std::vector<MapPointId>& TrackingSet();
+  // The keyframes whose points form the tracking set: the last ones, or after a loop the
+  // nearest ones (tracker_map_reuse.cc).
+  std::vector<KeyframeId> TrackingKeyframes() const;
+  // Map reuse: the keyframes nearest to `world_from_left` (position and viewing direction)
+  // become the tracking set's keyframes; the set is rebuilt when they change.
+  void UpdateReuseKeyframes(const Rigid3d& world_from_left);
+  // Offers a new keyframe to the LoopClosingHook; on a closed loop map reuse starts and the
+  // note says so. `reinitialized`: the keyframe starts a new gauge (map reuse stops unless the
+  // hook closes a loop at it).
+  void OfferToLoopClosing(KeyframeId id, bool reinitialized, FrameResult* result);
   // Distance to the nearest keyframe's centre and the rotation [deg] to that keyframe.
   void NearestKeyframe(const Rigid3d& world_from_left, double* distance_m, double* rotation_deg) const;
   // Asks the relocalization hook for a lost frame's pose and tracks the frame there; true (and
@@ -126,6 +152,12 @@ class Tracker {
   TrackerOptions options_;
   TrackerHook* hook_ = nullptr;
   RelocalizationHook* relocalization_ = nullptr;
+  LoopClosingHook* loop_closing_ = nullptr;
+  MapReuseOptions reuse_options_;
+  bool map_reuse_ = false;
+  std::vector<KeyframeId> reuse_keyframes_;
+  int loops_closed_ = 0;
+  int map_reuse_frames_ = 0;
   Map map_;
   DecayingVelocityModel motion_;
   CoarsePatchSearch coarse_patches_;  // the "pyramid" coarse pass (keyframe images at its level)

@@ -62,17 +62,42 @@ LoopDetector::LoopDetector(const VocabularyTree* tree, LoopDetectorOptions optio
   VISMAP_CHECK(options_.Check(&error), error);
 }
 
+namespace {
+
+// The keyframe's left image as a query (no words when its descriptors do not fit the tree).
+QueryImage KeyframeQuery(const VocabularyTree& tree, const frontend::Map& map, frontend::KeyframeId keyframe) {
+  const frontend::ImageFeatures& left =
+      map.keyframe(keyframe).features[static_cast<int>(frontend::CameraSide::kLeft)];
+  std::vector<float> descriptors;
+  if (left.descriptor_size == tree.dims()) descriptors = left.descriptors;
+  std::vector<Eigen::Vector2d> keypoints =
+      descriptors.empty() ? std::vector<Eigen::Vector2d>() : left.keypoints;
+  return MakeQueryImage(tree, std::move(keypoints), std::move(descriptors));
+}
+
+}  // namespace
+
+void LoopDetector::Insert(const frontend::Map& map, frontend::KeyframeId keyframe) {
+  database_.Add(keyframe.value, KeyframeQuery(*tree_, map, keyframe).words);
+  order_of_[keyframe.value] = inserted_;
+  ++inserted_;
+}
+
+void LoopDetector::Retrain(const VocabularyTree* tree, const frontend::Map& map) {
+  tree_ = tree;
+  database_ = KeyframeDatabase(tree);
+  std::vector<std::pair<int64_t, int64_t>> by_order;  // (order, id)
+  for (const auto& [id, order] : order_of_) by_order.emplace_back(order, id);
+  std::sort(by_order.begin(), by_order.end());
+  for (const auto& [order, id] : by_order)
+    database_.Add(id, KeyframeQuery(*tree_, map, frontend::KeyframeId(id)).words);
+}
+
 LoopQueryResult LoopDetector::AddKeyframe(const frontend::Map& map, frontend::KeyframeId keyframe) {
   const Stopwatch watch;
   LoopQueryResult result;
   result.query = keyframe;
-  const frontend::Keyframe& kf = map.keyframe(keyframe);
-  const frontend::ImageFeatures& left = kf.features[static_cast<int>(frontend::CameraSide::kLeft)];
-  std::vector<float> descriptors;
-  if (left.descriptor_size == tree_->dims()) descriptors = left.descriptors;
-  std::vector<Eigen::Vector2d> keypoints =
-      descriptors.empty() ? std::vector<Eigen::Vector2d>() : left.keypoints;
-  const QueryImage query = MakeQueryImage(*tree_, std::move(keypoints), std::move(descriptors));
+  const QueryImage query = KeyframeQuery(*tree_, map, keyframe);
 
   const int64_t order = inserted_;
   const int64_t newest_admitted = order - 1 - options_.skip_latest;

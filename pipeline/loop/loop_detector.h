@@ -73,6 +73,13 @@ class LoopDetector {
   LoopDetector(const VocabularyTree* tree, LoopDetectorOptions options);
 
   LoopQueryResult AddKeyframe(const frontend::Map& map, frontend::KeyframeId keyframe);
+  // Inserts a keyframe without querying (online, before a tree existed): it can be a
+  // candidate of later queries and counts in the recent/old split as if it had been queried.
+  void Insert(const frontend::Map& map, frontend::KeyframeId keyframe);
+  // A new tree (online retraining): the database is rebuilt with every keyframe inserted so
+  // far, in insertion order, from its descriptors in `map`; accepted loops and the loop
+  // separation are kept. `tree` must outlive the detector.
+  void Retrain(const VocabularyTree* tree, const frontend::Map& map);
 
   const std::vector<AcceptedLoop>& accepted_loops() const { return accepted_; }
   const KeyframeDatabase& database() const { return database_; }

@@ -2,6 +2,36 @@
 
 namespace vismap::loop {
 
+bool OnlineLoopOptions::Check(std::string* error) const {
+  if (first_training_keyframes < 1) {
+    *error = "online.first_training_keyframes must be >= 1";
+  } else if (!(retrain_growth > 1.0)) {
+    *error = "online.retrain_growth must be > 1";
+  } else if (correction != "pose_graph" && correction != "none") {
+    *error = "online.correction must be 'pose_graph' or 'none'";
+  } else if (!(map_reuse.max_angle_deg > 0.0) || map_reuse.max_angle_deg > 180.0) {
+    *error = "online.map_reuse.max_angle_deg must be in (0, 180]";
+  } else if (!pose_graph.Check(error)) {
+    *error = "online." + *error;
+  } else {
+    return true;
+  }
+  return false;
+}
+
+Json OnlineLoopOptions::ToJson() const {
+  return {{"enabled", enabled},
+          {"first_training_keyframes", first_training_keyframes},
+          {"retrain_growth", retrain_growth},
+          {"correction", correction},
+          {"pose_graph",
+           {{"sigma_translation_m", pose_graph.sigma_translation_m},
+            {"sigma_rotation_rad", pose_graph.sigma_rotation_rad},
+            {"loop_sigma_factor", pose_graph.loop_sigma_factor},
+            {"max_iterations", pose_graph.max_iterations}}},
+          {"map_reuse", {{"max_angle_deg", map_reuse.max_angle_deg}}}};
+}
+
 bool LoopClosingOptions::Check(std::string* error) const {
   if (vocabulary_source != "train" && vocabulary_source != "file") {
     *error = "vocabulary.source must be 'train' or 'file'";
@@ -13,6 +43,7 @@ bool LoopClosingOptions::Check(std::string* error) const {
     *error = "vocabulary.tree: " + *error;
   } else if (!detector.Check(error)) {
     *error = "detector: " + *error;
+  } else if (!online.Check(error)) {
   } else {
     return true;
   }
@@ -34,6 +65,22 @@ LoopClosingOptions LoopClosingOptions::FromJson(JsonFields f) {
   g.Read("max_distance_m", &o.true_max_distance_m);
   g.Read("max_angle_deg", &o.true_max_angle_deg);
   g.Finish();
+  JsonFields on = f.Object("online");
+  on.Read("comment", &comment);
+  on.Read("enabled", &o.online.enabled);
+  on.Read("first_training_keyframes", &o.online.first_training_keyframes);
+  on.Read("retrain_growth", &o.online.retrain_growth);
+  on.ReadChoice("correction", {"pose_graph", "none"}, &o.online.correction);
+  JsonFields pg = on.Object("pose_graph");
+  pg.Read("sigma_translation_m", &o.online.pose_graph.sigma_translation_m);
+  pg.Read("sigma_rotation_rad", &o.online.pose_graph.sigma_rotation_rad);
+  pg.Read("loop_sigma_factor", &o.online.pose_graph.loop_sigma_factor);
+  pg.Read("max_iterations", &o.online.pose_graph.max_iterations);
+  pg.Finish();
+  JsonFields reuse = on.Object("map_reuse");
+  reuse.Read("max_angle_deg", &o.online.map_reuse.max_angle_deg);
+  reuse.Finish();
+  on.Finish();
   f.Finish();
   std::string error;
   if (!o.Check(&error)) f.Fail("", error);
@@ -44,7 +91,8 @@ Json LoopClosingOptions::ToJson() const {
   return {{"enabled", enabled},
           {"vocabulary", {{"source", vocabulary_source}, {"file", vocabulary_file}, {"tree", tree.ToJson()}}},
           {"detector", detector.ToJson()},
-          {"ground_truth", {{"max_distance_m", true_max_distance_m}, {"max_angle_deg", true_max_angle_deg}}}};
+          {"ground_truth", {{"max_distance_m", true_max_distance_m}, {"max_angle_deg", true_max_angle_deg}}},
+          {"online", online.ToJson()}};
 }
 
 }  // namespace vismap::loop

@@ -20,9 +20,76 @@ namespace vismap {
 
 namespace {
 
-constexpr int kLoopCandidatesVersion = 1;
-
 }  // namespace
+
+Json LoopCandidatesConfig(const loop::LoopClosingOptions& options) {
+  Json config = options.ToJson();
+  config.erase("enabled");
+  config.erase("online");  // the track stage's; offline detection hashes as before
+  if (options.vocabulary_source == "file") config["vocabulary"].erase("tree");  // the file decides
+  config["vocabulary"].erase("file");  // a path: its content is an input hash
+  return config;
+}
+
+std::string stages::AddLoopTruthHash(const StereoDataset* dataset, Manifest* wanted) {
+  std::string truth_path;
+  if (dataset) {
+    const auto poses = dataset->extra_files().find("camera_poses_tum");
+    truth_path = poses != dataset->extra_files().end() ? poses->second : dataset->ground_truth_path();
+    if (!truth_path.empty()) wanted->input_hashes["ground_truth"] = HashFileHex(truth_path);
+  }
+  return truth_path;
+}
+
+std::map<std::string, int64_t> WriteLoopCandidates(const std::string& dir, const frontend::Map& map,
+                                                   const StereoDataset* dataset,
+                                                   const loop::LoopClosingOptions& options,
+                                                   const Manifest& wanted, const LoopCandidatesRecord& record,
+                                                   Json* ground_truth) {
+  const Stopwatch total;
+  const std::vector<loop::LoopQueryResult>& results = *record.results;
+  std::string truth_source;
+  const KeyframeTruths truth = dataset ? TrueKeyframePoses(*dataset, map, &truth_source) : KeyframeTruths();
+  std::map<std::string, int64_t> counts;
+  counts["keyframes"] = static_cast<int64_t>(map.keyframes().size());
+  counts["accepted_loops"] = static_cast<int64_t>(record.loops->size());
+  counts["candidates"] = 0;
+  counts["old_verified"] = 0;
+  counts["verified"] = 0;
+  for (const loop::LoopQueryResult& r : results) {
+    counts["candidates"] += static_cast<int64_t>(r.candidates.size());
+    counts["old_verified"] += r.old_verified;
+    for (const loop::LoopCandidate& c : r.candidates) counts["verified"] += c.verification.verified;
+  }
+  StagingDir staging(dir);
+  AtomicWriteFile(staging.File("candidates.csv"),
+                  CandidatesCsv(map, results, truth, options.true_max_distance_m, options.true_max_angle_deg));
+  loop::WriteLoopsFile(staging.File("loops.json"), *record.loops);
+  if (!cv::imwrite(staging.File("nn_matrix.png"), NeighbourMatrixImage(map, results))) {
+    ThrowInputError(staging.File("nn_matrix.png"), 0, "cannot write the image");
+  }
+  if (record.saved_tree) record.saved_tree->Save(staging.File("vocabulary.bin"));
+  if (!truth.empty()) {
+    *ground_truth = EvaluateCandidates(map, results, truth, options.detector, options.true_max_distance_m,
+                                       options.true_max_angle_deg);
+    (*ground_truth)["source"] = truth_source;
+    WriteJsonFile(staging.File("ground_truth.json"), *ground_truth);
+    counts["true_accepted"] = (*ground_truth)["true_accepted"].get<int64_t>();
+    counts["false_accepted"] = (*ground_truth)["false_accepted"].get<int64_t>();
+  }
+  Manifest m = wanted;
+  m.counts = counts;
+  m.timings_s = record.timings_s;
+  m.timings_s["total"] = record.elapsed_s + total.Seconds();
+  m.tool_version = ToolVersion();
+  m.extra["config"] = options.ToJson();
+  m.extra["vocabulary"] = {
+      {"source", record.vocabulary_source}, {"words", record.vocabulary_words}, {"hash", record.vocabulary_hash}};
+  for (const auto& [key, value] : record.extra.items()) m.extra[key] = value;
+  WriteManifest(staging.path(), m);
+  staging.Commit();
+  return counts;
+}
 
 LoopsStageResult RunLoopsStage(const LoopsStageInputs& in) {
   const Stopwatch total;
@@ -41,22 +108,14 @@ LoopsStageResult RunLoopsStage(const LoopsStageInputs& in) {
   const bool from_file = options.vocabulary_source == "file";
 
   std::unique_ptr<StereoDataset> dataset = OpenRunDataset(local_ba, "loops");
-  Json config = options.ToJson();
-  config.erase("enabled");
-  if (from_file) config["vocabulary"].erase("tree");  // the file decides
-  config["vocabulary"].erase("file");                 // a path: its content is an input hash
+  const Json config = LoopCandidatesConfig(options);
   Manifest wanted;
   wanted.stage = "loop_candidates";
   wanted.format_version = kLoopCandidatesVersion;
   wanted.config_hash = HashHex(config.dump());
   wanted.input_hashes["map"] = HashFileHex(map_path);
   if (from_file) wanted.input_hashes["vocabulary"] = HashFileHex(options.vocabulary_file);
-  std::string truth_path;
-  if (dataset) {
-    const auto poses = dataset->extra_files().find("camera_poses_tum");
-    truth_path = poses != dataset->extra_files().end() ? poses->second : dataset->ground_truth_path();
-    if (!truth_path.empty()) wanted.input_hashes["ground_truth"] = HashFileHex(truth_path);
-  }
+  stages::AddLoopTruthHash(dataset.get(), &wanted);
   if (!in.force && ManifestMatches(out.dir, wanted)) {
     out.skipped = true;
     out.counts = ReadManifest(out.dir, "loop_candidates", kLoopCandidatesVersion).ToJson()["counts"];
@@ -97,52 +156,22 @@ LoopsStageResult RunLoopsStage(const LoopsStageInputs& in) {
   progress.Done();
   const double detect_s = watch.Seconds();
 
-  std::string truth_source;
-  const KeyframeTruths truth = dataset ? TrueKeyframePoses(*dataset, map, &truth_source) : KeyframeTruths();
-  std::map<std::string, int64_t> counts;
-  counts["keyframes"] = static_cast<int64_t>(map.keyframes().size());
-  counts["accepted_loops"] = static_cast<int64_t>(detector.accepted_loops().size());
-  for (const loop::LoopQueryResult& r : results) {
-    counts["candidates"] += static_cast<int64_t>(r.candidates.size());
-    counts["old_verified"] += r.old_verified;
-    for (const loop::LoopCandidate& c : r.candidates) counts["verified"] += c.verification.verified;
-  }
-  {
-    StagingDir staging(out.dir);
-    AtomicWriteFile(
-        staging.File("candidates.csv"),
-        CandidatesCsv(map, results, truth, options.true_max_distance_m, options.true_max_angle_deg));
-    loop::WriteLoopsFile(staging.File("loops.json"), detector.accepted_loops());
-    if (!cv::imwrite(staging.File("nn_matrix.png"), NeighbourMatrixImage(map, results))) {
-      ThrowInputError(staging.File("nn_matrix.png"), 0, "cannot write the image");
-    }
-    if (!from_file) tree.Save(staging.File("vocabulary.bin"));
-    if (!truth.empty()) {
-      out.ground_truth = EvaluateCandidates(map, results, truth, options.detector,
-                                            options.true_max_distance_m, options.true_max_angle_deg);
-      out.ground_truth["source"] = truth_source;
-      WriteJsonFile(staging.File("ground_truth.json"), out.ground_truth);
-      counts["true_accepted"] = out.ground_truth["true_accepted"].get<int64_t>();
-      counts["false_accepted"] = out.ground_truth["false_accepted"].get<int64_t>();
-    }
-    Manifest m = wanted;
-    m.counts = counts;
-    m.timings_s = {{"vocabulary", vocabulary_s},
-                   {"detect", detect_s},
-                   {"per_keyframe_mean", detect_s / std::max<size_t>(1, results.size())},
-                   {"total", total.Seconds()}};
-    m.tool_version = ToolVersion();
-    m.extra["config"] = options.ToJson();
-    m.extra["vocabulary"] = {
-        {"source", from_file ? options.vocabulary_file : "trained on the run's keyframes"},
-        {"words", tree.num_words()},
-        {"hash", tree.Hash()}};
-    WriteManifest(staging.path(), m);
-    staging.Commit();
-  }
+  LoopCandidatesRecord record;
+  record.results = &results;
+  record.loops = &detector.accepted_loops();
+  record.saved_tree = from_file ? nullptr : &tree;
+  record.vocabulary_source = from_file ? options.vocabulary_file : "trained on the run's keyframes";
+  record.vocabulary_hash = tree.Hash();
+  record.vocabulary_words = tree.num_words();
+  record.elapsed_s = total.Seconds();
+  record.timings_s = {{"vocabulary", vocabulary_s},
+                      {"detect", detect_s},
+                      {"per_keyframe_mean", detect_s / std::max<size_t>(1, results.size())}};
+  const std::map<std::string, int64_t> counts =
+      WriteLoopCandidates(out.dir, map, dataset.get(), options, wanted, record, &out.ground_truth);
   out.counts = Json(counts);
-  LogInfo("loops: " + std::to_string(results.size()) + " keyframes, " + std::to_string(counts["verified"]) +
-          " verified candidates, " + std::to_string(counts["accepted_loops"]) + " accepted loops");
+  LogInfo("loops: " + std::to_string(results.size()) + " keyframes, " + std::to_string(counts.at("verified")) +
+          " verified candidates, " + std::to_string(counts.at("accepted_loops")) + " accepted loops");
   return out;
 }
 

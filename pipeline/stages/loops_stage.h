@@ -20,9 +20,15 @@
 // an InputError naming the file.
 #pragma once
 
+#include <map>
 #include <string>
+#include <vector>
 
+#include "datasets/dataset.h"
+#include "pipeline/core/artifact.h"
 #include "pipeline/core/config.h"
+#include "pipeline/frontend/map.h"
+#include "pipeline/loop/loop_detector.h"
 #include "pipeline/loop/loop_options.h"
 
 namespace vismap {
@@ -42,5 +48,35 @@ struct LoopsStageResult {
 };
 
 LoopsStageResult RunLoopsStage(const LoopsStageInputs& inputs);
+
+// What the stage (or the track stage's online loop closing) hands to WriteLoopCandidates.
+constexpr int kLoopCandidatesVersion = 1;
+struct LoopCandidatesRecord {
+  const std::vector<loop::LoopQueryResult>* results = nullptr;  // per queried keyframe, in order
+  const std::vector<loop::AcceptedLoop>* loops = nullptr;
+  const loop::VocabularyTree* saved_tree = nullptr;  // written as vocabulary.bin when not null
+  std::string vocabulary_source;
+  std::string vocabulary_hash;
+  int vocabulary_words = 0;
+  std::map<std::string, double> timings_s;  // "total" is added
+  double elapsed_s = 0.0;                   // time spent before the call (into "total")
+  Json extra = Json::object();              // more manifest "extra" keys
+};
+// The loop options as the stage's config hash sees them (without `enabled`, `online` and the
+// vocabulary file's path).
+Json LoopCandidatesConfig(const loop::LoopClosingOptions& options);
+// Writes `dir` (candidates.csv, loops.json, nn_matrix.png, [vocabulary.bin], [ground_truth.json],
+// manifest.json = `wanted` plus counts) through a staging folder; returns the counts and sets
+// *ground_truth (null without ground truth).
+std::map<std::string, int64_t> WriteLoopCandidates(const std::string& dir, const frontend::Map& map,
+                                                   const StereoDataset* dataset,
+                                                   const loop::LoopClosingOptions& options,
+                                                   const Manifest& wanted, const LoopCandidatesRecord& record,
+                                                   Json* ground_truth);
+namespace stages {
+// Adds the content hash of the dataset's true camera poses (or its ground truth) to
+// wanted->input_hashes["ground_truth"]; returns the file ("" when none or no dataset).
+std::string AddLoopTruthHash(const StereoDataset* dataset, Manifest* wanted);
+}  // namespace stages
 
 }  // namespace vismap

@@ -56,7 +56,11 @@ Json RunPipeline(const RunInputs& in) {
     track.max_frames = in.max_frames;
     const TrackStageResult tracked = RunTrackStage(track);
     stages["track"] = tracked.skipped ? "skipped (manifest matches)" : "done";
-    if (variant.loops.enabled) {
+    const bool online_loops = variant.loops.enabled && variant.loops.online.enabled &&
+                              std::filesystem::exists(in.out_dir + "/loop_candidates/manifest.json");
+    if (online_loops) {
+      stages["loops"] = "online (written by the track stage)";
+    } else if (variant.loops.enabled) {
       LoopsStageInputs loops;
       loops.run_dir = in.out_dir;
       loops.options = variant.loops;

@@ -11,10 +11,12 @@
 #include "pipeline/core/version.h"
 #include "pipeline/frontend/tracker.h"
 #include "pipeline/fusion/fusion_run.h"
+#include "pipeline/loop/tracker_loop_closer.h"
 #include "pipeline/loop/tracker_relocalizer.h"
 #include "pipeline/stages/features_check.h"
 #include "pipeline/stages/features_stage.h"
 #include "pipeline/stages/input_hash.h"
+#include "pipeline/stages/loops_stage.h"
 #include "pipeline/stages/track_outputs.h"
 
 namespace vismap {
@@ -31,6 +33,18 @@ frontend::StereoRig RigOf(const StereoCalibration& calibration) {
   return rig;
 }
 
+bool OnlineLoops(const Variant& variant) { return variant.loops.enabled && variant.loops.online.enabled; }
+
+// The loop options that shape the track (not the ground-truth thresholds; the vocabulary file
+// by its content hash). It is also the online loop_candidates/'s config, so that an offline
+// `vismap loops` (LoopCandidatesConfig, without "online") never mistakes it for its own.
+Json OnlineLoopsConfig(const loop::LoopClosingOptions& options) {
+  Json j = LoopCandidatesConfig(options);
+  j.erase("ground_truth");
+  j["online"] = options.online.ToJson();
+  return j;
+}
+
 // The configuration that determines the stage's output (what the manifest hashes).
 Json EffectiveConfig(const TrackStageInputs& in) {
   Json j;
@@ -40,6 +54,7 @@ Json EffectiveConfig(const TrackStageInputs& in) {
   if (in.variant.fusion.enabled) j["fusion"] = in.variant.fusion.ToJson();  // absent: hashes as before
   if (in.variant.relocalization.enabled)
     j["relocalization"] = in.variant.relocalization.ToJson();  // likewise
+  if (OnlineLoops(in.variant)) j["loops_online"] = OnlineLoopsConfig(in.variant.loops);  // likewise
   j["segment"] = in.segment;
   j["max_frames"] = in.max_frames;
   return j;
@@ -48,6 +63,43 @@ Json EffectiveConfig(const TrackStageInputs& in) {
 struct StageTotals {
   double load_images = 0, corners = 0, predict = 0, associate = 0, refine = 0, map_building = 0, local_ba = 0;
 };
+
+// RUN/loop_candidates/ from the online queries, in the files of the loops stage (loops_stage.h),
+// over the finished map just written to local_ba/.
+void WriteOnlineLoopCandidates(const TrackStageInputs& in, const loop::TrackerLoopCloser& closer,
+                               const frontend::Map& map, const StereoDataset* dataset,
+                               const std::string& local_ba_dir) {
+  const loop::LoopClosingOptions& options = in.variant.loops;
+  Manifest wanted;
+  wanted.stage = "loop_candidates";
+  wanted.format_version = kLoopCandidatesVersion;
+  wanted.config_hash = HashHex(OnlineLoopsConfig(options).dump());
+  wanted.input_hashes["map"] = HashFileHex(local_ba_dir + "/map.bin");
+  if (options.vocabulary_source == "file") wanted.input_hashes["vocabulary"] = HashFileHex(options.vocabulary_file);
+  stages::AddLoopTruthHash(dataset, &wanted);
+  const loop::TrackerLoopCloserSummary& s = closer.summary();
+  LoopCandidatesRecord record;
+  record.results = &closer.results();
+  record.loops = &closer.accepted_loops();
+  const loop::VocabularyTree* tree = closer.tree();
+  record.saved_tree = options.vocabulary_source == "file" ? nullptr : tree;
+  record.vocabulary_source = closer.vocabulary_source();
+  record.vocabulary_hash = tree ? tree->Hash() : "";
+  record.vocabulary_words = tree ? tree->num_words() : 0;
+  record.timings_s = {{"vocabulary", s.training_s},
+                      {"detect", s.detect_s},
+                      {"per_keyframe_mean", s.detect_s / std::max(1, s.queried)},
+                      {"correction", s.correction_s}};
+  record.elapsed_s = s.training_s + s.detect_s + s.correction_s;
+  record.extra["source"] = "online, in the track stage (loops.online)";
+  record.extra["unqueried_keyframes"] = s.unqueried;
+  Json ground_truth;
+  const std::map<std::string, int64_t> counts =
+      WriteLoopCandidates(in.run_dir + "/loop_candidates", map, dataset, options, wanted, record, &ground_truth);
+  LogInfo("loops (online): " + std::to_string(s.queried) + " keyframes queried, " +
+          std::to_string(counts.at("accepted_loops")) + " loops closed" +
+          (counts.count("false_accepted") ? ", " + std::to_string(counts.at("false_accepted")) + " false" : ""));
+}
 
 }  // namespace
 
@@ -78,6 +130,9 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   const loop::TrackRelocalizationOptions& relocalization = in.variant.relocalization;
   if (relocalization.enabled && relocalization.vocabulary_source == "file")
     wanted_kf.input_hashes["relocalization_vocabulary"] = HashFileHex(relocalization.vocabulary_file);
+  const loop::LoopClosingOptions& loops = in.variant.loops;
+  if (OnlineLoops(in.variant) && loops.vocabulary_source == "file")
+    wanted_kf.input_hashes["loops_vocabulary"] = HashFileHex(loops.vocabulary_file);
   const std::string features_dir = in.run_dir + "/features";
   const bool have_features = std::filesystem::exists(features_dir + "/manifest.json");
   if (have_features) {
@@ -108,6 +163,11 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   if (relocalization.enabled) {
     relocalizer = std::make_unique<loop::TrackerRelocalizer>(relocalization);
     tracker.SetRelocalizationHook(relocalizer.get());
+  }
+  std::unique_ptr<loop::TrackerLoopCloser> loop_closer;
+  if (OnlineLoops(in.variant)) {
+    loop_closer = std::make_unique<loop::TrackerLoopCloser>(loops);
+    tracker.SetLoopClosingHook(loop_closer.get(), loops.online.map_reuse);
   }
   LogInfo("track: " + fusion_run.mode);
   StageTotals totals;
@@ -175,6 +235,10 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     counts["synthetic_points"] = f.synthetic_points;
     counts["odometry_factors"] = f.odometry_factors;
   }
+  if (loop_closer) {
+    counts["loops_closed"] = tracker.loops_closed();
+    counts["map_reuse_frames"] = tracker.map_reuse_frames();
+  }
   counts["keyframes"] = static_cast<int64_t>(tracker.map().keyframes().size());
   counts["map_points"] = static_cast<int64_t>(tracker.map().points().size());
   counts["observations"] = tracker.map().num_observations();
@@ -197,6 +261,19 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
                                {"trained_on_keyframes", rs.trained_on},
                                {"database_keyframes", rs.database_keyframes}};
     timings["relocalization_training"] = rs.training_s;
+  }
+  if (loop_closer) {
+    const loop::TrackerLoopCloserSummary& ls = loop_closer->summary();
+    extra["loops_online"] = {{"vocabulary", loop_closer->vocabulary_source()},
+                             {"queried_keyframes", ls.queried},
+                             {"unqueried_keyframes", ls.unqueried},
+                             {"accepted_loops", ls.accepted},
+                             {"trainings", ls.trainings},
+                             {"trained_on_keyframes", ls.trained_on},
+                             {"max_correction_m", ls.max_correction_m}};
+    timings["loops_training"] = ls.training_s;
+    timings["loops_detect"] = ls.detect_s;
+    timings["loops_correction"] = ls.correction_s;
   }
   extra["config"] = config;
   extra["dataset"] = {{"descriptor", in.dataset_descriptor},
@@ -250,6 +327,7 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     WriteManifest(staging.path(), m);
     staging.Commit();
   }
+  if (loop_closer) WriteOnlineLoopCandidates(in, *loop_closer, tracker.map(), dataset.get(), out.local_ba_dir);
   out.counts = Json(counts);
   LogInfo("track: " + std::to_string(n) + " frames, " + std::to_string(counts["keyframes"]) + " keyframes, " +
           std::to_string(counts["map_points"]) + " map points, " + std::to_string(lost.size()) +

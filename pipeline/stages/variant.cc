@@ -46,7 +46,13 @@ Variant LoadVariant(const std::string& path) {
     top.Object("full_ba");
     v.full_ba.FromJson(j["full_ba"], path);
   }
-  if (j.contains("loops")) v.loops = loop::LoopClosingOptions::FromJson(top.Object("loops"));
+  if (j.contains("loops")) {
+    v.loops = loop::LoopClosingOptions::FromJson(top.Object("loops"));
+    if (v.loops.online.enabled && (!v.loops.enabled || v.track.map_points.source != "surf"))
+      ThrowInputError(path, 0,
+                      "loops.online needs loops.enabled and track.map_points.source 'surf' (keyframes with "
+                      "SURF rows)");
+  }
   top.Finish();
   return v;
 }

@@ -1,0 +1,72 @@
+// Map reuse after a loop (thesis §6.8: "If we detect a loop, we use the map points created in
+// the 20 nearest keyframes instead of the 20 last created keyframes for local localization"):
+// Tracker::OfferToLoopClosing asks the LoopClosingHook (loop_closing_hook.h) at each new
+// keyframe; once it closes a loop, Tracker::UpdateReuseKeyframes picks, every frame, the
+// keyframes nearest to the predicted pose, so a revisited place is tracked on its old points,
+// the new keyframes re-observe them and the map builder creates points only where no old one
+// was matched (Tracker::AddKeyframe's `occupied` pixels).
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+
+#include "pipeline/core/log.h"
+#include "pipeline/frontend/tracker.h"
+
+namespace vismap::frontend {
+
+namespace {
+
+Eigen::Vector3d ViewingDirection(const Rigid3d& world_from_left) {
+  return world_from_left.rotation * Eigen::Vector3d::UnitZ();
+}
+
+}  // namespace
+
+std::vector<KeyframeId> Tracker::TrackingKeyframes() const {
+  if (map_reuse_) return reuse_keyframes_;
+  return map_.LastKeyframes(options_.tracking_set_keyframes);
+}
+
+void Tracker::UpdateReuseKeyframes(const Rigid3d& world_from_left) {
+  const Eigen::Vector3d centre = world_from_left.translation;
+  const Eigen::Vector3d direction = ViewingDirection(world_from_left);
+  const double min_cos = std::cos(reuse_options_.max_angle_deg * M_PI / 180.0);
+  std::vector<std::tuple<double, KeyframeId>> near;  // (distance, id): ties by id
+  for (const auto& [id, kf] : map_.keyframes()) {
+    if (ViewingDirection(kf.world_from_left).dot(direction) < min_cos) continue;
+    near.emplace_back((kf.world_from_left.translation - centre).norm(), id);
+  }
+  const size_t n = std::min<size_t>(near.size(), static_cast<size_t>(options_.tracking_set_keyframes));
+  std::partial_sort(near.begin(), near.begin() + n, near.end());
+  std::vector<KeyframeId> chosen;
+  for (size_t i = 0; i < n; ++i) chosen.push_back(std::get<1>(near[i]));
+  std::sort(chosen.begin(), chosen.end());
+  // No keyframe looks this way (a turn into unmapped space): the last keyframes, as before a loop.
+  if (chosen.empty()) chosen = map_.LastKeyframes(options_.tracking_set_keyframes);
+  if (chosen == reuse_keyframes_) return;
+  reuse_keyframes_ = std::move(chosen);
+  tracking_set_valid_ = false;
+}
+
+void Tracker::OfferToLoopClosing(KeyframeId id, bool reinitialized, FrameResult* result) {
+  if (!loop_closing_) return;
+  if (reinitialized) map_reuse_ = false;  // the nearest keyframes may lie in another gauge
+  const LoopClosure closure = loop_closing_->OnKeyframe(id, &map_);
+  if (!closure.closed) return;
+  ++loops_closed_;
+  if (!map_reuse_) {
+    map_reuse_ = true;
+    reuse_keyframes_.clear();
+  }
+  UpdateReuseKeyframes(map_.keyframe(id).world_from_left);
+  tracking_set_valid_ = false;
+  char moved[32];
+  std::snprintf(moved, sizeof(moved), "%.3f", closure.correction_m);
+  const std::string note = "loop closed against keyframe " + std::to_string(closure.match.value) + " (frame " +
+                           std::to_string(map_.keyframe(closure.match).frame_index) + ", " +
+                           std::to_string(closure.inliers) + " inliers; keyframe moved " + moved + " m)";
+  result->note = result->note.empty() ? note : result->note + "; " + note;
+  LogVerbose("keyframe " + std::to_string(id.value) + ": " + note);
+}
+
+}  // namespace vismap::frontend

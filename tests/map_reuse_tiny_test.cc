@@ -1,0 +1,135 @@
+// Online loop closing and map reuse in the tracker (issue 9 part 4, thesis §6.8, docs/loops.md
+// "Online loop closing and map reuse") end to end on the `tiny` synthetic preset driven twice
+// (`vismap synth --preset tiny --laps 2`): surf_ptam_loops.json as shipped (loops.online on)
+// against the same variant with loops.online off. With map reuse the second lap is tracked on
+// the first lap's points, so it adds far fewer points and no duplicates of old ones; the track
+// stage writes loop_candidates/ as the offline loops stage does; the same bytes twice.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "datasets/dataset.h"
+#include "datasets/synth/synth.h"
+#include "pipeline/core/artifact.h"
+#include "pipeline/stages/loops_stage.h"
+#include "pipeline/stages/track_outputs.h"
+#include "pipeline/stages/track_stage.h"
+#include "pipeline/stages/variant.h"
+#include "tests/test_data.h"
+
+namespace vismap {
+namespace {
+
+const synth::SynthSummary& TwoLaps() {
+  static const synth::SynthSummary data = [] {
+    synth::SynthConfig config = synth::PresetConfig("tiny");
+    config.motion.laps = 2;
+    return synth::WriteSynthDataset(config, testing::ScratchDir("tiny_two_laps"));
+  }();
+  return data;
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+struct LapRun {
+  std::string dir;
+  Json counts;
+  int points = 0;
+  int lap2_points = 0;      // points made by keyframes of the second lap
+  int lap2_duplicates = 0;  // of those, copies of a first-lap point (see Duplicates)
+};
+
+// A second-lap point that duplicates a first-lap one: within 0.10 m of it in the map and with a
+// SURF descriptor as close as the duplicate merge accepts (0.35, full_ba.merge). The map is the
+// corrected one with loops online; without, tiny's drift at the loop is ~0.03 m (docs/loops.md),
+// so its duplicates lie within the radius too.
+int Duplicates(const frontend::Map& map, int first_lap2_frame) {
+  std::vector<const frontend::MapPoint*> lap1, lap2;
+  for (const auto& [id, p] : map.points()) {
+    if (p.synthetic || p.descriptor.empty()) continue;
+    (map.keyframe(p.source_keyframe).frame_index < first_lap2_frame ? lap1 : lap2).push_back(&p);
+  }
+  int duplicates = 0;
+  for (const frontend::MapPoint* b : lap2) {
+    for (const frontend::MapPoint* a : lap1) {
+      if ((a->position_in_world - b->position_in_world).norm() > 0.10) continue;
+      double d2 = 0.0;
+      for (size_t i = 0; i < a->descriptor.size(); ++i) d2 += std::pow(a->descriptor[i] - b->descriptor[i], 2);
+      if (std::sqrt(d2) < 0.35) {
+        ++duplicates;
+        break;
+      }
+    }
+  }
+  return duplicates;
+}
+
+LapRun Track(bool online, const std::string& name) {
+  const synth::SynthSummary& data = TwoLaps();
+  TrackStageInputs in;
+  in.dataset_descriptor = data.descriptor_path;
+  in.variant = LoadVariant(std::string(VISMAP_SOURCE_DIR) + "/pipeline/variants/surf_ptam_loops.json");
+  EXPECT_TRUE(in.variant.loops.online.enabled);  // as shipped
+  in.variant.loops.online.enabled = online;
+  in.run_dir = testing::ScratchDir(name);
+  LapRun out;
+  out.dir = in.run_dir;
+  out.counts = RunTrackStage(in).counts;
+  const std::unique_ptr<StereoDataset> dataset = OpenDataset(data.descriptor_path);
+  const int first_lap2_frame = dataset->frames()[dataset->frames().size() / 2].index;
+  const frontend::Map map = ReadMapBinary(in.run_dir + "/local_ba/map.bin");
+  out.points = static_cast<int>(map.points().size());
+  for (const auto& [id, p] : map.points())
+    out.lap2_points += map.keyframe(p.source_keyframe).frame_index >= first_lap2_frame;
+  out.lap2_duplicates = Duplicates(map, first_lap2_frame);
+  std::printf("%s: %d points, %d made in lap 2, %d of them duplicates; counts %s\n", name.c_str(), out.points,
+              out.lap2_points, out.lap2_duplicates, out.counts.dump().c_str());
+  return out;
+}
+
+TEST(MapReuseTiny, SecondLapReusesTheFirstLapsPoints) {
+  const LapRun off = Track(false, "online_off");
+  const LapRun on = Track(true, "online_on");
+  EXPECT_FALSE(off.counts.contains("loops_closed"));
+  EXPECT_FALSE(std::filesystem::exists(off.dir + "/loop_candidates"));
+  EXPECT_GE(on.counts["loops_closed"].get<int>(), 1);
+  EXPECT_GT(on.counts["map_reuse_frames"].get<int>(), 0);
+  // MEASURED_PLACEHOLDER
+  EXPECT_LT(on.lap2_points, 0.5 * off.lap2_points);
+  EXPECT_LT(on.points, 0.75 * off.points);  // the issue's "map points >= 25 % fewer"
+  EXPECT_LT(on.lap2_duplicates, 0.25 * off.lap2_duplicates);
+
+  // loop_candidates/ written by the track stage, as the loops stage writes it.
+  const Json candidates = ReadJsonFile(on.dir + "/loop_candidates/manifest.json");
+  EXPECT_EQ(candidates["counts"]["accepted_loops"].get<int>(), on.counts["loops_closed"].get<int>());
+  EXPECT_EQ(candidates["counts"]["false_accepted"].get<int>(), 0);
+  EXPECT_EQ(candidates["extra"]["source"].get<std::string>(), "online, in the track stage (loops.online)");
+  for (const char* file : {"candidates.csv", "loops.json", "nn_matrix.png", "ground_truth.json", "vocabulary.bin"})
+    EXPECT_TRUE(std::filesystem::exists(on.dir + "/loop_candidates/" + file)) << file;
+
+  // The offline loops stage reruns on the result (its configuration differs from the online
+  // record's, so it is not skipped) and finds the loop again.
+  LoopsStageInputs loops;
+  loops.run_dir = on.dir;
+  loops.options = LoadVariant(std::string(VISMAP_SOURCE_DIR) + "/pipeline/variants/surf_ptam_loops.json").loops;
+  const LoopsStageResult offline = RunLoopsStage(loops);
+  EXPECT_FALSE(offline.skipped);
+  EXPECT_GE(offline.counts["accepted_loops"].get<int>(), 1);
+  EXPECT_EQ(offline.counts["false_accepted"].get<int>(), 0);
+
+  // Deterministic: the same bytes again.
+  const LapRun again = Track(true, "online_again");
+  EXPECT_EQ(ReadText(again.dir + "/local_ba/map.bin"), ReadText(on.dir + "/local_ba/map.bin"));
+  EXPECT_EQ(ReadText(again.dir + "/local_ba/trajectory_frames.tum"),
+            ReadText(on.dir + "/local_ba/trajectory_frames.tum"));
+  EXPECT_EQ(ReadText(again.dir + "/loop_candidates/candidates.csv"),
+            ReadText(on.dir + "/loop_candidates/candidates.csv"));
+}
+
+}  // namespace
+}  // namespace vismap
