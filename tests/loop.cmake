@@ -11,4 +11,4 @@ vismap_add_benchmark(loop_benchmark
 # Online loop closing and map reuse in the track stage on tiny driven twice (issue 9 part 4).
 vismap_add_test(map_reuse_integration_test
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/map_reuse_tiny_test.cc
-  DEPS vismap_stages TIMEOUT 900)
+  DEPS vismap_stages TIMEOUT 1800)

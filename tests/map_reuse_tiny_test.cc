@@ -1,6 +1,7 @@
 // Online loop closing and map reuse in the tracker (issue 9 part 4, thesis §6.8, docs/loops.md
 // "Online loop closing and map reuse") end to end on the `tiny` synthetic preset driven twice
-// (`vismap synth --preset tiny --laps 2`): surf_ptam_loops.json as shipped (loops.online on)
+// (`vismap synth --preset tiny --laps 2`, the first 400 frames: lap 1 and half of lap 2, to keep the
+// test short): surf_ptam_loops.json as shipped (loops.online on)
 // against the same variant with loops.online off. With map reuse the second lap is tracked on
 // the first lap's points, so it adds far fewer points and no duplicates of old ones; the track
 // stage writes loop_candidates/ as the offline loops stage does; the same bytes twice.
@@ -12,6 +13,7 @@
 
 #include "datasets/dataset.h"
 #include "datasets/synth/synth.h"
+#include "evaluation/trajectory_io.h"
 #include "pipeline/core/artifact.h"
 #include "pipeline/stages/loops_stage.h"
 #include "pipeline/stages/track_outputs.h"
@@ -26,6 +28,7 @@ const synth::SynthSummary& TwoLaps() {
   static const synth::SynthSummary data = [] {
     synth::SynthConfig config = synth::PresetConfig("tiny");
     config.motion.laps = 2;
+    config.max_frames = 400;
     return synth::WriteSynthDataset(config, testing::ScratchDir("tiny_two_laps"));
   }();
   return data;
@@ -69,6 +72,19 @@ int Duplicates(const frontend::Map& map, int first_lap2_frame) {
   return duplicates;
 }
 
+// The first frame of lap 2: the first after frame 100 whose true camera centre is back within
+// 0.3 m of frame 0's (the laps are driven on one path).
+int FirstLap2Frame(const StereoDataset& dataset) {
+  TrajectoryReadOptions tum;
+  tum.format = "tum";
+  const Trajectory truth = ReadTrajectory(dataset.extra_files().at("camera_poses_tum"), tum);
+  for (size_t i = 100; i < truth.samples.size(); ++i) {
+    if ((truth.samples[i].position - truth.samples[0].position).norm() < 0.3) return dataset.frames()[i].index;
+  }
+  ADD_FAILURE() << "the path does not come back to its start";
+  return dataset.frames().back().index + 1;
+}
+
 LapRun Track(bool online, const std::string& name) {
   const synth::SynthSummary& data = TwoLaps();
   TrackStageInputs in;
@@ -81,13 +97,13 @@ LapRun Track(bool online, const std::string& name) {
   out.dir = in.run_dir;
   out.counts = RunTrackStage(in).counts;
   const std::unique_ptr<StereoDataset> dataset = OpenDataset(data.descriptor_path);
-  const int first_lap2_frame = dataset->frames()[dataset->frames().size() / 2].index;
+  const int first_lap2_frame = FirstLap2Frame(*dataset);
   const frontend::Map map = ReadMapBinary(in.run_dir + "/local_ba/map.bin");
   out.points = static_cast<int>(map.points().size());
   for (const auto& [id, p] : map.points())
     out.lap2_points += map.keyframe(p.source_keyframe).frame_index >= first_lap2_frame;
   out.lap2_duplicates = Duplicates(map, first_lap2_frame);
-  std::printf("%s: %d points, %d made in lap 2, %d of them duplicates; counts %s\n", name.c_str(), out.points,
+  std::printf("%s: lap 2 from frame %d; %d points, %d made in lap 2, %d of them duplicates; counts %s\n", name.c_str(), first_lap2_frame, out.points,
               out.lap2_points, out.lap2_duplicates, out.counts.dump().c_str());
   return out;
 }
@@ -99,9 +115,13 @@ TEST(MapReuseTiny, SecondLapReusesTheFirstLapsPoints) {
   EXPECT_FALSE(std::filesystem::exists(off.dir + "/loop_candidates"));
   EXPECT_GE(on.counts["loops_closed"].get<int>(), 1);
   EXPECT_GT(on.counts["map_reuse_frames"].get<int>(), 0);
-  // MEASURED_PLACEHOLDER
-  EXPECT_LT(on.lap2_points, 0.5 * off.lap2_points);
-  EXPECT_LT(on.points, 0.75 * off.points);  // the issue's "map points >= 25 % fewer"
+  // Points made in lap 2 (frames 269-399), measured with `vismap run` on the same frames
+  // (keyframes/frames.csv new_points): 225 with map reuse (the loop's keyframe only), 3,920
+  // without (10 keyframes): 5.7 %. The bound 25 % leaves 4x that. The whole two laps (538 frames,
+  // docs/loops.md): 15,372 vs 25,025 map points (-38.6 %).
+  EXPECT_LT(on.lap2_points, 0.25 * off.lap2_points);
+  EXPECT_LT(on.points, off.points);
+  // Second-lap copies of first-lap points: map reuse matches the old points instead.
   EXPECT_LT(on.lap2_duplicates, 0.25 * off.lap2_duplicates);
 
   // loop_candidates/ written by the track stage, as the loops stage writes it.

@@ -267,6 +267,12 @@ void Tracker::AddKeyframe(const StereoFrame& frame, const std::vector<Associatio
   result->tracked_world_from_left = result->world_from_left;
   const bool descriptors = options_.map_points.source == "surf";
   const KeyframeFeatures features = DescribeKeyframe(frame, descriptors, options_.map_points.surf_scale);
+  // A loop is closed before the keyframe re-observes and makes points: at its corrected pose
+  // the old place's points are re-observed instead of being made again (map reuse).
+  if (loop_closing_) {
+    StoreKeyframeFeatures(id, features);
+    OfferToLoopClosing(id, false, result);
+  }
   const ReobservationSummary reobserved =
       ReobserveInKeyframe(features, id, inliers, TrackingSet(), options_.reobservation, descriptors,
                           frame.image[0], options_.patches.patch_size, &map_);
@@ -285,9 +291,8 @@ void Tracker::AddKeyframe(const StereoFrame& frame, const std::vector<Associatio
              std::to_string(reobserved.median_surf_px) + " px), " + std::to_string(reobserved.patch_matches) +
              " by patches (median " + std::to_string(reobserved.median_patch_px) + " px)" +
              (reobserved.patches_used ? "" : ", patches rejected"));
-  StoreKeyframeFeatures(id, features);
+  if (!loop_closing_) StoreKeyframeFeatures(id, features);
   if (options_.patches.coarse == "pyramid") coarse_patches_.AddKeyframe(id, frame.image[0]);
-  OfferToLoopClosing(id, false, result);
   tracking_set_valid_ = false;
   result->keyframe = true;
   result->new_points = created.created;
@@ -421,11 +426,10 @@ const FrameResult& Tracker::Finish(FrameResult result) {
       (result.status != FrameStatus::kTracked && result.status != FrameStatus::kOdometry &&
        result.status != FrameStatus::kRelocalized))
     result.tracked_world_from_left = result.world_from_left;
-  const std::vector<KeyframeId> last = map_.LastKeyframes(1);
-  if (!last.empty() && result.status != FrameStatus::kSkipped) {
-    result.reference_keyframe = last.front();
-    result.reference_from_left =
-        map_.keyframe(last.front()).world_from_left.Inverse() * result.world_from_left;
+  const KeyframeId reference = ReferenceKeyframe(result.world_from_left);
+  if (reference.valid() && result.status != FrameStatus::kSkipped) {
+    result.reference_keyframe = reference;
+    result.reference_from_left = map_.keyframe(reference).world_from_left.Inverse() * result.world_from_left;
   }
   results_.push_back(std::move(result));
   return results_.back();

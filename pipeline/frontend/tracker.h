@@ -135,6 +135,10 @@ class Tracker {
   // Map reuse: the keyframes nearest to `world_from_left` (position and viewing direction)
   // become the tracking set's keyframes; the set is rebuilt when they change.
   void UpdateReuseKeyframes(const Rigid3d& world_from_left);
+  // The keyframe a frame's pose is kept relative to (FrameResult::reference_keyframe): the
+  // newest, or with map reuse the nearest looking the same way (the frame was tracked on the
+  // old place's points, so it follows that place's later corrections); invalid without keyframes.
+  KeyframeId ReferenceKeyframe(const Rigid3d& world_from_left) const;
   // Offers a new keyframe to the LoopClosingHook; on a closed loop map reuse starts and the
   // note says so. `reinitialized`: the keyframe starts a new gauge (map reuse stops unless the
   // hook closes a loop at it).

@@ -20,6 +20,25 @@ Eigen::Vector3d ViewingDirection(const Rigid3d& world_from_left) {
   return world_from_left.rotation * Eigen::Vector3d::UnitZ();
 }
 
+// The n keyframes nearest to the camera among those looking within max_angle_deg of it,
+// nearest first (ties by id).
+std::vector<KeyframeId> NearestViewingKeyframes(const Map& map, const Rigid3d& world_from_left,
+                                                double max_angle_deg, int n) {
+  const Eigen::Vector3d centre = world_from_left.translation;
+  const Eigen::Vector3d direction = ViewingDirection(world_from_left);
+  const double min_cos = std::cos(max_angle_deg * M_PI / 180.0);
+  std::vector<std::tuple<double, KeyframeId>> near;  // (distance, id)
+  for (const auto& [id, kf] : map.keyframes()) {
+    if (ViewingDirection(kf.world_from_left).dot(direction) < min_cos) continue;
+    near.emplace_back((kf.world_from_left.translation - centre).norm(), id);
+  }
+  const size_t count = std::min<size_t>(near.size(), static_cast<size_t>(std::max(0, n)));
+  std::partial_sort(near.begin(), near.begin() + count, near.end());
+  std::vector<KeyframeId> chosen;
+  for (size_t i = 0; i < count; ++i) chosen.push_back(std::get<1>(near[i]));
+  return chosen;
+}
+
 }  // namespace
 
 std::vector<KeyframeId> Tracker::TrackingKeyframes() const {
@@ -27,19 +46,19 @@ std::vector<KeyframeId> Tracker::TrackingKeyframes() const {
   return map_.LastKeyframes(options_.tracking_set_keyframes);
 }
 
-void Tracker::UpdateReuseKeyframes(const Rigid3d& world_from_left) {
-  const Eigen::Vector3d centre = world_from_left.translation;
-  const Eigen::Vector3d direction = ViewingDirection(world_from_left);
-  const double min_cos = std::cos(reuse_options_.max_angle_deg * M_PI / 180.0);
-  std::vector<std::tuple<double, KeyframeId>> near;  // (distance, id): ties by id
-  for (const auto& [id, kf] : map_.keyframes()) {
-    if (ViewingDirection(kf.world_from_left).dot(direction) < min_cos) continue;
-    near.emplace_back((kf.world_from_left.translation - centre).norm(), id);
+KeyframeId Tracker::ReferenceKeyframe(const Rigid3d& world_from_left) const {
+  if (map_reuse_) {
+    const std::vector<KeyframeId> nearest =
+        NearestViewingKeyframes(map_, world_from_left, reuse_options_.max_angle_deg, 1);
+    if (!nearest.empty()) return nearest.front();
   }
-  const size_t n = std::min<size_t>(near.size(), static_cast<size_t>(options_.tracking_set_keyframes));
-  std::partial_sort(near.begin(), near.begin() + n, near.end());
-  std::vector<KeyframeId> chosen;
-  for (size_t i = 0; i < n; ++i) chosen.push_back(std::get<1>(near[i]));
+  const std::vector<KeyframeId> last = map_.LastKeyframes(1);
+  return last.empty() ? KeyframeId() : last.front();
+}
+
+void Tracker::UpdateReuseKeyframes(const Rigid3d& world_from_left) {
+  std::vector<KeyframeId> chosen = NearestViewingKeyframes(map_, world_from_left, reuse_options_.max_angle_deg,
+                                                           options_.tracking_set_keyframes);
   std::sort(chosen.begin(), chosen.end());
   // No keyframe looks this way (a turn into unmapped space): the last keyframes, as before a loop.
   if (chosen.empty()) chosen = map_.LastKeyframes(options_.tracking_set_keyframes);
