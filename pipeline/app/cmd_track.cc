@@ -25,7 +25,9 @@ void Register(CLI::App& app) {
       "              keyframes.bin, manifest.json (counts, lost frames, timings per sub-step)\n"
       "  local_ba/:  trajectory_frames.tum (the run's trajectory), trajectory_keyframes.tum, map.bin,\n"
       "              map.ply, local_ba.csv, frame_anchors.csv, manifest.json; with odometry fusion\n"
-      "              also trajectory_odometry.tum, odometry_factors.csv");
+      "              also trajectory_odometry.tum, odometry_factors.csv\n"
+      "  loop_candidates/: with the variant's loops.online, the online loop queries in the files of\n"
+      "              vismap loops (replaced as a whole)");
   sub->add_option("--dataset", args->dataset, "Dataset descriptor JSON")->required();
   sub->add_option("--segment", args->segment, "Named segment of the descriptor");
   sub->add_option("--variant", args->variant, "Variant file (pipeline/variants/*.json)")->required();

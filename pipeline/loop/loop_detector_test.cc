@@ -146,6 +146,40 @@ TEST(LoopDetector, DeterministicResults) {
   }
 }
 
+// The online use (tracker_loop_closer.h): keyframes inserted unqueried before a tree existed,
+// and a retraining midway, give the later queries exactly the results of the offline run
+// when the tree is the same (a second, identically trained tree object).
+TEST(LoopDetector, InsertAndRetrainKeepTheLaterQueries) {
+  const Rigid3d drift(So3Exp(Eigen::Vector3d(0, 0.05, 0)), Eigen::Vector3d(0.4, 0.0, -0.3));
+  const testing::LoopScene scene = testing::MakeLoopScene(45, drift, 1);
+  const VocabularyTree tree = TrainOnMap(scene.map);
+  const VocabularyTree same = TrainOnMap(scene.map);
+  const std::vector<LoopQueryResult> offline = RunDetector(scene.map, tree, LoopDetectorOptions());
+  LoopDetector online(&tree, LoopDetectorOptions());
+  constexpr int kUnqueried = 10, kRetrainAt = 35;  // lap 1 has 30 keyframes: no loop lost
+  int index = 0, accepted = 0;
+  for (const auto& [id, kf] : scene.map.keyframes()) {
+    if (index == kRetrainAt) online.Retrain(&same, scene.map);
+    if (index < kUnqueried) {
+      online.Insert(scene.map, id);
+    } else {
+      const LoopQueryResult r = online.AddKeyframe(scene.map, id);
+      const LoopQueryResult& o = offline[index];
+      ASSERT_EQ(r.candidates.size(), o.candidates.size()) << "keyframe " << id.value;
+      for (size_t i = 0; i < r.candidates.size(); ++i) {
+        EXPECT_EQ(r.candidates[i].keyframe, o.candidates[i].keyframe);
+        EXPECT_EQ(r.candidates[i].score, o.candidates[i].score);
+        EXPECT_EQ(r.candidates[i].recent, o.candidates[i].recent);
+      }
+      EXPECT_EQ(r.accepted, o.accepted) << "keyframe " << id.value;
+      accepted += r.accepted;
+    }
+    ++index;
+  }
+  EXPECT_GE(accepted, 1);
+  EXPECT_EQ(online.accepted_loops().size(), static_cast<size_t>(accepted));
+}
+
 TEST(LoopDetectorOptions, UnknownKeysAndBadValuesAreErrors) {
   EXPECT_THROW(LoopDetectorOptions::FromJson(JsonFields(Json{{"neighbors", 3}}, "v.json")), InputError);
   EXPECT_THROW(LoopDetectorOptions::FromJson(JsonFields(Json{{"neighbours", 0}}, "v.json")), InputError);
