@@ -73,7 +73,7 @@ int Duplicates(const frontend::Map& map, int first_lap2_frame) {
 }
 
 // The first frame of lap 2: after frame 100, the one whose true camera centre is nearest to
-// frame 0's (the laps repeat one path, so it is frame 0's place again: frame 269 of tiny).
+// frame 0's (the laps repeat one path, so it is frame 0's place again: frame 257 of tiny).
 int FirstLap2Frame(const StereoDataset& dataset) {
   TrajectoryReadOptions tum;
   tum.format = "tum";
@@ -118,16 +118,14 @@ TEST(MapReuseTiny, SecondLapReusesTheFirstLapsPoints) {
   EXPECT_FALSE(std::filesystem::exists(off.dir + "/loop_candidates"));
   EXPECT_GE(on.counts["loops_closed"].get<int>(), 1);
   EXPECT_GT(on.counts["map_reuse_frames"].get<int>(), 0);
-  // Points made in lap 2 (frames 269-399), measured with `vismap run` on the same frames
-  // (keyframes/frames.csv new_points): 225 with map reuse (the loop's keyframe only), 3,920
-  // without (10 keyframes): 5.7 %. The bound 25 % leaves 4x that. The whole two laps (538 frames,
-  // docs/loops.md): 15,372 vs 25,025 map points (-38.6 %).
+  // Points made in lap 2 (frames 257-399), measured (seed 1): 225 with map reuse (the loop's
+  // keyframe only), 3,920 without (10 keyframes): 5.7 %. The bound 25 % leaves 4x that. The
+  // whole two laps (538 frames, docs/loops.md): 15,372 vs 25,025 map points (-38.6 %).
   EXPECT_LT(on.lap2_points, 0.25 * off.lap2_points);
   EXPECT_LT(on.points, off.points);
-  // Second-lap copies of first-lap points: map reuse matches the old points instead. Measured
-  // with lap 2 counted from frame 253 (where the path first comes within 0.3 m of its start, so
-  // including two keyframes made before the loop is found at frame 288): 68 vs 178 (38 %); from
-  // frame 269 only the loop's keyframe makes points with map reuse. Bound: half.
+  // Second-lap copies of first-lap points: map reuse matches the old points instead. Measured:
+  // 33 vs 152 (22 %; the 33 are corners of the loop's keyframe its SURF re-observation missed).
+  // Bound: half (from frame 253, two lap-1 keyframes more in both runs, it was 68 vs 178, 38 %).
   EXPECT_LT(on.lap2_duplicates, 0.5 * off.lap2_duplicates);
 
   // loop_candidates/ written by the track stage, as the loops stage writes it.
