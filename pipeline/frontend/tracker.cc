@@ -48,7 +48,7 @@ const std::vector<MapPointId>& Tracker::TrackingSet() {
       if (!p.synthetic) ids.insert(id);
     }
   } else {
-    for (KeyframeId k : map_.LastKeyframes(options_.tracking_set_keyframes)) {
+    for (KeyframeId k : TrackingKeyframes()) {
       for (MapPointId p : map_.PointsObservedBy(k)) {
         if (!map_.point(p).synthetic) ids.insert(p);  // synthetic points have no appearance
       }
@@ -121,6 +121,7 @@ bool Tracker::StartMap(const StereoFrame& frame, const Rigid3d& world_from_left,
   }
   StoreKeyframeFeatures(id, features);
   if (options_.patches.coarse == "pyramid") coarse_patches_.AddKeyframe(id, frame.image[0]);
+  OfferToLoopClosing(id, !anchors_.empty(), result);
   anchors_.insert(id);
   tracking_set_valid_ = false;
   result->keyframe = true;
@@ -266,6 +267,12 @@ void Tracker::AddKeyframe(const StereoFrame& frame, const std::vector<Associatio
   result->tracked_world_from_left = result->world_from_left;
   const bool descriptors = options_.map_points.source == "surf";
   const KeyframeFeatures features = DescribeKeyframe(frame, descriptors, options_.map_points.surf_scale);
+  // A loop is closed before the keyframe re-observes and makes points: at its corrected pose
+  // the old place's points are re-observed instead of being made again (map reuse).
+  if (loop_closing_) {
+    StoreKeyframeFeatures(id, features);
+    OfferToLoopClosing(id, false, result);
+  }
   const ReobservationSummary reobserved =
       ReobserveInKeyframe(features, id, inliers, TrackingSet(), options_.reobservation, descriptors,
                           frame.image[0], options_.patches.patch_size, &map_);
@@ -284,7 +291,7 @@ void Tracker::AddKeyframe(const StereoFrame& frame, const std::vector<Associatio
              std::to_string(reobserved.median_surf_px) + " px), " + std::to_string(reobserved.patch_matches) +
              " by patches (median " + std::to_string(reobserved.median_patch_px) + " px)" +
              (reobserved.patches_used ? "" : ", patches rejected"));
-  StoreKeyframeFeatures(id, features);
+  if (!loop_closing_) StoreKeyframeFeatures(id, features);
   if (options_.patches.coarse == "pyramid") coarse_patches_.AddKeyframe(id, frame.image[0]);
   tracking_set_valid_ = false;
   result->keyframe = true;
@@ -343,6 +350,10 @@ const FrameResult& Tracker::ProcessFrame(const StereoFrame& frame) {
     }
   }
   if (hook_) hook_->Predict(motion_.last_timestamp(), motion_.last_pose(), frame.timestamp, &predicted);
+  if (map_reuse_) {
+    UpdateReuseKeyframes(predicted);
+    ++map_reuse_frames_;
+  }
   result.time.predict = watch.Seconds();
 
   std::vector<Association> inliers;
@@ -366,7 +377,9 @@ const FrameResult& Tracker::ProcessFrame(const StereoFrame& frame) {
       if (StartMap(frame, predicted, &restart)) {
         result = restart;
         result.status = FrameStatus::kReinitialized;
-        result.world_from_left = predicted;
+        // The new anchor's pose: the prediction, unless the loop-closing hook moved it.
+        result.world_from_left = map_.keyframe(*anchors_.rbegin()).world_from_left;
+        predicted = result.world_from_left;
         result.note = "re-initialized after " + std::to_string(consecutive_lost_) + " lost frames";
         consecutive_lost_ = 0;
         motion_.Update(frame.timestamp, predicted);
@@ -413,11 +426,10 @@ const FrameResult& Tracker::Finish(FrameResult result) {
       (result.status != FrameStatus::kTracked && result.status != FrameStatus::kOdometry &&
        result.status != FrameStatus::kRelocalized))
     result.tracked_world_from_left = result.world_from_left;
-  const std::vector<KeyframeId> last = map_.LastKeyframes(1);
-  if (!last.empty() && result.status != FrameStatus::kSkipped) {
-    result.reference_keyframe = last.front();
-    result.reference_from_left =
-        map_.keyframe(last.front()).world_from_left.Inverse() * result.world_from_left;
+  const KeyframeId reference = ReferenceKeyframe(result.world_from_left);
+  if (reference.valid() && result.status != FrameStatus::kSkipped) {
+    result.reference_keyframe = reference;
+    result.reference_from_left = map_.keyframe(reference).world_from_left.Inverse() * result.world_from_left;
   }
   results_.push_back(std::move(result));
   return results_.back();
