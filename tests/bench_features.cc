@@ -35,6 +35,18 @@ void BM_SurfDetect(benchmark::State& state) {
 }
 BENCHMARK(BM_SurfDetect)->Unit(benchmark::kMillisecond);
 
+// The papers' geometry (features.surf.geometry = "papers") at the former threshold 75 x 15.5.
+void BM_SurfDetectPapers(benchmark::State& state) {
+  const vf::IntegralImage ii(Image());
+  vf::SurfOptions opt;
+  opt.geometry = vf::SurfGeometry::kPapers;
+  opt.hessian_threshold = 75 * 15.5;  // measured: 1,003 keypoints, the former code's at 75
+  size_t n = 0;
+  for (auto _ : state) n = vf::DetectSurf(ii, opt).size();
+  state.counters["keypoints"] = static_cast<double>(n);
+}
+BENCHMARK(BM_SurfDetectPapers)->Unit(benchmark::kMillisecond);
+
 void BM_SurfDetectDescribe(benchmark::State& state) {
   cv::setNumThreads(1);
   size_t n = 0;

@@ -39,6 +39,35 @@ HomographyEvalResult Pair(const std::string& dir, int n, bool upright) {
                                 b.size(), Homography(dir + "/H1to" + std::to_string(n) + "p"));
 }
 
+// Repeatability of the strongest `count` of all maxima (threshold 0) of a SURF geometry.
+double RepeatabilityAtCount(const std::string& dir, int n, const std::string& geometry, int count) {
+  AnyDetectorConfig config;
+  config.threshold = 0;
+  config.max_keypoints = count;
+  config.surf_geometry = geometry;
+  const cv::Mat a = Grey(dir + "/img1.png"), b = Grey(dir + "/img" + std::to_string(n) + ".png");
+  return EvaluateHomographyPair(DetectAndDescribeAny(a, config), a.size(), DetectAndDescribeAny(b, config),
+                                b.size(), Homography(dir + "/H1to" + std::to_string(n) + "p"))
+      .repeatability;
+}
+
+// The trade-off of features.surf.geometry (docs/features.md "Two geometries"): at equal counts
+// (500) the papers' geometry keeps more of graf's 50-degree viewpoint change (img5, measured
+// 28.9 % vs OpenCV's geometry 18.9 %) and of boat's 2.8x zoom (img6, 15.5 % vs 10.9 %).
+// Margins about half the measured lead; both fail if the geometries were swapped or equal.
+TEST(OxfordSurf, PapersGeometryIsMoreRepeatableUnderLargeViewpointAndZoom) {
+  VISMAP_REAL_DATA(graf, "oxford-affine/graf");
+  VISMAP_REAL_DATA(boat, "oxford-affine/boat");
+  const double graf_papers = RepeatabilityAtCount(graf, 5, "papers", 500);
+  const double graf_opencv = RepeatabilityAtCount(graf, 5, "opencv", 500);
+  EXPECT_GT(graf_papers, 0.25);
+  EXPECT_GT(graf_papers - graf_opencv, 0.05);
+  const double boat_papers = RepeatabilityAtCount(boat, 6, "papers", 500);
+  const double boat_opencv = RepeatabilityAtCount(boat, 6, "opencv", 500);
+  EXPECT_GT(boat_papers, 0.135);
+  EXPECT_GT(boat_papers - boat_opencv, 0.025);
+}
+
 TEST(OxfordSurf, BoatIsRepeatableAndUprightSurfLosesRotationInvariance) {
   VISMAP_REAL_DATA(dir, "oxford-affine/boat");
   const HomographyEvalResult surf12 = Pair(dir, 2, false);

@@ -55,5 +55,35 @@ TEST(SurfOpenCvConvention, OxfordImg1CountsMatchOpenCvAtTheSameThresholds) {
   }
 }
 
+// features.surf.geometry = "papers" is the detector this code had before the OpenCV geometry:
+// at 15.5x a threshold it finds exactly what the former code found at that threshold. The
+// counts are the former binary's (commit 2f118e6^, `vismap detect --threshold T` at 100 / 400 /
+// 1000 with 3 layers, 400 with 2; docs/features.md), not this code's; measured equal.
+TEST(SurfPapersGeometry, OxfordImg1CountsAreTheFormerDetectors) {
+  VISMAP_REAL_DATA(root, "oxford-affine");
+  constexpr Reference kFormer[] = {
+      {"graf", 100, 3, 1983},  {"graf", 400, 3, 332},   {"graf", 1000, 3, 6},   {"graf", 400, 2, 270},
+      {"boat", 100, 3, 2650},  {"boat", 400, 3, 544},   {"boat", 1000, 3, 63},  {"boat", 400, 2, 453},
+      {"bikes", 100, 3, 674},  {"bikes", 400, 3, 39},   {"bikes", 1000, 3, 3},  {"bikes", 400, 2, 30},
+      {"leuven", 100, 3, 942}, {"leuven", 400, 3, 105}, {"leuven", 1000, 3, 13}, {"leuven", 400, 2, 76},
+  };
+  std::string loaded_set;
+  IntegralImage ii;
+  for (const Reference& ref : kFormer) {
+    if (loaded_set != ref.set) {
+      const cv::Mat grey = cv::imread(root + "/" + ref.set + "/img1.png", cv::IMREAD_GRAYSCALE);
+      ASSERT_FALSE(grey.empty()) << ref.set;
+      ii.Reset(grey);
+      loaded_set = ref.set;
+    }
+    SurfOptions opt;
+    opt.geometry = SurfGeometry::kPapers;
+    opt.hessian_threshold = 15.5 * ref.threshold;
+    opt.octave_layers = ref.layers;
+    EXPECT_EQ(static_cast<int>(DetectSurf(ii, opt).size()), ref.opencv_count)
+        << ref.set << " former threshold " << ref.threshold << ", " << ref.layers << " layers";
+  }
+}
+
 }  // namespace
 }  // namespace vismap::features

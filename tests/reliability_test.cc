@@ -146,18 +146,24 @@ TEST_F(Reliability, ReRenderedImagesInvalidateTheFeaturesAndTrackCache) {
 
 TEST_F(Reliability, TrackRefusesFeaturesMadeWithAnotherConfiguration) {
   const std::string data = Synth(dir_ + "/data");
-  Json variant = ReadJsonFile(kVariant);
-  variant["features"]["corners"]["fast_threshold"] = 30;
-  WriteText(dir_ + "/other.json", variant.dump(2));
-  const std::string run = dir_ + "/run";
-  ASSERT_EQ(
-      RunVismap("-q features --dataset " + data + " --config " + dir_ + "/other.json --out " + run).exit_code,
-      0);
-  const std::string err =
-      ExpectOneLineError(RunVismap("track --dataset " + data + " --variant " + kVariant + " --out " + run),
-                         "mismatched features");
-  EXPECT_TRUE(Contains(err, "fast_threshold")) << err;
-  EXPECT_FALSE(fs::exists(run + "/local_ba"));
+  // A corner option, and the SURF filter geometry (the tracker reads no SURF blob, but the
+  // features folder must still say what made it).
+  const std::pair<std::string, Json> changes[] = {{"/corners/fast_threshold", 30}, {"/surf/geometry", "papers"}};
+  for (const auto& [pointer, value] : changes) {
+    Json variant = ReadJsonFile(kVariant);
+    variant["features"][Json::json_pointer(pointer)] = value;
+    const std::string name = pointer.substr(pointer.rfind('/') + 1);
+    WriteText(dir_ + "/" + name + ".json", variant.dump(2));
+    const std::string run = dir_ + "/run_" + name;
+    ASSERT_EQ(RunVismap("-q features --dataset " + data + " --config " + dir_ + "/" + name + ".json --out " + run)
+                  .exit_code,
+              0);
+    const std::string err =
+        ExpectOneLineError(RunVismap("track --dataset " + data + " --variant " + kVariant + " --out " + run),
+                           "mismatched features");
+    EXPECT_TRUE(Contains(err, name)) << err;
+    EXPECT_FALSE(fs::exists(run + "/local_ba"));
+  }
 }
 
 TEST_F(Reliability, MaxFramesComputesOnlyThoseFeatures) {

@@ -108,6 +108,10 @@ static vismap::app::CommandRegistrar registrar("detect", [](CLI::App& app) {
       ->check(CLI::Range(1, 8));
   sub->add_flag("--upright", args->config.upright, "U-SURF: no orientation");
   sub->add_flag("--extended", args->config.extended, "128-d SURF descriptor");
+  sub->add_option("--geometry", args->config.surf_geometry,
+                  "SURF filter geometry: opencv (OpenCV's counts and thresholds) | papers")
+      ->check(CLI::IsMember({"opencv", "papers"}))
+      ->default_val("opencv");
   sub->add_option("--repeat", args->repeat, "Time detect + describe over N runs and print median_ms")
       ->check(CLI::Range(1, 100000));
   sub->add_option("--out", args->out, "Output text file, one keypoint a line")->required();

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <opencv2/core.hpp>
@@ -31,6 +32,8 @@ struct EvalArgs {
   std::string out;
   std::vector<std::string> sets = {"graf", "boat", "bikes", "leuven"};
   int max_keypoints = 3000;
+  std::string surf_geometry = "opencv";
+  double surf_threshold = std::numeric_limits<double>::quiet_NaN();
 };
 
 cv::Mat ReadGrey(const std::string& path) {
@@ -117,6 +120,10 @@ void RunFeatureEval(const EvalArgs& args) {
   methods[2].name = "SIFT (OpenCV)";
   methods[2].config.detector = "sift";
   for (Method& m : methods) m.config.max_keypoints = args.max_keypoints;
+  for (int i = 0; i < 2; ++i) {
+    methods[i].config.surf_geometry = args.surf_geometry;
+    methods[i].config.threshold = args.surf_threshold;
+  }
 
   std::ostringstream md;
   vismap::Json json = vismap::Json::object();
@@ -173,6 +180,12 @@ static vismap::app::CommandRegistrar registrar("feature-eval", [](CLI::App& app)
   sub->add_option("--sets", args->sets, "Which sets (default: all four)");
   sub->add_option("--max-keypoints", args->max_keypoints, "Keep the strongest N per image (0: all)")
       ->check(CLI::Range(0, 1000000));
+  sub->add_option("--surf-geometry", args->surf_geometry, "SURF filter geometry: opencv | papers")
+      ->check(CLI::IsMember({"opencv", "papers"}))
+      ->default_val("opencv");
+  sub->add_option("--surf-threshold", args->surf_threshold,
+                  "SURF Hessian threshold (default 1550; 0 with --max-keypoints N: exactly N a image)")
+      ->check(CLI::Range(0.0, 1e12));
   sub->add_option("--out", args->out, "Markdown table to write (JSON beside it)")->required();
   sub->callback([args] { RunFeatureEval(*args); });
 });

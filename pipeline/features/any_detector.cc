@@ -21,6 +21,10 @@ GenericFeatures RunSurf(const cv::Mat& grey, const AnyDetectorConfig& config) {
   if (config.layers > 0) opt.octave_layers = config.layers;
   opt.upright = config.upright;
   opt.extended = config.extended;
+  if (config.surf_geometry == "papers")
+    opt.geometry = SurfGeometry::kPapers;
+  else if (config.surf_geometry != "opencv")
+    throw InputError("detect: SURF geometry '" + config.surf_geometry + "' is not opencv or papers");
   std::string error;
   if (!opt.Check(&error)) throw InputError("detect: " + error);
   const SurfFeatures f = DetectAndDescribeSurf(grey, opt);

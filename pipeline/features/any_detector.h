@@ -25,6 +25,7 @@ struct AnyDetectorConfig {
   bool upright = false;           // SURF only
   bool extended = false;          // SURF only
   int max_keypoints = 0;          // keep the strongest N by response (0: all)
+  std::string surf_geometry = "opencv";  // SURF only: opencv | papers (surf.h)
 };
 
 struct GenericKeypoint {

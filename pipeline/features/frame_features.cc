@@ -101,6 +101,9 @@ FeatureOptions FeatureOptions::FromJson(const Json& json, const std::string& sou
   surf.Read("upright", &o.surf.upright);
   surf.Read("extended", &o.surf.extended);
   surf.Read("max_keypoints", &o.surf.max_keypoints);
+  std::string geometry = SurfGeometryName(o.surf.geometry);
+  surf.ReadChoice("geometry", {"opencv", "papers"}, &geometry);
+  o.surf.geometry = geometry == "papers" ? SurfGeometry::kPapers : SurfGeometry::kOpenCv;
   surf.Finish();
   JsonFields corners = fields.Object("corners");
   std::string detector = o.corners.detector == CornerDetector::kFast ? "fast" : "harris";
@@ -130,7 +133,8 @@ Json FeatureOptions::ToJson() const {
             {"octave_layers", surf.octave_layers},
             {"upright", surf.upright},
             {"extended", surf.extended},
-            {"max_keypoints", surf.max_keypoints}}},
+            {"max_keypoints", surf.max_keypoints},
+            {"geometry", SurfGeometryName(surf.geometry)}}},
           {"corners",
            {{"detector", corners.detector == CornerDetector::kFast ? "fast" : "harris"},
             {"pyramid_levels", corners.pyramid_levels},

@@ -58,6 +58,12 @@ TEST(FeatureOptions, JsonRoundTripAndUnknownKeys) {
   EXPECT_THROW(FeatureOptions::FromJson(Json{{"surf", {{"treshold", 1}}}}, "cfg"), InputError);
   EXPECT_THROW(FeatureOptions::FromJson(Json{{"patch_size", 7}}, "cfg"), InputError);
   EXPECT_THROW(FeatureOptions::FromJson(Json{{"surf", {{"octaves", "four"}}}}, "cfg"), InputError);
+  // The SURF geometry is part of the options (and so of the features stage's config hash).
+  EXPECT_EQ(o.ToJson()["surf"]["geometry"], "opencv");
+  const FeatureOptions papers = FeatureOptions::FromJson(Json{{"surf", {{"geometry", "papers"}}}}, "cfg");
+  EXPECT_EQ(papers.surf.geometry, SurfGeometry::kPapers);
+  EXPECT_NE(papers.ToJson(), FeatureOptions().ToJson());
+  EXPECT_THROW(FeatureOptions::FromJson(Json{{"surf", {{"geometry", "wide"}}}}, "cfg"), InputError);
 }
 
 }  // namespace

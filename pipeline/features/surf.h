@@ -11,23 +11,35 @@
 // throws InputError. Single-threaded and deterministic: keypoints are ordered by response
 // (strongest first), ties by octave, layer, y, x.
 //
-// Conventions (OpenCV 4.x contrib's SURF, xfeatures2d/src/surf.cpp, so its thresholds carry
-// over: on img1.png of the four Oxford sets the keypoint counts equal OpenCV 4.6's exactly at
-// thresholds 100 / 400 / 1000 (3 layers) and 400 (2 layers), tests/features_surf_opencv_counts_test.cc):
-//  - pixel (0, 0) is the centre of the top-left pixel (as pipeline/core/camera.h);
+// Two filter geometries (SurfOptions::geometry, docs/features.md "Two geometries"):
+//
+// kOpenCv (default): OpenCV 4.x contrib's SURF (xfeatures2d/src/surf.cpp), so its thresholds
+// carry over: on img1.png of the four Oxford sets the keypoint counts equal OpenCV 4.6's
+// exactly at thresholds 100 / 400 / 1000 (3 layers) and 400 (2 layers),
+// tests/features_surf_opencv_counts_test.cc):
 //  - responses on intensities 0..255; the box filters are the 9x9 pattern of the papers
 //    scaled to side L with rounded lobe edges (round(L v / 9) for the pattern's coordinates
 //    v, OpenCV's resizeHaarPattern), each lobe divided by its own area;
-//    det = Dxx Dyy - (0.9 Dxy)^2 (CVIU 2008, Eq. 4);
 //  - filter sizes L = (9 + 6 l) 2^o for octave o and layer l (0-based), i.e.
 //    9,15,21,27 | 18,30,42,54 | 36,60,84,108 | 72,120,168,216 with 2 layers (octave_layers + 2
-//    filters an octave), sample step 2^o; these are OpenCV's, not the papers' table
-//    (9,15,21,27 | 15,27,39,51 | ...): each octave doubles the first one's sizes;
+//    filters an octave), sample step 2^o: each octave doubles the first one's sizes;
 //  - sample cell c of an octave is centred at pixel step c + (step - 1) / 2 in every layer;
-//    a maximum must exceed its 26 neighbours in (x, y, layer) and the threshold, have its
-//    cell index in [M, image_size / step - M) with M = (L_above / 2) / step + 1 (integer
-//    division; L_above: the next layer's filter), and its quadratic fit must move it by at
-//    most one cell in x, y and layer (else it is dropped);
+//    a maximum must have its cell index in [M, image_size / step - M) with
+//    M = (L_above / 2) / step + 1 (integer division; L_above: the next layer's filter), and
+//    its quadratic fit must move it by at most one cell in x, y and layer (else it is dropped).
+// kPapers: the papers' table (Bay et al. 2008, Fig. 2/3), this code's detector before issue 11:
+//  - sizes 3 (2^(o+1) (l+1) + 1): 9,15,21,27 | 15,27,39,51 | 27,51,75,99 | 51,99,147,195;
+//  - Dxx's band 2 L/3 - 1 pixels across (5, 9, 13, 17 at L = 9..27; OpenCV's 5, 9, 11, 15),
+//    Dxy's lobes L/3 squares beside the centre row and column; every box divided by L^2, and
+//    det multiplied by 15.5, so that threshold 1550 finds the former default's keypoints
+//    (former threshold 100); OpenCV's thresholds do not carry over (at OpenCV's 100 / 400 /
+//    1000 on the Oxford img1: -14 to +13 % of OpenCV's counts on boat, bikes, leuven, +37 to
+//    +58 % on graf);
+//  - cell c centred at pixel step c; a fit moving a maximum by >= 1 cell is dropped.
+// Both:
+//  - pixel (0, 0) is the centre of the top-left pixel (as pipeline/core/camera.h);
+//  - det = Dxx Dyy - (0.9 Dxy)^2 (CVIU 2008, Eq. 4); a maximum must exceed its 26 neighbours
+//    in (x, y, layer) and the threshold;
 //  - scale s = 1.2 L / 9; `size` = L interpolated between layers (OpenCV's KeyPoint::size,
 //    which OpenCV rounds to an integer and we do not);
 //  - angle in degrees [0, 360) in the image frame (x right, y down), as OpenCV.
@@ -43,6 +55,11 @@
 
 namespace vismap::features {
 
+// The Fast-Hessian's filter sizes, lobes and response scale (see the top of this file).
+enum class SurfGeometry { kOpenCv, kPapers };
+// "opencv" / "papers": the names of the JSON option features.surf.geometry.
+const char* SurfGeometryName(SurfGeometry geometry);
+
 struct SurfOptions {
   // On det(H_approx), OpenCV's convention (see above). Not OpenCV's default 100: 1550 keeps
   // the keypoint counts of this detector's former default (100 on the whole-filter scale)
@@ -54,6 +71,9 @@ struct SurfOptions {
   bool upright = false;   // U-SURF: no orientation (angle 0)
   bool extended = false;  // 128-d descriptor (sums split by the sign of the other gradient)
   int max_keypoints = 0;  // keep the strongest N after detection (0: all)
+  // kOpenCv: OpenCV's counts and thresholds; kPapers: more repeatable under large viewpoint
+  // and zoom changes at equal counts, less under blur (docs/features.md).
+  SurfGeometry geometry = SurfGeometry::kOpenCv;
 
   // False with *error naming the field when a value is unusable.
   bool Check(std::string* error) const;
@@ -76,8 +96,9 @@ struct SurfFeatures {
   cv::Mat descriptors;  // CV_32F, keypoints.size() x descriptor_size(), unit rows
 };
 
-// Box filter side of (octave, layer), both 0-based: (9 + 6 layer) 2^octave (OpenCV's).
-int SurfFilterSize(int octave, int layer);
+// Box filter side of (octave, layer), both 0-based: (9 + 6 layer) 2^octave (OpenCV's) or
+// 3 (2^(octave+1) (layer+1) + 1) (the papers').
+int SurfFilterSize(int octave, int layer, SurfGeometry geometry = SurfGeometry::kOpenCv);
 
 // Fast-Hessian detector: box-filter Hessian determinant per layer, 3x3x3 non-maximum
 // suppression, sub-pixel and sub-scale quadratic interpolation (Brown & Lowe 2002).
@@ -96,22 +117,23 @@ SurfFeatures DetectAndDescribeSurf(const cv::Mat& grey, const SurfOptions& optio
 // >= 9), relative to its top-left pixel: Dxx's lobes are columns [0, L/3), [L/3, 2L/3),
 // [2L/3, L) (weights +1 -2 +1) over rows [band_begin, band_end); Dyy is its transpose; Dxy's
 // four lobes are [mixed_begin, mixed_end) and [L - mixed_end, L - mixed_begin) on each axis
-// (weights + - - +). At L = 9: band [2, 7), mixed [1, 4).
+// (weights + - - +). At L = 9: band [2, 7), mixed [1, 4) in both geometries.
 struct BoxFilterLobes {
   int band_begin = 0, band_end = 0;
   int mixed_begin = 0, mixed_end = 0;
-  float inv_second_area = 0.f;  // 1 / area of one Dxx (Dyy) lobe
-  float inv_mixed_area = 0.f;   // 1 / area of one Dxy lobe
+  float inv_second_area = 0.f;  // weight of a Dxx (Dyy) lobe's sum: 1 / its area (papers: 1 / L^2)
+  float inv_mixed_area = 0.f;   // weight of a Dxy lobe's sum: 1 / its area (papers: 1 / L^2)
 };
-BoxFilterLobes SurfFilterLobes(int filter_size);
+BoxFilterLobes SurfFilterLobes(int filter_size, SurfGeometry geometry = SurfGeometry::kOpenCv);
 // Box-filter second derivatives of the filter of side L covering [left, left + L) x
 // [top, top + L) (centre (left + (L - 1) / 2, top + (L - 1) / 2)), each lobe's sum divided by
-// that lobe's area. The filter must fit inside the image.
+// that lobe's area (papers: by L^2). The filter must fit inside the image.
 struct HessianResponse {
   float dxx = 0.f, dyy = 0.f, dxy = 0.f;
   float det() const { return dxx * dyy - 0.81f * dxy * dxy; }
 };
-HessianResponse BoxHessianAt(const IntegralImage& integral, int left, int top, int filter_size);
+HessianResponse BoxHessianAt(const IntegralImage& integral, int left, int top, int filter_size,
+                             SurfGeometry geometry = SurfGeometry::kOpenCv);
 // Haar wavelet responses (right minus left, bottom minus top) of side `size` (even) centred
 // between pixels at (x, y): the box [x - size/2, x + size/2) x [y - size/2, y + size/2).
 // Returns false (and zeros) when the box leaves the image.

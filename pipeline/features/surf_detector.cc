@@ -1,7 +1,8 @@
 // Fast-Hessian detector of SURF (Bay et al., CVIU 2008, §3): box-filter approximations of
 // the Gaussian second derivatives evaluated on the integral image, det(H) = Dxx Dyy -
 // (0.9 Dxy)^2 (Eq. 4), 3x3x3 non-maximum suppression over (x, y, scale) and quadratic
-// interpolation of the maximum (Brown & Lowe, BMVC 2002).
+// interpolation of the maximum (Brown & Lowe, BMVC 2002). Two filter geometries
+// (SurfGeometry): OpenCV 4.x contrib's and the papers'.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -14,16 +15,29 @@ namespace vismap::features {
 namespace {
 
 // One layer of an octave: det on the octave's sample grid. Grid cell (r, c) holds the filter
-// whose top-left pixel is (step (c - m), step (r - m)), m = (L / 2) / step (integer
-// division), i.e. whose centre is the pixel position (step c + (step - 1) / 2, step r +
-// (step - 1) / 2) for every layer of the octave (OpenCV's layout, so the 3x3x3 neighbours of
-// a cell are centred at the same point in all layers). Cells where the filter does not fit
-// hold 0.
+// whose top-left pixel is (step c - offset, step r - offset):
+//  - kOpenCv: offset = step m, m = (L / 2) / step (integer division), so the filter's centre
+//    is (step c + (step - 1) / 2, ...) in every layer of the octave (OpenCV's layout);
+//  - kPapers: offset = (L - 1) / 2 (odd L), the centre is the pixel (step c, step r).
+// Either way the 3x3x3 neighbours of a cell are centred at the same point in all layers.
+// Cells where the filter does not fit hold 0.
 struct Layer {
   int filter_size = 0;
+  int offset = 0;
   int c_min = 0, c_max = -1, r_min = 0, r_max = -1;  // where the filter fits
   std::vector<float> det;  // the Laplacian sign is recomputed at the few maxima only
 };
+
+int FilterOffset(SurfGeometry geometry, int filter_size, int step) {
+  return geometry == SurfGeometry::kOpenCv ? step * ((filter_size / 2) / step) : (filter_size - 1) / 2;
+}
+
+// The papers' response (each box divided by the whole filter's area L^2) times this factor:
+// threshold 1550 then finds exactly the keypoints the former detector found at its default
+// 100 (the default SurfOptions::hessian_threshold was moved 100 -> 1550 for the same counts on
+// the presets' frames with the OpenCV geometry). Applied to the threshold and the reported
+// response, never to the layers, so the maxima are the former code's bit for bit.
+constexpr double kPapersResponseScale = 15.5;
 
 // Box sum of the rectangle whose four integral-image corners are the pointers, at column i.
 struct BoxCorners {
@@ -43,7 +57,7 @@ void ComputeRow(const BoxCorners boxes[8], int c_min, int c_max, int step, const
   for (int c = c_min; c <= c_max; ++c) {
     const int i = c * st;
     // Dyy, Dxx: whole 3-lobe box minus 3 x the middle lobe (weights +1 -2 +1, three lobes of
-    // one area); Dxy: 4 lobes of one area. Each lobe divided by its own area.
+    // one area); Dxy: 4 lobes of one area. Each lobe's sum times its weight.
     const float dyy = static_cast<float>(boxes[0].At(i) - 3 * boxes[1].At(i)) * inv_second;
     const float dxx = static_cast<float>(boxes[2].At(i) - 3 * boxes[3].At(i)) * inv_second;
     const float dxy =
@@ -52,17 +66,17 @@ void ComputeRow(const BoxCorners boxes[8], int c_min, int c_max, int step, const
   }
 }
 
-// Offset m of the grid: cell c's filter starts at pixel step (c - m).
-int GridOffset(int filter_size, int step) { return (filter_size / 2) / step; }
-
-void ComputeLayer(const IntegralImage& ii, int step, int grid_w, int grid_h, Layer* layer) {
+void ComputeLayer(const IntegralImage& ii, SurfGeometry geometry, int step, int grid_w, int grid_h,
+                  Layer* layer) {
   const int L = layer->filter_size;
-  const BoxFilterLobes lobes = SurfFilterLobes(L);
-  const int m = GridOffset(L, step);
+  const BoxFilterLobes lobes = SurfFilterLobes(L, geometry);
+  const int offset = FilterOffset(geometry, L, step);
+  layer->offset = offset;
   layer->det.assign(static_cast<size_t>(grid_w) * grid_h, 0.f);
-  layer->c_min = layer->r_min = m;
-  layer->c_max = ii.width() < L ? -1 : m + (ii.width() - L) / step;
-  layer->r_max = ii.height() < L ? -1 : m + (ii.height() - L) / step;
+  // step c - offset >= 0 and step c - offset + L <= size.
+  layer->c_min = layer->r_min = (offset + step - 1) / step;
+  layer->c_max = ii.width() < L ? -1 : (ii.width() - L + offset) / step;
+  layer->r_max = ii.height() < L ? -1 : (ii.height() - L + offset) / step;
   if (layer->c_min > layer->c_max || layer->r_min > layer->r_max) return;
 
   const uint32_t* base = ii.data();
@@ -72,12 +86,12 @@ void ComputeLayer(const IntegralImage& ii, int step, int grid_w, int grid_h, Lay
   // Rectangle [x0 + dx0, x0 + dx1) x [y0 + dy0, y0 + dy1) relative to the filter's top-left
   // pixel (x0, y0), as corner pointers offset so that column index i = c * step gives x0.
   auto box = [&](int y0, int dx0, int dy0, int dx1, int dy1) {
-    const uint32_t* top = base + static_cast<size_t>(y0 + dy0) * stride - step * m;
-    const uint32_t* bottom = base + static_cast<size_t>(y0 + dy1) * stride - step * m;
+    const uint32_t* top = base + static_cast<size_t>(y0 + dy0) * stride - offset;
+    const uint32_t* bottom = base + static_cast<size_t>(y0 + dy1) * stride - offset;
     return BoxCorners{top + dx0, top + dx1, bottom + dx0, bottom + dx1};
   };
   for (int r = layer->r_min; r <= layer->r_max; ++r) {
-    const int y0 = step * (r - m);
+    const int y0 = step * r - offset;
     const BoxCorners boxes[8] = {
         box(y0, band0, 0, band1, L),              // Dyy: all three lobes
         box(y0, band0, third, band1, 2 * third),  // Dyy: middle lobe
@@ -91,17 +105,21 @@ void ComputeLayer(const IntegralImage& ii, int step, int grid_w, int grid_h, Lay
     float* det_out = layer->det.data() + static_cast<size_t>(r) * grid_w;
     if (step == 1)
       ComputeRow<1>(boxes, layer->c_min, layer->c_max, step, lobes, det_out);
+    else if (step == 2)
+      ComputeRow<2>(boxes, layer->c_min, layer->c_max, step, lobes, det_out);
+    else if (step == 4)
+      ComputeRow<4>(boxes, layer->c_min, layer->c_max, step, lobes, det_out);
     else
       ComputeRow<0>(boxes, layer->c_min, layer->c_max, step, lobes, det_out);
   }
 }
 
 // Quadratic fit of det around (r, c) in layers below/at/above (Brown & Lowe 2002, Eq. 2-3):
-// offset = -H^-1 g. False when the fit is degenerate (or gives a zero offset) or the offset
-// leaves the 3x3x3 neighbourhood (|offset| > 1 in some dimension), as OpenCV's
-// interpolateKeypoint.
+// offset = -H^-1 g. False when the fit is degenerate or the offset leaves the neighbourhood:
+// OpenCV's interpolateKeypoint keeps |offset| <= 1 (and drops a zero offset), the former
+// (papers') code |offset| < 1.
 bool Interpolate(const Layer& below, const Layer& mid, const Layer& above, int grid_w, int r, int c,
-                 double offset[3]) {
+                 SurfGeometry geometry, double offset[3]) {
   auto v = [&](const Layer& l, int dr, int dc) {
     return static_cast<double>(l.det[static_cast<size_t>(r + dr) * grid_w + (c + dc)]);
   };
@@ -123,6 +141,8 @@ bool Interpolate(const Layer& below, const Layer& mid, const Layer& above, int g
   offset[0] = (g[0] * (e * i - f * f) - b * (g[1] * i - f * g[2]) + d * (g[1] * f - e * g[2])) / det;
   offset[1] = (a * (g[1] * i - f * g[2]) - g[0] * (b * i - f * d) + d * (b * g[2] - g[1] * d)) / det;
   offset[2] = (a * (e * g[2] - g[1] * f) - b * (b * g[2] - g[1] * d) + g[0] * (b * f - e * d)) / det;
+  if (geometry == SurfGeometry::kPapers)
+    return std::abs(offset[0]) < 1.0 && std::abs(offset[1]) < 1.0 && std::abs(offset[2]) < 1.0;
   if (offset[0] == 0.0 && offset[1] == 0.0 && offset[2] == 0.0) return false;
   return std::abs(offset[0]) <= 1.0 && std::abs(offset[1]) <= 1.0 && std::abs(offset[2]) <= 1.0;
 }
@@ -140,6 +160,25 @@ bool IsStrictMaximum(const Layer* layers[3], int grid_w, int r, int c, float val
   return true;
 }
 
+// Candidate flags of grid row r, columns [c_begin, c_end): above the threshold and above the
+// 4 in-layer and the 2 same-cell scale neighbours. Computed without branches (so the loop
+// vectorizes); most cells fail, and a per-cell branch there mispredicted often enough to
+// cost more than the whole 26-neighbour test of the few that pass.
+void CandidateFlags(const Layer* layers[3], int grid_w, int r, int c_begin, int c_end, float threshold,
+                    uint8_t* __restrict flags) {
+  const size_t row = static_cast<size_t>(r) * grid_w;
+  const float* __restrict mid = layers[1]->det.data() + row;
+  const float* __restrict up = mid - grid_w;
+  const float* __restrict down = mid + grid_w;
+  const float* __restrict below = layers[0]->det.data() + row;
+  const float* __restrict above = layers[2]->det.data() + row;
+  for (int c = c_begin; c < c_end; ++c) {
+    const float v = mid[c];
+    flags[c] = static_cast<uint8_t>((v > threshold) & (v > mid[c - 1]) & (v > mid[c + 1]) & (v > up[c]) &
+                                    (v > down[c]) & (v > below[c]) & (v > above[c]));
+  }
+}
+
 }  // namespace
 
 bool SurfOptions::Check(std::string* error) const {
@@ -155,14 +194,33 @@ bool SurfOptions::Check(std::string* error) const {
   return true;
 }
 
-int SurfFilterSize(int octave, int layer) { return (9 + 6 * layer) << octave; }
+const char* SurfGeometryName(SurfGeometry geometry) {
+  return geometry == SurfGeometry::kOpenCv ? "opencv" : "papers";
+}
 
-BoxFilterLobes SurfFilterLobes(int L) {
+int SurfFilterSize(int octave, int layer, SurfGeometry geometry) {
+  if (geometry == SurfGeometry::kPapers) return 3 * ((1 << (octave + 1)) * (layer + 1) + 1);
+  return (9 + 6 * layer) << octave;
+}
+
+BoxFilterLobes SurfFilterLobes(int L, SurfGeometry geometry) {
   VISMAP_CHECK(L >= 9 && L % 3 == 0, "filter size " << L << " must be a multiple of 3, at least 9");
+  BoxFilterLobes lobes;
+  if (geometry == SurfGeometry::kPapers) {
+    VISMAP_CHECK(L % 2 == 1, "filter size " << L << " of the papers' geometry must be odd");
+    // Centre pixel h = (L - 1) / 2, lobe l = L / 3: the band is the 2 l - 1 pixels around the
+    // centre, Dxy's lobes l x l squares beside the centre row and column (CVIU 2008, Fig. 1).
+    const int h = (L - 1) / 2, l = L / 3;
+    lobes.band_begin = h - l + 1;
+    lobes.band_end = h + l;
+    lobes.mixed_begin = h - l;
+    lobes.mixed_end = h;
+    lobes.inv_second_area = lobes.inv_mixed_area = 1.f / (static_cast<float>(L) * L);
+    return lobes;
+  }
   // round(L v / 9) for the 9x9 pattern's coordinate v, as (2 L v + 9) / 18. L v / 9 is never
   // k + 1/2 (2 L v is even, 9 (2k + 1) odd), so there is no tie and this is OpenCV's cvRound.
   auto scaled = [L](int v) { return (2 * L * v + 9) / 18; };
-  BoxFilterLobes lobes;
   lobes.band_begin = scaled(2);
   lobes.band_end = scaled(7);
   lobes.mixed_begin = scaled(1);
@@ -173,8 +231,8 @@ BoxFilterLobes SurfFilterLobes(int L) {
   return lobes;
 }
 
-HessianResponse BoxHessianAt(const IntegralImage& ii, int left, int top, int L) {
-  const BoxFilterLobes lobes = SurfFilterLobes(L);
+HessianResponse BoxHessianAt(const IntegralImage& ii, int left, int top, int L, SurfGeometry geometry) {
+  const BoxFilterLobes lobes = SurfFilterLobes(L, geometry);
   VISMAP_CHECK(ii.BoxInside(left, top, L, L),
                "filter of size " << L << " at (" << left << ", " << top << ") leaves the image");
   const int third = L / 3, band = lobes.band_end - lobes.band_begin;
@@ -200,35 +258,51 @@ std::vector<SurfKeypoint> DetectSurf(const IntegralImage& ii, const SurfOptions&
   if (!options.Check(&error)) throw InputError("SURF options: " + error);
   std::vector<SurfKeypoint> keypoints;
   if (ii.empty()) return keypoints;
+  const SurfGeometry geometry = options.geometry;
+  const bool papers = geometry == SurfGeometry::kPapers;
   const int n_layers = options.octave_layers + 2;
-  const float threshold = static_cast<float>(options.hessian_threshold);
+  // The layers hold the geometry's own det; the papers' is compared (and reported) on the scale
+  // of kPapersResponseScale. 1550 / 15.5 is exactly 100, the former code's default.
+  const double response_scale = papers ? kPapersResponseScale : 1.0;
+  const float threshold = static_cast<float>(options.hessian_threshold / response_scale);
   // Per-thread layer buffers reused between calls (fresh ones cost page faults every call).
   thread_local std::vector<Layer> layers;
+  thread_local std::vector<uint8_t> flags;
   layers.resize(n_layers);
   for (int octave = 0; octave < options.octaves; ++octave) {
     const int step = 1 << octave;
-    if (SurfFilterSize(octave, n_layers - 1) > std::min(ii.width(), ii.height())) break;
+    if (SurfFilterSize(octave, n_layers - 1, geometry) > std::min(ii.width(), ii.height())) break;
     const int grid_w = (ii.width() - 1) / step + 1;
     const int grid_h = (ii.height() - 1) / step + 1;
+    flags.assign(static_cast<size_t>(grid_w), 0);
     for (int l = 0; l < n_layers; ++l) {
-      layers[l].filter_size = SurfFilterSize(octave, l);
-      ComputeLayer(ii, step, grid_w, grid_h, &layers[l]);
+      layers[l].filter_size = SurfFilterSize(octave, l, geometry);
+      ComputeLayer(ii, geometry, step, grid_w, grid_h, &layers[l]);
     }
-    // Cell centre in pixels: step * cell + (step - 1) / 2 (see Layer).
-    const double centre_shift = 0.5 * (step - 1);
+    // Cell centre in pixels: step * cell + shift (see Layer).
+    const double centre_shift = papers ? 0.0 : 0.5 * (step - 1);
     for (int l = 1; l + 1 < n_layers; ++l) {
       const Layer* trio[3] = {&layers[l - 1], &layers[l], &layers[l + 1]};
-      // OpenCV's border: cells with a full 3x3x3 neighbourhood in the layer above, i.e.
-      // [margin, image / step - margin) with margin = m(above) + 1.
-      const int margin = GridOffset(layers[l + 1].filter_size, step) + 1;
-      const int r_end = ii.height() / step - margin, c_end = ii.width() / step - margin;
-      for (int r = margin; r < r_end; ++r) {
-        const float* det_row = layers[l].det.data() + static_cast<size_t>(r) * grid_w;
-        for (int c = margin; c < c_end; ++c) {
-          const float value = det_row[c];
-          if (!(value > threshold) || !IsStrictMaximum(trio, grid_w, r, c, value)) continue;
+      const Layer& top = layers[l + 1];
+      // Cells whose 3x3x3 neighbourhood exists in the largest filter: OpenCV's border is
+      // [margin, image / step - margin) with margin = (L_above / 2) / step + 1; the papers'
+      // code used the inner cells of the range where the layer above fits.
+      int r_begin = top.r_min + 1, r_end = top.r_max, c_begin = top.c_min + 1, c_end = top.c_max;
+      if (!papers) {
+        const int margin = top.offset / step + 1;
+        r_begin = c_begin = margin;
+        r_end = ii.height() / step - margin;
+        c_end = ii.width() / step - margin;
+      }
+      for (int r = r_begin; r < r_end; ++r) {
+        if (c_begin >= c_end) break;
+        CandidateFlags(trio, grid_w, r, c_begin, c_end, threshold, flags.data());
+        for (int c = c_begin; c < c_end; ++c) {
+          if (!flags[c]) continue;
+          const float value = layers[l].det[static_cast<size_t>(r) * grid_w + c];
+          if (!IsStrictMaximum(trio, grid_w, r, c, value)) continue;
           double offset[3];
-          if (!Interpolate(layers[l - 1], layers[l], layers[l + 1], grid_w, r, c, offset)) continue;
+          if (!Interpolate(layers[l - 1], layers[l], layers[l + 1], grid_w, r, c, geometry, offset)) continue;
           const int filter_size = layers[l].filter_size;
           const float size_step = static_cast<float>(filter_size - layers[l - 1].filter_size);
           SurfKeypoint kp;
@@ -236,9 +310,9 @@ std::vector<SurfKeypoint> DetectSurf(const IntegralImage& ii, const SurfOptions&
           kp.y = static_cast<float>((r + offset[1]) * step + centre_shift);
           kp.size = static_cast<float>(filter_size + offset[2] * size_step);
           kp.scale = 1.2f * kp.size / 9.f;
-          kp.response = value;
-          const int m = GridOffset(filter_size, step);
-          const HessianResponse h = BoxHessianAt(ii, step * (c - m), step * (r - m), filter_size);
+          kp.response = value;  // on the papers' scale for the sort below, scaled after it
+          const int left = step * c - layers[l].offset, top_y = step * r - layers[l].offset;
+          const HessianResponse h = BoxHessianAt(ii, left, top_y, filter_size, geometry);
           kp.laplacian = (h.dxx + h.dyy) >= 0.f ? 1 : -1;
           kp.octave = static_cast<int8_t>(octave);
           kp.layer = static_cast<int8_t>(l);
@@ -253,6 +327,8 @@ std::vector<SurfKeypoint> DetectSurf(const IntegralImage& ii, const SurfOptions&
   });
   if (options.max_keypoints > 0 && static_cast<int>(keypoints.size()) > options.max_keypoints)
     keypoints.resize(options.max_keypoints);
+  if (papers)  // after the sort, so the order is the former code's even where scaling rounds
+    for (SurfKeypoint& kp : keypoints) kp.response = static_cast<float>(kp.response * response_scale);
   return keypoints;
 }
 

@@ -54,6 +54,37 @@ TEST(SurfFilters, SizesAreOpenCVs) {
   EXPECT_EQ(SurfFilterSize(3, 3), 216);
 }
 
+TEST(SurfFilters, PapersGeometryIsTheTableOfBayEtAl) {
+  // 3 (2^(o+1) (l+1) + 1): 9, 15, 21, 27 | 15, 27, 39, 51 | 27, 51, 75, 99 | 51, 99, 147, 195.
+  const SurfGeometry p = SurfGeometry::kPapers;
+  EXPECT_EQ(SurfFilterSize(0, 0, p), 9);
+  EXPECT_EQ(SurfFilterSize(0, 3, p), 27);
+  EXPECT_EQ(SurfFilterSize(1, 0, p), 15);
+  EXPECT_EQ(SurfFilterSize(1, 3, p), 51);
+  EXPECT_EQ(SurfFilterSize(2, 1, p), 51);
+  EXPECT_EQ(SurfFilterSize(3, 3, p), 195);
+  // Centre h = (L - 1) / 2, lobe l = L / 3: band [h - l + 1, h + l) (2 l - 1 wide), Dxy lobes
+  // [h - l, h) and mirrored; by hand at L = 9 (h 4, l 3), 21 (10, 7), 27 (13, 9).
+  const int expected[3][5] = {{9, 2, 7, 1, 4}, {21, 4, 17, 3, 10}, {27, 5, 22, 4, 13}};
+  for (const auto& e : expected) {
+    const BoxFilterLobes lobes = SurfFilterLobes(e[0], p);
+    EXPECT_EQ(lobes.band_begin, e[1]) << e[0];
+    EXPECT_EQ(lobes.band_end, e[2]) << e[0];
+    EXPECT_EQ(lobes.mixed_begin, e[3]) << e[0];
+    EXPECT_EQ(lobes.mixed_end, e[4]) << e[0];
+    EXPECT_FLOAT_EQ(lobes.inv_second_area, 1.f / (e[0] * e[0])) << e[0];  // whole filter
+    EXPECT_FLOAT_EQ(lobes.inv_mixed_area, 1.f / (e[0] * e[0])) << e[0];
+  }
+  EXPECT_THROW(SurfFilterLobes(18, p), std::logic_error);  // even: no centre pixel
+  // The 9x9 filter's middle pixel (90) with the whole-filter normalization: -2 * 90 / 81.
+  cv::Mat image(21, 21, CV_8U, cv::Scalar(0));
+  image.at<uint8_t>(10, 10) = 90;
+  const HessianResponse h = BoxHessianAt(IntegralImage(image), 6, 6, 9, p);
+  EXPECT_FLOAT_EQ(h.dxx, -180.f / 81);
+  EXPECT_FLOAT_EQ(h.dyy, -180.f / 81);
+  EXPECT_FLOAT_EQ(h.dxy, 0.f);
+}
+
 TEST(SurfFilters, LobesAreThe9x9PatternScaledAndRounded) {
   // round(L v / 9) of the pattern's edges v = 2, 7 (band) and 1, 4 (Dxy lobe), by hand:
   // L = 15: 3.33, 11.67, 1.67, 6.67; L = 18: 4, 14, 2, 8; L = 21: 4.67, 16.33, 2.33, 9.33.
