@@ -297,7 +297,16 @@ std::vector<SurfKeypoint> DetectSurf(const IntegralImage& ii, const SurfOptions&
       for (int r = r_begin; r < r_end; ++r) {
         if (c_begin >= c_end) break;
         CandidateFlags(trio, grid_w, r, c_begin, c_end, threshold, flags.data());
+        // Scan the flags 8 at a time (almost all are 0), then test the candidates fully.
         for (int c = c_begin; c < c_end; ++c) {
+          if (c + 8 <= c_end) {
+            uint64_t word;
+            std::memcpy(&word, flags.data() + c, sizeof(word));
+            if (word == 0) {
+              c += 7;
+              continue;
+            }
+          }
           if (!flags[c]) continue;
           const float value = layers[l].det[static_cast<size_t>(r) * grid_w + c];
           if (!IsStrictMaximum(trio, grid_w, r, c, value)) continue;
