@@ -35,6 +35,9 @@ TEST(FeaturesStage, DeterministicResumableAndReadable) {
   const std::string descriptor = TinyKittiDescriptor(kitti, scratch);
   FeaturesStageOptions options;
   options.features.surf.max_keypoints = 300;  // keeps the test short; the format is the same
+  options.features.surf_keypoints = true;      // every part of the format, as on request
+  options.features.patches = true;
+  options.features.corner_surf_scale = 2.0;
 
   options.threads = 2;
   const FeaturesStageSummary two = RunFeaturesStage(descriptor, scratch + "/two", options);
@@ -75,12 +78,16 @@ TEST(FeaturesStage, DeterministicResumableAndReadable) {
   dataset->LoadFrame(3, &left, &right);
   features::FeatureOptions fo;
   fo.surf.max_keypoints = 300;
+  fo.surf_keypoints = fo.patches = true;
+  fo.corner_surf_scale = 2.0;
   const features::CameraFeatures direct = features::ComputeCameraFeatures(left, fo);
   EXPECT_EQ(f.frame_index, 3);
   ASSERT_EQ(f.left.surf.size(), direct.surf.size());
   EXPECT_EQ(f.left.surf.size(), 300u);
   EXPECT_EQ(cv::norm(f.left.surf_descriptors, direct.surf_descriptors, cv::NORM_INF), 0.0);
   EXPECT_EQ(f.left.patches, direct.patches);
+  EXPECT_EQ(cv::norm(f.left.corner_descriptors, direct.corner_descriptors, cv::NORM_INF), 0.0);
+  EXPECT_TRUE(f.right.corner_descriptors.empty());  // left only: the tracker's keyframes describe the right
   EXPECT_EQ(f.left.width, 1241);
 
   // A corrupted frame file is a clear input error.

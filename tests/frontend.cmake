@@ -17,3 +17,8 @@ vismap_add_test(frontend_variants_test
 vismap_add_test(frontend_coarse_search_test
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/frontend_coarse_search_test.cc
   DEPS vismap_stages TIMEOUT 120)
+
+# `vismap run` with features ahead of tracking vs sequential: same bytes; --max-frames.
+vismap_add_test(run_pipelined_test
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/run_pipelined_test.cc
+  DEPS vismap_stages TIMEOUT 300)

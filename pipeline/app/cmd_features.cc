@@ -38,12 +38,13 @@ void RunFeaturesCommand(const FeaturesArgs& args) {
 
 static vismap::app::CommandRegistrar registrar("features", [](CLI::App& app) {
   auto args = std::make_shared<FeaturesArgs>();
-  CLI::App* sub = app.add_subcommand("features", "Stage 1: SURF keypoints + descriptors and corner patches per frame");
+  CLI::App* sub = app.add_subcommand("features", "Stage 1: corners per frame (+ their SURF descriptors, patches, SURF blobs on request)");
   sub->footer(
       "Writes: RUN/features/ (one rename when complete; RUN/features.partial/ while running,\n"
       "resumed after an interruption):\n"
-      "  frames/NNNNNN.bin  per frame and camera: SURF keypoints + descriptors, corners + 8x8 patches\n"
-      "                     (+ corner SURF descriptors when the variant sets corner_surf_scale)\n"
+      "  frames/NNNNNN.bin  per frame and camera: corners; the left corners' 8-bit SURF descriptors\n"
+      "                     when corner_surf_scale > 0 (both cameras: \"corner_surf_cameras\": \"both\");\n"
+      "                     patches with \"patches\": true; SURF blobs with \"surf_keypoints\": true\n"
       "  manifest.json      options, input hashes, counts, timings");
   sub->add_option("--dataset", args->dataset, "Dataset descriptor JSON")->required();
   sub->add_option("--out", args->out, "Run directory (features/ is written inside)")->required();

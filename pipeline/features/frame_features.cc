@@ -1,5 +1,9 @@
 #include "pipeline/features/frame_features.h"
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 #include "pipeline/core/artifact.h"
 #include "pipeline/core/errors.h"
 #include "pipeline/features/patch.h"
@@ -7,46 +11,107 @@
 namespace vismap::features {
 namespace {
 
+constexpr int kCornerDescriptorSize = 64;
+constexpr float kQuantization = 127.f;  // int8 steps of a unit-length descriptor's values
+
 void PutCamera(ByteWriter* w, const CameraFeatures& c) {
-  w->Put<int32_t>(c.width);
-  w->Put<int32_t>(c.height);
-  w->Put<uint64_t>(c.surf.size());
+  VISMAP_CHECK(c.width >= 0 && c.width <= 65535 && c.height >= 0 && c.height <= 65535,
+               "image size " << c.width << "x" << c.height << " does not fit the features format");
+  w->Put<uint16_t>(static_cast<uint16_t>(c.width));
+  w->Put<uint16_t>(static_cast<uint16_t>(c.height));
+  w->Put<int32_t>(c.patch_size);
+  const size_t m = c.corners.size();
+  w->Put<uint32_t>(static_cast<uint32_t>(m));
+  std::vector<uint16_t> xs(m), ys(m);
+  std::vector<uint8_t> levels(m);
+  std::vector<float> scores(m);
+  for (size_t i = 0; i < m; ++i) {
+    const Corner& k = c.corners[i];
+    VISMAP_CHECK(k.level >= 0 && k.level < 16 && k.level_x >= 0 && k.level_x <= 65535 && k.level_y >= 0 &&
+                     k.level_y <= 65535,
+                 "corner out of the features format's range");
+    xs[i] = static_cast<uint16_t>(k.level_x);
+    ys[i] = static_cast<uint16_t>(k.level_y);
+    levels[i] = static_cast<uint8_t>(k.level);
+    scores[i] = k.score;
+  }
+  w->PutVector(xs);
+  w->PutVector(ys);
+  w->PutVector(levels);
+  w->PutVector(scores);
+  w->PutVector(c.patches);
+  const int dims = c.corner_descriptors.empty() ? 0 : c.corner_descriptors.cols;
+  w->Put<int32_t>(dims);
+  if (dims > 0) {
+    VISMAP_CHECK(dims == kCornerDescriptorSize && c.corner_descriptors.rows == static_cast<int>(m),
+                 "corner descriptors do not match the corners");
+    std::vector<int8_t> q(m * dims);
+    for (size_t i = 0; i < m; ++i) {
+      const float* row = c.corner_descriptors.ptr<float>(static_cast<int>(i));
+      for (int k = 0; k < dims; ++k) q[i * dims + k] = static_cast<int8_t>(std::lround(row[k] * kQuantization));
+    }
+    w->PutVector(q);
+  }
+  w->Put<uint32_t>(static_cast<uint32_t>(c.surf.size()));
   for (const SurfKeypoint& k : c.surf) {
     for (float v : {k.x, k.y, k.size, k.scale, k.angle, k.response}) w->Put<float>(v);
     w->Put<int8_t>(k.laplacian);
     w->Put<int8_t>(k.octave);
     w->Put<int8_t>(k.layer);
   }
-  const int dims = c.surf.empty() ? 0 : c.surf_descriptors.cols;
-  w->Put<int32_t>(dims);
+  const int surf_dims = c.surf.empty() ? 0 : c.surf_descriptors.cols;
+  w->Put<int32_t>(surf_dims);
+  std::vector<float> values;
+  values.reserve(c.surf.size() * surf_dims);
   for (int i = 0; i < static_cast<int>(c.surf.size()); ++i)
-    for (int k = 0; k < dims; ++k) w->Put<float>(c.surf_descriptors.at<float>(i, k));
-  w->Put<int32_t>(c.patch_size);
-  w->Put<uint64_t>(c.corners.size());
-  for (const Corner& k : c.corners) {
-    w->Put<float>(k.x);
-    w->Put<float>(k.y);
-    w->Put<float>(k.score);
-    w->Put<int32_t>(k.level_x);
-    w->Put<int32_t>(k.level_y);
-    w->Put<int32_t>(k.level);
-  }
-  w->PutVector(c.patches);
-  const int corner_dims = c.corner_descriptors.empty() ? 0 : c.corner_descriptors.cols;
-  w->Put<int32_t>(corner_dims);
-  for (int i = 0; corner_dims > 0 && i < c.corner_descriptors.rows; ++i)
-    for (int k = 0; k < corner_dims; ++k) w->Put<float>(c.corner_descriptors.at<float>(i, k));
+    values.insert(values.end(), c.surf_descriptors.ptr<float>(i), c.surf_descriptors.ptr<float>(i) + surf_dims);
+  w->PutVector(values);
 }
 
 // `payload_size` bounds the counts: nothing is allocated for more items than the bytes hold.
 CameraFeatures GetCamera(ByteReader* r, size_t payload_size, const std::string& source) {
   CameraFeatures c;
-  c.width = r->Get<int32_t>();
-  c.height = r->Get<int32_t>();
-  const uint64_t n = r->Get<uint64_t>();
+  c.width = r->Get<uint16_t>();
+  c.height = r->Get<uint16_t>();
+  c.patch_size = r->Get<int32_t>();
+  if (c.patch_size < 0 || c.patch_size > 64) ThrowInputError(source, 0, "bad patch size " + std::to_string(c.patch_size));
+  const uint32_t m = r->Get<uint32_t>();
   // A 40-byte file claiming 50 million keypoints allocated 1.4 GB (docs/fuzzing.md).
+  constexpr size_t kCornerBytes = 2 * sizeof(uint16_t) + sizeof(uint8_t) + sizeof(float);
+  if (m > payload_size / kCornerBytes) ThrowInputError(source, 0, "implausible corner count " + std::to_string(m));
+  const std::vector<uint16_t> xs = r->GetVector<uint16_t>(), ys = r->GetVector<uint16_t>();
+  const std::vector<uint8_t> levels = r->GetVector<uint8_t>();
+  const std::vector<float> scores = r->GetVector<float>();
+  if (xs.size() != m || ys.size() != m || levels.size() != m || scores.size() != m)
+    ThrowInputError(source, 0, "corner arrays do not match the corner count");
+  c.corners.resize(m);
+  for (uint32_t i = 0; i < m; ++i) {
+    if (levels[i] >= 16) ThrowInputError(source, 0, "bad corner level " + std::to_string(levels[i]));
+    Corner& k = c.corners[i];
+    k.level_x = xs[i];
+    k.level_y = ys[i];
+    k.level = levels[i];
+    k.score = scores[i];
+    const float to_level0 = static_cast<float>(1 << k.level);  // as DetectCorners
+    k.x = (k.level_x + 0.5f) * to_level0 - 0.5f;
+    k.y = (k.level_y + 0.5f) * to_level0 - 0.5f;
+  }
+  c.patches = r->GetVector<uint8_t>();  // empty, or every corner's patch
+  if (!c.patches.empty() && c.patches.size() != uint64_t{m} * c.patch_size * c.patch_size)
+    ThrowInputError(source, 0, "patch bytes do not match the corner count");
+  const int dims = r->Get<int32_t>();
+  if (dims != 0 && dims != kCornerDescriptorSize)
+    ThrowInputError(source, 0, "bad corner descriptor size " + std::to_string(dims));
+  if (dims > 0) {
+    const std::vector<int8_t> q = r->GetVector<int8_t>();
+    if (q.size() != uint64_t{m} * dims) ThrowInputError(source, 0, "corner descriptors do not match the corners");
+    c.corner_descriptors.create(static_cast<int>(m), dims, CV_32F);
+    float* out = c.corner_descriptors.ptr<float>(0);
+    for (size_t i = 0; i < q.size(); ++i) out[i] = q[i] / kQuantization;
+  }
+  const uint32_t n = r->Get<uint32_t>();
   constexpr size_t kSurfKeypointBytes = 6 * sizeof(float) + 3 * sizeof(int8_t);
-  if (n > 50'000'000 || n > payload_size / kSurfKeypointBytes)
+  if (n > payload_size / kSurfKeypointBytes)
     ThrowInputError(source, 0, "implausible SURF keypoint count " + std::to_string(n));
   c.surf.resize(n);
   for (SurfKeypoint& k : c.surf) {
@@ -55,36 +120,15 @@ CameraFeatures GetCamera(ByteReader* r, size_t payload_size, const std::string& 
     k.octave = r->Get<int8_t>();
     k.layer = r->Get<int8_t>();
   }
-  const int dims = r->Get<int32_t>();
-  if (dims != 0 && dims != 64 && dims != 128) ThrowInputError(source, 0, "bad SURF descriptor size " + std::to_string(dims));
-  c.surf_descriptors.create(static_cast<int>(n), dims, CV_32F);
-  for (int i = 0; i < static_cast<int>(n); ++i)
-    for (int k = 0; k < dims; ++k) c.surf_descriptors.at<float>(i, k) = r->Get<float>();
-  c.patch_size = r->Get<int32_t>();
-  if (c.patch_size < 0 || c.patch_size > 64) ThrowInputError(source, 0, "bad patch size " + std::to_string(c.patch_size));
-  const uint64_t m = r->Get<uint64_t>();
-  constexpr size_t kCornerBytes = 3 * sizeof(float) + 3 * sizeof(int32_t);
-  if (m > 50'000'000 || m > payload_size / kCornerBytes)
-    ThrowInputError(source, 0, "implausible corner count " + std::to_string(m));
-  c.corners.resize(m);
-  for (Corner& k : c.corners) {
-    k.x = r->Get<float>();
-    k.y = r->Get<float>();
-    k.score = r->Get<float>();
-    k.level_x = r->Get<int32_t>();
-    k.level_y = r->Get<int32_t>();
-    k.level = r->Get<int32_t>();
-  }
-  c.patches = r->GetVector<uint8_t>();
-  if (c.patches.size() != m * static_cast<uint64_t>(c.patch_size) * c.patch_size)
-    ThrowInputError(source, 0, "patch bytes do not match the corner count");
-  const int corner_dims = r->Get<int32_t>();
-  if (corner_dims != 0 && corner_dims != 64)
-    ThrowInputError(source, 0, "bad corner descriptor size " + std::to_string(corner_dims));
-  if (corner_dims > 0) {
-    c.corner_descriptors.create(static_cast<int>(m), corner_dims, CV_32F);
-    for (int i = 0; i < static_cast<int>(m); ++i)
-      for (int k = 0; k < corner_dims; ++k) c.corner_descriptors.at<float>(i, k) = r->Get<float>();
+  const int surf_dims = r->Get<int32_t>();
+  if (surf_dims != 0 && surf_dims != 64 && surf_dims != 128)
+    ThrowInputError(source, 0, "bad SURF descriptor size " + std::to_string(surf_dims));
+  if (surf_dims == 0 && n > 0) ThrowInputError(source, 0, "SURF keypoints without descriptors");
+  const std::vector<float> values = r->GetVector<float>();
+  if (values.size() != uint64_t{n} * surf_dims) ThrowInputError(source, 0, "SURF descriptors do not match the keypoints");
+  if (n > 0) {
+    c.surf_descriptors.create(static_cast<int>(n), surf_dims, CV_32F);
+    std::copy(values.begin(), values.end(), c.surf_descriptors.ptr<float>(0));
   }
   return c;
 }
@@ -116,7 +160,12 @@ FeatureOptions FeatureOptions::FromJson(const Json& json, const std::string& sou
   corners.Read("border", &o.corners.border);
   corners.Finish();
   fields.Read("patch_size", &o.patch_size);
+  fields.Read("surf_keypoints", &o.surf_keypoints);
+  fields.Read("patches", &o.patches);
   fields.Read("corner_surf_scale", &o.corner_surf_scale);
+  std::string cameras = o.corner_surf_both_cameras ? "both" : "left";
+  fields.ReadChoice("corner_surf_cameras", {"left", "both"}, &cameras);
+  o.corner_surf_both_cameras = cameras == "both";
   fields.Finish();
   std::string error;
   if (!o.Check(&error)) ThrowInputError(source, 0, error);
@@ -124,25 +173,29 @@ FeatureOptions FeatureOptions::FromJson(const Json& json, const std::string& sou
 }
 
 Json FeatureOptions::ToJson() const {
-  return {{"surf",
-           {{"hessian_threshold", surf.hessian_threshold},
-            {"octaves", surf.octaves},
-            {"octave_layers", surf.octave_layers},
-            {"upright", surf.upright},
-            {"extended", surf.extended},
-            {"max_keypoints", surf.max_keypoints}}},
-          {"corners",
-           {{"detector", corners.detector == CornerDetector::kFast ? "fast" : "harris"},
-            {"pyramid_levels", corners.pyramid_levels},
-            {"fast_threshold", corners.fast_threshold},
-            {"harris_k", corners.harris_k},
-            {"harris_block", corners.harris_block},
-            {"harris_quality", corners.harris_quality},
-            {"grid_cell", corners.grid_cell},
-            {"max_per_cell", corners.max_per_cell},
-            {"border", corners.border}}},
-          {"patch_size", patch_size},
-          {"corner_surf_scale", corner_surf_scale}};
+  Json j = {{"corners",
+             {{"detector", corners.detector == CornerDetector::kFast ? "fast" : "harris"},
+              {"pyramid_levels", corners.pyramid_levels},
+              {"fast_threshold", corners.fast_threshold},
+              {"harris_k", corners.harris_k},
+              {"harris_block", corners.harris_block},
+              {"harris_quality", corners.harris_quality},
+              {"grid_cell", corners.grid_cell},
+              {"max_per_cell", corners.max_per_cell},
+              {"border", corners.border}}},
+            {"patch_size", patch_size},
+            {"patches", patches},
+            {"surf_keypoints", surf_keypoints},
+            {"corner_surf_scale", corner_surf_scale}};
+  if (corner_surf_scale > 0) j["corner_surf_cameras"] = corner_surf_both_cameras ? "both" : "left";
+  if (surf_keypoints)
+    j["surf"] = {{"hessian_threshold", surf.hessian_threshold},
+                 {"octaves", surf.octaves},
+                 {"octave_layers", surf.octave_layers},
+                 {"upright", surf.upright},
+                 {"extended", surf.extended},
+                 {"max_keypoints", surf.max_keypoints}};
+  return j;
 }
 
 bool FeatureOptions::Check(std::string* error) const {
@@ -158,24 +211,33 @@ bool FeatureOptions::Check(std::string* error) const {
   return true;
 }
 
-CameraFeatures ComputeCameraFeatures(const cv::Mat& grey, const FeatureOptions& options) {
+CameraFeatures ComputeCameraFeatures(const cv::Mat& grey, const FeatureOptions& options, bool right_camera) {
   std::string error;
   if (!options.Check(&error)) throw InputError("feature options: " + error);
   CameraFeatures c;
   c.width = grey.cols;
   c.height = grey.rows;
-  SurfFeatures surf = DetectAndDescribeSurf(grey, options.surf);
-  c.surf = std::move(surf.keypoints);
-  c.surf_descriptors = surf.descriptors;
+  if (options.surf_keypoints) {
+    SurfFeatures surf = DetectAndDescribeSurf(grey, options.surf);
+    c.surf = std::move(surf.keypoints);
+    c.surf_descriptors = surf.descriptors;
+  }
   const ImagePyramid pyramid = BuildPyramid(grey, options.corners.pyramid_levels);
   c.patch_size = options.patch_size;
   for (const Corner& corner : DetectCorners(pyramid, options.corners)) {
-    Patch p;
-    if (!ExtractPatch(pyramid.levels[corner.level], corner.level_x, corner.level_y, options.patch_size, &p)) continue;
+    const cv::Mat& level = pyramid.levels[corner.level];
+    if (!PatchFits(level, corner.level_x, corner.level_y, options.patch_size)) continue;
     c.corners.push_back(corner);
-    for (float v : p.values) c.patches.push_back(static_cast<uint8_t>(v));
+    if (!options.patches) continue;
+    const int half = options.patch_size / 2;
+    for (int r = 0; r < options.patch_size; ++r) {
+      const uint8_t* row = level.ptr<uint8_t>(corner.level_y - half + r) + (corner.level_x - half);
+      c.patches.insert(c.patches.end(), row, row + options.patch_size);
+    }
   }
-  if (options.corner_surf_scale > 0) c.corner_descriptors = DescribeCornersWithSurf(grey, c.corners, options.corner_surf_scale);
+  if (options.corner_surf_scale > 0 && (!right_camera || options.corner_surf_both_cameras)) {
+    c.corner_descriptors = DescribeCornersWithSurf(grey, c.corners, options.corner_surf_scale);
+  }
   return c;
 }
 
@@ -191,7 +253,17 @@ cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& 
     k.size = k.scale * 9.f / 1.2f;
     keypoints.push_back(k);
   }
-  return DescribeSurf(grey, &keypoints, SurfOptions());
+  cv::Mat descriptors = DescribeSurf(grey, &keypoints, SurfOptions());
+  QuantizeCornerDescriptors(&descriptors);  // every reader sees the artifact's values
+  return descriptors;
+}
+
+void QuantizeCornerDescriptors(cv::Mat* descriptors) {
+  if (descriptors->empty()) return;
+  VISMAP_CHECK(descriptors->type() == CV_32F && descriptors->isContinuous(), "CV_32F descriptors expected");
+  float* v = descriptors->ptr<float>(0);
+  const size_t n = descriptors->total();
+  for (size_t i = 0; i < n; ++i) v[i] = static_cast<float>(std::lround(v[i] * kQuantization)) / kQuantization;
 }
 
 std::string SerializeFrameFeatures(const FrameFeatures& frame) {

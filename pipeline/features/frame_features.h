@@ -2,21 +2,35 @@
 // per-frame file of the features/ artifact, DESIGN.md "The staged pipeline").
 //
 // API note (track stage / front-end):
-//   FeatureOptions opt;                                     // SURF + corners + patch size
-//   CameraFeatures cam = ComputeCameraFeatures(grey, opt);  // one image
+//   FeatureOptions opt;                                     // corners (+ what the variant reads)
+//   CameraFeatures cam = ComputeCameraFeatures(grey, opt, /*right_camera=*/false);
 //   FrameFeatures frame{index, timestamp, left, right};
 //   std::string bytes = SerializeFrameFeatures(frame);      // payload for WriteBinaryArtifact
 //   FrameFeatures back = ParseFrameFeatures(bytes, "file");  // InputError when malformed
 // Positions are in the pixels of the image as given (distorted if the camera is; use
 // UndistortPixels from stereo_matching.h before epipolar search or projection).
 //
-// Payload layout (little-endian, format version kFrameFeaturesVersion):
+// Only what the options ask for is computed (issue 12): corners always; SURF blob keypoints
+// + descriptors when `surf_keypoints`; the corners' n x n patches when `patches`; SURF
+// descriptors at the corners when corner_surf_scale > 0, of the left camera only unless
+// corner_surf_cameras is "both" (the tracker describes the right corners itself at keyframes,
+// the only frames whose right descriptors it reads).
+//
+// Payload layout (little-endian, format version kFrameFeaturesVersion = 3; vec<T> is a
+// uint64 count, then the values: ByteWriter::PutVector):
 //   int32 frame_index, float64 timestamp, then per camera (left, right):
-//   int32 width, height; SURF: uint64 n, n x {f32 x, y, size, scale, angle, response;
-//   i8 laplacian, octave, layer}, int32 descriptor_size, n x descriptor_size f32;
-//   corners: int32 patch_size, uint64 m, m x {f32 x, y, score; i32 level_x, level_y, level},
-//   m x patch_size^2 uint8 patch pixels; int32 corner_descriptor_size (0 or 64),
-//   m x corner_descriptor_size f32: SURF descriptors at the corners (version 2).
+//   uint16 width, height; int32 patch_size; uint32 m corners, then vec<uint16> level_x,
+//   vec<uint16> level_y, vec<uint8> level, vec<f32> score, each of m values (x, y are
+//   (level_x + 0.5) 2^level - 0.5, recomputed on reading as DetectCorners computes them);
+//   vec<uint8> patches (empty, or m x patch_size^2);
+//   int32 corner_descriptor_size (0 or 64), then when 64 vec<int8> of m x 64 values,
+//   each round(127 v), read back as q / 127 (SURF descriptors are unit vectors;
+//   DescribeCornersWithSurf returns the values already quantized, so what is read equals
+//   what was computed);
+//   uint32 n SURF blobs, n x {f32 x, y, size, scale, angle, response; i8 laplacian, octave,
+//   layer}, int32 descriptor_size, vec<f32> of n x descriptor_size.
+// Version 2 (before issue 12) stored x, y, int32 levels, SURF blobs always and float
+// descriptors of both cameras: ~1.7 MB a 640x480 frame.
 #pragma once
 
 #include <cstdint>
@@ -31,21 +45,26 @@
 
 namespace vismap::features {
 
-constexpr uint32_t kFrameFeaturesVersion = 2;
+constexpr uint32_t kFrameFeaturesVersion = 3;
 constexpr const char* kFrameFeaturesMagic = "VMFEATv1";
 
 struct FeatureOptions {
-  SurfOptions surf;
+  SurfOptions surf;  // of the blob keypoints, when surf_keypoints
   CornerOptions corners;
-  int patch_size = 8;  // PTAM's 8x8
-  // > 0: SURF descriptors at every corner too, at scale corner_surf_scale x 2^level (thesis
+  int patch_size = 8;  // PTAM's 8x8: corners whose patch does not fit are dropped
+  bool surf_keypoints = false;  // SURF blob keypoints + descriptors (no tracker reads them)
+  bool patches = false;         // store the corners' patches (the tracker cuts its own)
+  // > 0: SURF descriptors at the corners too, at scale corner_surf_scale x 2^level (thesis
   // Fig. 5.4: corners described by SURF), so the tracker's descriptor matching reads them
   // instead of computing them per frame. 0: not computed.
   double corner_surf_scale = 0.0;
+  bool corner_surf_both_cameras = false;  // "corner_surf_cameras": "left" (default) | "both"
 
-  // Reads the keys it knows ("surf": {...}, "corners": {...}, "patch_size"); unknown keys
-  // are errors naming them (JsonFields::Finish).
+  // Reads the keys it knows ("surf": {...}, "corners": {...}, "patch_size", ...); unknown
+  // keys are errors naming them (JsonFields::Finish).
   static FeatureOptions FromJson(const Json& json, const std::string& source);
+  // Only what changes the computed bytes: "surf" only with surf_keypoints, the cameras
+  // only with corner descriptors (the features stage's configuration hash).
   Json ToJson() const;
   bool Check(std::string* error) const;
 };
@@ -56,8 +75,8 @@ struct CameraFeatures {
   cv::Mat surf_descriptors;      // CV_32F, surf.size() rows
   std::vector<Corner> corners;   // only corners whose patch fits
   int patch_size = 0;
-  std::vector<uint8_t> patches;  // corners.size() x patch_size^2, row-major per patch
-  cv::Mat corner_descriptors;    // CV_32F, corners.size() x 64, or empty
+  std::vector<uint8_t> patches;  // corners.size() x patch_size^2, row-major per patch, or empty
+  cv::Mat corner_descriptors;    // CV_32F, corners.size() x 64 (quantized values), or empty
 };
 
 struct FrameFeatures {
@@ -66,11 +85,16 @@ struct FrameFeatures {
   CameraFeatures left, right;
 };
 
-CameraFeatures ComputeCameraFeatures(const cv::Mat& grey, const FeatureOptions& options);
+// `right_camera`: the right image of a pair (corner descriptors only with "both").
+CameraFeatures ComputeCameraFeatures(const cv::Mat& grey, const FeatureOptions& options, bool right_camera = false);
 
 // 64-d SURF descriptors (oriented) at corners, one scale per pyramid level:
-// surf_scale x 2^level. Empty for no corners.
+// surf_scale x 2^level, quantized to the artifact's 8 bits (QuantizeCornerDescriptors), so
+// the tracker, the vocabulary and localize see the same values whether they were read from
+// features/ or computed. Empty for no corners.
 cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& corners, double surf_scale);
+// The artifact's 8-bit form: every value v becomes round(127 v) / 127 (|v| <= 1).
+void QuantizeCornerDescriptors(cv::Mat* descriptors);
 
 std::string SerializeFrameFeatures(const FrameFeatures& frame);
 FrameFeatures ParseFrameFeatures(const std::string& payload, const std::string& source);

@@ -10,14 +10,19 @@ namespace {
 
 TEST(FrameFeatures, SerializationRoundTripsExactly) {
   FeatureOptions options;
+  options.surf_keypoints = true;
+  options.patches = true;
+  options.corner_surf_scale = 2.0;
+  options.corner_surf_both_cameras = true;
   FrameFeatures frame;
   frame.frame_index = 7;
   frame.timestamp = 12.25;
-  frame.left = ComputeCameraFeatures(TexturedTestImage(200, 150, 1), options);
-  frame.right = ComputeCameraFeatures(TexturedTestImage(200, 150, 2), options);
+  frame.left = ComputeCameraFeatures(TexturedTestImage(200, 150, 1), options, false);
+  frame.right = ComputeCameraFeatures(TexturedTestImage(200, 150, 2), options, true);
   ASSERT_GT(frame.left.surf.size(), 10u);
   ASSERT_GT(frame.left.corners.size(), 10u);
   EXPECT_EQ(frame.left.patches.size(), frame.left.corners.size() * 64);
+  ASSERT_EQ(frame.right.corner_descriptors.rows, static_cast<int>(frame.right.corners.size()));
   const std::string bytes = SerializeFrameFeatures(frame);
   const FrameFeatures back = ParseFrameFeatures(bytes, "mem");
   EXPECT_EQ(back.frame_index, 7);
@@ -29,12 +34,74 @@ TEST(FrameFeatures, SerializationRoundTripsExactly) {
   }
   EXPECT_EQ(cv::norm(back.left.surf_descriptors, frame.left.surf_descriptors, cv::NORM_INF), 0.0);
   EXPECT_EQ(back.left.patches, frame.left.patches);
-  EXPECT_EQ(back.left.corners.back().level, frame.left.corners.back().level);
+  ASSERT_EQ(back.left.corners.size(), frame.left.corners.size());
+  for (size_t i = 0; i < back.left.corners.size(); ++i) {
+    const Corner &a = back.left.corners[i], &b = frame.left.corners[i];
+    EXPECT_EQ(a.x, b.x);  // recomputed from the level coordinates: bit-equal
+    EXPECT_EQ(a.y, b.y);
+    EXPECT_EQ(a.level_x, b.level_x);
+    EXPECT_EQ(a.level_y, b.level_y);
+    EXPECT_EQ(a.level, b.level);
+    EXPECT_EQ(a.score, b.score);
+  }
+  // The 8-bit descriptors read back as the values computed (already quantized).
+  EXPECT_EQ(cv::norm(back.right.corner_descriptors, frame.right.corner_descriptors, cv::NORM_INF), 0.0);
   EXPECT_EQ(SerializeFrameFeatures(back), bytes);
   // Truncated or padded payloads are input errors, not crashes.
   EXPECT_THROW(ParseFrameFeatures(bytes.substr(0, bytes.size() / 2), "mem"), InputError);
   EXPECT_THROW(ParseFrameFeatures(bytes + "x", "mem"), InputError);
   EXPECT_THROW(ParseFrameFeatures("", "mem"), InputError);
+}
+
+// Only what the options ask for (issue 12): by default corners alone; corner descriptors of
+// the left camera only unless "both"; the configuration JSON (the stage's hash) changes with
+// what is computed and holds no SURF options that change nothing.
+TEST(FrameFeatures, ComputesOnlyWhatTheOptionsAskFor) {
+  const cv::Mat image = TexturedTestImage(200, 150, 3);
+  FeatureOptions options;
+  const CameraFeatures plain = ComputeCameraFeatures(image, options);
+  EXPECT_GT(plain.corners.size(), 10u);
+  EXPECT_TRUE(plain.surf.empty());
+  EXPECT_TRUE(plain.patches.empty());
+  EXPECT_TRUE(plain.corner_descriptors.empty());
+  options.corner_surf_scale = 2.0;
+  EXPECT_EQ(ComputeCameraFeatures(image, options, false).corner_descriptors.rows,
+            static_cast<int>(plain.corners.size()));
+  EXPECT_TRUE(ComputeCameraFeatures(image, options, true).corner_descriptors.empty());
+  // The corners are the same whatever else is computed.
+  options.surf_keypoints = options.patches = true;
+  const CameraFeatures full = ComputeCameraFeatures(image, options, false);
+  ASSERT_EQ(full.corners.size(), plain.corners.size());
+  EXPECT_EQ(full.corners.back().x, plain.corners.back().x);
+  EXPECT_FALSE(full.surf.empty());
+
+  FeatureOptions a, b;
+  b.surf.hessian_threshold = 400;  // not computed: same configuration
+  EXPECT_EQ(a.ToJson(), b.ToJson());
+  b.surf_keypoints = true;
+  EXPECT_NE(a.ToJson(), b.ToJson());
+  FeatureOptions left, both;
+  left.corner_surf_scale = both.corner_surf_scale = 2.0;
+  both.corner_surf_both_cameras = true;
+  EXPECT_NE(left.ToJson(), both.ToJson());
+  EXPECT_EQ(FeatureOptions::FromJson(both.ToJson(), "cfg").ToJson(), both.ToJson());
+}
+
+// round(127 v) / 127: a value at most half a step away, and idempotent.
+TEST(FrameFeatures, CornerDescriptorQuantization) {
+  cv::Mat d(1, 4, CV_32F);
+  d.at<float>(0, 0) = 0.5f;
+  d.at<float>(0, 1) = -0.0041f;  // 0.52 steps: rounds to -1
+  d.at<float>(0, 2) = 0.0039f;   // 0.495 steps: rounds to 0
+  d.at<float>(0, 3) = 1.0f;
+  QuantizeCornerDescriptors(&d);
+  EXPECT_FLOAT_EQ(d.at<float>(0, 0), 64.f / 127.f);
+  EXPECT_FLOAT_EQ(d.at<float>(0, 1), -1.f / 127.f);
+  EXPECT_EQ(d.at<float>(0, 2), 0.f);
+  EXPECT_EQ(d.at<float>(0, 3), 1.f);
+  const cv::Mat again = d.clone();
+  QuantizeCornerDescriptors(&d);
+  EXPECT_EQ(cv::norm(d, again, cv::NORM_INF), 0.0);
 }
 
 TEST(FrameFeatures, EmptyImageGivesEmptyFeatures) {
@@ -58,6 +125,7 @@ TEST(FeatureOptions, JsonRoundTripAndUnknownKeys) {
   EXPECT_THROW(FeatureOptions::FromJson(Json{{"surf", {{"treshold", 1}}}}, "cfg"), InputError);
   EXPECT_THROW(FeatureOptions::FromJson(Json{{"patch_size", 7}}, "cfg"), InputError);
   EXPECT_THROW(FeatureOptions::FromJson(Json{{"surf", {{"octaves", "four"}}}}, "cfg"), InputError);
+  EXPECT_THROW(FeatureOptions::FromJson(Json{{"corner_surf_cameras", "right"}}, "cfg"), InputError);
 }
 
 }  // namespace

@@ -16,6 +16,8 @@ bool Fits(const cv::Mat& grey, int x, int y, int size) {
 
 }  // namespace
 
+bool PatchFits(const cv::Mat& grey, int x, int y, int size) { return Fits(grey, x, y, size); }
+
 bool ExtractPatch(const cv::Mat& grey, int x, int y, int size, Patch* patch) {
   VISMAP_CHECK(patch != nullptr, "patch must not be null");
   *patch = Patch();

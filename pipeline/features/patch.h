@@ -27,6 +27,8 @@ struct Patch {
 // False (and an empty patch) when the patch does not fit in the image or the image is not
 // CV_8UC1 / empty.
 bool ExtractPatch(const cv::Mat& grey, int x, int y, int size, Patch* patch);
+// Whether ExtractPatch would succeed (without cutting the patch).
+bool PatchFits(const cv::Mat& grey, int x, int y, int size);
 
 // Eq. 3.7. Both patches must have the same size (VISMAP_CHECK).
 float Zmssd(const Patch& a, const Patch& b);

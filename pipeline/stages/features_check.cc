@@ -26,7 +26,7 @@ std::string FirstDifference(const Json& a, const Json& b, const std::string& pre
 Manifest CheckFeaturesFor(const std::string& features_dir, const TrackStageInputs& track,
                           const StereoDataset& dataset, int frames) {
   const std::string path = features_dir + "/manifest.json";
-  const Manifest m = ReadManifest(features_dir, "features", 1);
+  const Manifest m = ReadManifest(features_dir, "features", kFeaturesManifestVersion);
   const std::string fix =
       " (rerun `vismap features` with this variant, or `vismap run`, or remove " + features_dir + ")";
   const Json wanted = track.variant.features.ToJson();

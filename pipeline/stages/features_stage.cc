@@ -16,6 +16,7 @@
 #include "pipeline/core/log.h"
 #include "pipeline/core/output_folder.h"
 #include "pipeline/core/version.h"
+#include "pipeline/stages/features_feed.h"
 #include "pipeline/stages/input_hash.h"
 
 namespace vismap::stages {
@@ -23,7 +24,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kStage = "features";
-constexpr int kManifestVersion = 1;
+constexpr int kManifestVersion = kFeaturesManifestVersion;
 
 }  // namespace
 
@@ -51,6 +52,30 @@ bool FrameFileValid(const std::string& path) {
 
 }  // namespace
 
+int FeaturesFrameCount(const StereoDataset& dataset, int max_frames) {
+  const int all = static_cast<int>(dataset.frames().size());
+  return max_frames > 0 ? std::min(max_frames, all) : all;
+}
+
+Manifest WantedFeaturesManifest(const std::string& descriptor, const StereoDataset& dataset,
+                                const FeaturesStageOptions& options) {
+  Manifest wanted;
+  wanted.stage = kStage;
+  wanted.format_version = kManifestVersion;
+  wanted.config_hash = HashHex(options.features.ToJson().dump());
+  wanted.input_hashes["dataset"] = FeaturesInputsHash(descriptor, options.segment, dataset,
+                                                      FeaturesFrameCount(dataset, options.max_frames));
+  wanted.tool_version = ToolVersion();
+  return wanted;
+}
+
+bool FeaturesStageUpToDate(const std::string& descriptor, const std::string& run_dir,
+                           const FeaturesStageOptions& options) {
+  if (options.force) return false;
+  const std::unique_ptr<StereoDataset> dataset = OpenDataset(descriptor, options.segment);
+  return ManifestMatches(run_dir + "/features", WantedFeaturesManifest(descriptor, *dataset, options));
+}
+
 std::string FeaturesFramePath(const std::string& features_dir, int frame_index) {
   char name[32];
   std::snprintf(name, sizeof(name), "frames/%06d.bin", frame_index);
@@ -64,22 +89,15 @@ features::FrameFeatures ReadFeaturesFrame(const std::string& features_dir, int f
 }
 
 FeaturesStageSummary RunFeaturesStage(const std::string& descriptor, const std::string& run_dir,
-                                      const FeaturesStageOptions& options) {
+                                      const FeaturesStageOptions& options, FeaturesFeed* feed) {
   std::string error;
   if (!options.features.Check(&error)) throw InputError("features options: " + error);
   Stopwatch total;
   const std::unique_ptr<StereoDataset> dataset = OpenDataset(descriptor, options.segment);
   if (options.max_frames < 0) throw InputError("features options: max_frames must be >= 0");
-  const int all = static_cast<int>(dataset->frames().size());
-  const int n = options.max_frames > 0 ? std::min(options.max_frames, all) : all;
+  const int n = FeaturesFrameCount(*dataset, options.max_frames);
   if (n == 0) ThrowInputError(descriptor, 0, "the dataset selection has no frames");
-
-  Manifest wanted;
-  wanted.stage = kStage;
-  wanted.format_version = kManifestVersion;
-  wanted.config_hash = HashHex(options.features.ToJson().dump());
-  wanted.input_hashes["dataset"] = FeaturesInputsHash(descriptor, options.segment, *dataset, n);
-  wanted.tool_version = ToolVersion();
+  const Manifest wanted = WantedFeaturesManifest(descriptor, *dataset, options);
 
   const std::string final_dir = run_dir + "/features";
   FeaturesStageSummary summary;
@@ -94,7 +112,7 @@ FeaturesStageSummary RunFeaturesStage(const std::string& descriptor, const std::
 
   // Resume from an interrupted run only when it was made with the same config and inputs.
   const std::string partial = run_dir + "/features.partial";
-  const Json stamp = {{"config_hash", wanted.config_hash}, {"inputs", wanted.input_hashes["dataset"]}};
+  const Json stamp = {{"config_hash", wanted.config_hash}, {"inputs", wanted.input_hashes.at("dataset")}};
   const std::string stamp_path = partial + "/resume.json";
   bool resume = false;
   if (fs::exists(stamp_path)) {
@@ -113,17 +131,26 @@ FeaturesStageSummary RunFeaturesStage(const std::string& descriptor, const std::
   }
 
   std::vector<int> todo;
+  std::vector<char> reused(n, 0);
   for (int i = 0; i < n; ++i) {
-    if (resume && FrameFileValid(FeaturesFramePath(partial, i)))
+    if (resume && FrameFileValid(FeaturesFramePath(partial, i))) {
       ++summary.reused;
-    else
+      reused[i] = 1;
+    } else {
       todo.push_back(i);
+    }
   }
   if (summary.reused > 0) LogInfo("features: resuming, " + std::to_string(summary.reused) + " frames already done");
+  // With a feed every frame goes to the tracker in order, the resumed ones read back.
+  std::vector<int> visit = todo;
+  if (feed) {
+    visit.resize(n);
+    for (int i = 0; i < n; ++i) visit[i] = i;
+  }
 
   const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int threads = std::max(1, std::min(options.threads > 0 ? options.threads : hardware,
-                                           static_cast<int>(std::max<size_t>(1, todo.size()))));
+                                           static_cast<int>(std::max<size_t>(1, visit.size()))));
   const int previous_cv_threads = cv::getNumThreads();
   cv::setNumThreads(1);  // parallel over frames, not inside OpenCV: no oversubscription
   std::atomic<int> next{0};
@@ -132,35 +159,56 @@ FeaturesStageSummary RunFeaturesStage(const std::string& descriptor, const std::
   std::mutex mutex;  // guards progress, error and timings
   std::exception_ptr failure;
   std::vector<double> frame_ms(n, 0.0);
-  Progress progress("features", static_cast<int64_t>(todo.size()));
+  std::vector<int64_t> surf_count(n, 0), corner_count(n, 0);
+  // Beside the track stage (a feed) the tracker's progress line is the one drawn.
+  Progress progress("features", static_cast<int64_t>(todo.size()), "frames", feed ? nullptr : stderr);
   auto worker = [&] {
     while (!stop) {
       const int k = next.fetch_add(1);
-      if (k >= static_cast<int>(todo.size())) return;
-      if (options.stop_after >= 0 && k >= options.stop_after) {
+      if (k >= static_cast<int>(visit.size())) return;
+      if (!feed && options.stop_after >= 0 && k >= options.stop_after) {
         stop = true;
         return;
       }
-      const int i = todo[k];
+      const int i = visit[k];
       try {
+        const bool to_feed = feed && feed->WaitForRoom(i);
+        if (feed && feed->cancelled()) {
+          stop = true;  // the tracker failed: what is done stays in features.partial/
+          return;
+        }
         Stopwatch watch;
-        cv::Mat left, right;
-        dataset->LoadFrame(i, &left, &right);
-        features::FrameFeatures frame;
-        frame.frame_index = i;
-        frame.timestamp = dataset->frames()[i].timestamp;
-        frame.left = features::ComputeCameraFeatures(left, options.features);
-        frame.right = features::ComputeCameraFeatures(right, options.features);
-        WriteBinaryArtifact(FeaturesFramePath(partial, i), features::kFrameFeaturesMagic,
-                            features::kFrameFeaturesVersion, features::SerializeFrameFeatures(frame));
+        FeedFrame item;
+        features::FrameFeatures& frame = item.features;
+        const std::string path = FeaturesFramePath(partial, i);
+        if (reused[i]) {
+          frame = ReadFeaturesFrame(partial, i);
+        } else {
+          dataset->LoadFrame(i, &item.image[0], &item.image[1]);
+          frame.frame_index = i;
+          frame.timestamp = dataset->frames()[i].timestamp;
+          frame.left = features::ComputeCameraFeatures(item.image[0], options.features, false);
+          frame.right = features::ComputeCameraFeatures(item.image[1], options.features, true);
+          WriteBinaryArtifact(path, features::kFrameFeaturesMagic, features::kFrameFeaturesVersion,
+                              features::SerializeFrameFeatures(frame));
+        }
+        const double ms = watch.Seconds() * 1e3;
+        surf_count[i] = static_cast<int64_t>(frame.left.surf.size() + frame.right.surf.size());
+        corner_count[i] = static_cast<int64_t>(frame.left.corners.size() + frame.right.corners.size());
+        if (to_feed) {
+          if (reused[i]) dataset->LoadFrame(i, &item.image[0], &item.image[1]);
+          feed->Put(i, std::move(item));
+        }
+        if (reused[i]) continue;
         std::lock_guard<std::mutex> lock(mutex);
-        frame_ms[i] = watch.Seconds() * 1e3;
+        frame_ms[i] = ms;
         ++done;
         progress.Tick();
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex);
         if (!failure) failure = std::current_exception();
         stop = true;
+        if (feed) feed->Fail(failure);
       }
     }
   };
@@ -187,9 +235,13 @@ FeaturesStageSummary RunFeaturesStage(const std::string& descriptor, const std::
   // Counts and the manifest, then the folder replaces the previous result in one rename.
   int64_t surf_total = 0, corner_total = 0;
   for (int i = 0; i < n; ++i) {
-    const features::FrameFeatures f = ReadFeaturesFrame(partial, i);
-    surf_total += static_cast<int64_t>(f.left.surf.size() + f.right.surf.size());
-    corner_total += static_cast<int64_t>(f.left.corners.size() + f.right.corners.size());
+    if (reused[i] && !feed) {  // resumed frames not visited above
+      const features::FrameFeatures f = ReadFeaturesFrame(partial, i);
+      surf_count[i] = static_cast<int64_t>(f.left.surf.size() + f.right.surf.size());
+      corner_count[i] = static_cast<int64_t>(f.left.corners.size() + f.right.corners.size());
+    }
+    surf_total += surf_count[i];
+    corner_total += corner_count[i];
   }
   Manifest manifest = wanted;
   manifest.counts["frames"] = n;

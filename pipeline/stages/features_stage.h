@@ -1,5 +1,5 @@
-// Stage 1, `features` (DESIGN.md): per frame and camera, SURF keypoints + descriptors and
-// corners + patches, written to RUN/features/ as one versioned binary file per frame
+// Stage 1, `features` (DESIGN.md): per frame and camera, corners and what the options ask for
+// (corner SURF descriptors, patches, SURF blobs), written to RUN/features/ as one versioned binary file per frame
 // (frames/NNNNNN.bin, pipeline/features/frame_features.h) plus manifest.json.
 //
 //   FeaturesStageSummary s = RunFeaturesStage(descriptor, run_dir, FeaturesStageOptions());
@@ -17,9 +17,15 @@
 #include <string>
 
 #include "datasets/dataset.h"
+#include "pipeline/core/artifact.h"
 #include "pipeline/features/frame_features.h"
 
 namespace vismap::stages {
+
+class FeaturesFeed;  // features_feed.h
+
+// features/manifest.json's format version. 2: frame files of version 3 (issue 12).
+constexpr int kFeaturesManifestVersion = 2;
 
 struct FeaturesStageOptions {
   features::FeatureOptions features;
@@ -40,8 +46,20 @@ struct FeaturesStageSummary {
   double mean_frame_ms = 0.0;  // per computed frame (both cameras), wall time of one worker
 };
 
+// With a `feed`, every frame (in order, computed or resumed) is also handed to the track
+// stage running beside it (`vismap run`); the files written are the same.
 FeaturesStageSummary RunFeaturesStage(const std::string& dataset_descriptor, const std::string& run_dir,
-                                      const FeaturesStageOptions& options);
+                                      const FeaturesStageOptions& options, FeaturesFeed* feed = nullptr);
+
+// The frames the stage covers: the selection, cut to options.max_frames.
+int FeaturesFrameCount(const StereoDataset& dataset, int max_frames);
+// The manifest the stage will write, without counts and timings: what the track stage's
+// key holds (ManifestContentHash) and what a finished features/ folder must match.
+Manifest WantedFeaturesManifest(const std::string& dataset_descriptor, const StereoDataset& dataset,
+                                const FeaturesStageOptions& options);
+// True when RUN/features/ matches (the stage would skip).
+bool FeaturesStageUpToDate(const std::string& dataset_descriptor, const std::string& run_dir,
+                           const FeaturesStageOptions& options);
 
 // The manifest's input hash "dataset" for the first `frames` frames: the descriptor's bytes,
 // the segment and DatasetFramesHash (the images' bytes, pipeline/stages/input_hash.h).

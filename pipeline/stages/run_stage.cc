@@ -1,6 +1,9 @@
 #include "pipeline/stages/run_stage.h"
 
+#include <exception>
 #include <filesystem>
+#include <stdexcept>
+#include <thread>
 
 #include "datasets/dataset.h"
 #include "evaluation/eval_stage.h"
@@ -8,7 +11,9 @@
 #include "pipeline/core/errors.h"
 #include "pipeline/core/log.h"
 #include "pipeline/core/version.h"
+#include "pipeline/stages/features_feed.h"
 #include "pipeline/stages/features_stage.h"
+#include "pipeline/stages/input_hash.h"
 #include "pipeline/stages/loops_stage.h"
 #include "pipeline/stages/run_eval_options.h"
 #include "pipeline/stages/track_stage.h"
@@ -32,6 +37,43 @@ void WriteStatus(const std::string& dir, const std::string& status, const Json& 
   WriteJsonFile(dir + "/run.json", j);
 }
 
+// The features stage on worker threads and the track stage on this one, frame i tracked
+// while i+1.. are computed (issue 12). The tracker reads what the features stage writes, so
+// the bytes are those of the sequential path (run_pipelined_test).
+TrackStageResult TrackBesideFeatures(const std::string& descriptor, const std::string& run_dir,
+                                     const stages::FeaturesStageOptions& features, TrackStageInputs* track) {
+  {
+    const std::unique_ptr<StereoDataset> dataset = OpenDataset(descriptor, features.segment);
+    track->features_manifest_hash =
+        stages::ManifestContentHash(stages::WantedFeaturesManifest(descriptor, *dataset, features));
+  }
+  // 8 frames ahead: enough to ride out a keyframe's local BA (tens of ms) at a few MB.
+  stages::FeaturesFeed feed(8);
+  track->features_feed = &feed;
+  std::exception_ptr features_failure;
+  std::thread producer([&] {
+    try {
+      const stages::FeaturesStageSummary s = RunFeaturesStage(descriptor, run_dir, features, &feed);
+      if (!s.completed && !feed.cancelled()) throw std::logic_error("features stage stopped early");
+    } catch (...) {
+      features_failure = std::current_exception();
+      feed.Fail(features_failure);
+    }
+  });
+  TrackStageResult tracked;
+  try {
+    tracked = RunTrackStage(*track);
+  } catch (...) {
+    feed.Cancel();
+    producer.join();
+    throw;
+  }
+  feed.Detach();  // a skipped track stage took nothing: the features stage finishes alone
+  producer.join();
+  if (features_failure) std::rethrow_exception(features_failure);
+  return tracked;
+}
+
 }  // namespace
 
 Json RunPipeline(const RunInputs& in) {
@@ -43,9 +85,7 @@ Json RunPipeline(const RunInputs& in) {
     features.segment = in.segment;
     features.force = in.force;
     features.max_frames = in.max_frames;  // only the frames the track stage reads
-    const stages::FeaturesStageSummary extracted =
-        RunFeaturesStage(in.dataset_descriptor, in.out_dir, features);
-    stages["features"] = extracted.skipped ? "skipped (manifest matches)" : "done";
+    features.threads = in.threads;
 
     TrackStageInputs track;
     track.dataset_descriptor = in.dataset_descriptor;
@@ -54,7 +94,15 @@ Json RunPipeline(const RunInputs& in) {
     track.run_dir = in.out_dir;
     track.force = in.force;
     track.max_frames = in.max_frames;
-    const TrackStageResult tracked = RunTrackStage(track);
+    TrackStageResult tracked;
+    if (in.threads == 1 || stages::FeaturesStageUpToDate(in.dataset_descriptor, in.out_dir, features)) {
+      const stages::FeaturesStageSummary extracted = RunFeaturesStage(in.dataset_descriptor, in.out_dir, features);
+      stages["features"] = extracted.skipped ? "skipped (manifest matches)" : "done";
+      tracked = RunTrackStage(track);
+    } else {
+      tracked = TrackBesideFeatures(in.dataset_descriptor, in.out_dir, features, &track);
+      stages["features"] = "done (beside the track stage)";
+    }
     stages["track"] = tracked.skipped ? "skipped (manifest matches)" : "done";
     if (variant.loops.enabled) {
       LoopsStageInputs loops;

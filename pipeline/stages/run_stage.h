@@ -24,6 +24,9 @@ struct RunInputs {
   std::string align;  // overrides the evaluation alignment when not empty
   bool force = false;
   int max_frames = 0;
+  // Features workers (0: all cores). 1: the features stage, then the track stage; otherwise
+  // features run ahead of the tracker in the same process (same bytes either way).
+  int threads = 0;
 };
 
 // Returns metrics.json's content (empty when the dataset has no ground truth).

@@ -13,6 +13,7 @@
 #include "pipeline/fusion/fusion_run.h"
 #include "pipeline/loop/tracker_relocalizer.h"
 #include "pipeline/stages/features_check.h"
+#include "pipeline/stages/features_feed.h"
 #include "pipeline/stages/features_stage.h"
 #include "pipeline/stages/input_hash.h"
 #include "pipeline/stages/track_outputs.h"
@@ -79,8 +80,12 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   if (relocalization.enabled && relocalization.vocabulary_source == "file")
     wanted_kf.input_hashes["relocalization_vocabulary"] = HashFileHex(relocalization.vocabulary_file);
   const std::string features_dir = in.run_dir + "/features";
-  const bool have_features = std::filesystem::exists(features_dir + "/manifest.json");
-  if (have_features) {
+  // A feed (`vismap run`) brings the frames of the features stage running beside this one,
+  // made with the variant's options by construction: its manifest-to-be is the input.
+  const bool have_features = in.features_feed || std::filesystem::exists(features_dir + "/manifest.json");
+  if (in.features_feed) {
+    wanted_kf.input_hashes["features"] = in.features_manifest_hash;
+  } else if (have_features) {
     const Manifest features = stages::CheckFeaturesFor(features_dir, in, *dataset, n);
     wanted_kf.input_hashes["features"] = stages::ManifestContentHash(features);
   }
@@ -117,11 +122,19 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     frontend::StereoFrame frame;
     frame.index = frames[i].index;
     frame.timestamp = frames[i].timestamp;
-    dataset->LoadFrame(i, &frame.image[0], &frame.image[1]);
-    totals.load_images += watch.Seconds();
-    watch.Restart();
+    features::FrameFeatures f;
+    if (in.features_feed) {
+      stages::FeedFrame item = in.features_feed->Take(i);  // decoded by the features stage
+      frame.image[0] = item.image[0];
+      frame.image[1] = item.image[1];
+      f = std::move(item.features);
+    } else {
+      dataset->LoadFrame(i, &frame.image[0], &frame.image[1]);
+      totals.load_images += watch.Seconds();
+      watch.Restart();
+      if (have_features) f = stages::ReadFeaturesFrame(features_dir, i);
+    }
     if (have_features) {
-      features::FrameFeatures f = stages::ReadFeaturesFrame(features_dir, i);
       frame.corners[0] = std::move(f.left.corners);
       frame.corners[1] = std::move(f.right.corners);
       frame.corner_descriptors[0] = f.left.corner_descriptors;

@@ -20,6 +20,9 @@
 #include "pipeline/stages/variant.h"
 
 namespace vismap {
+namespace stages {
+class FeaturesFeed;  // features_feed.h
+}
 
 struct TrackStageInputs {
   std::string dataset_descriptor;
@@ -28,6 +31,10 @@ struct TrackStageInputs {
   std::string run_dir;
   bool force = false;
   int max_frames = 0;  // > 0: only the first N frames (tests, quick looks)
+  // `vismap run`: the frames of the features stage running beside this one (instead of
+  // RUN/features/), and the content hash of the manifest it will write.
+  stages::FeaturesFeed* features_feed = nullptr;
+  std::string features_manifest_hash;
 };
 
 // local_ba/'s format version (its manifest's), for stages that read it. 2: frame_anchors.csv.

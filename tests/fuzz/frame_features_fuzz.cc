@@ -1,4 +1,4 @@
-// A features/frames/NNNNNN.bin file (pipeline/features/frame_features.h, "VMFEATv1" v2) read
+// A features/frames/NNNNNN.bin file (pipeline/features/frame_features.h, "VMFEATv1" v3) read
 // the way the track stage reads it (stages::ReadFeaturesFrame: ReadBinaryArtifact, then
 // ParseFrameFeatures): an input that starts with the magic is the whole file; any other
 // input is the payload, wrapped in a valid container so that the parser behind the checksum

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes the binary and dataset seeds of the fuzz corpus (tests/fuzz/corpus/): small valid
 and invalid map payloads (track_outputs.cc, "VMMAP001"), frame-feature payloads
-(frame_features.h, "VMFEATv1" v2) and containers (artifact.h). Text seeds are files of their
+(frame_features.h, "VMFEATv1" v3) and containers (artifact.h). Text seeds are files of their
 own in the corpus folders. Run from the repository root: python3 tests/fuzz/make_seeds.py"""
 import json
 import os
@@ -60,18 +60,18 @@ write("map_binary", "trailing.bin", map_payload([(7, 0)]) + b"x")
 write("map_binary", "bad_checksum_file.bin", container(b"VMMAP001", 1, map_payload([]))[:-1] + b"\0")
 
 
-def camera_features(n_surf, n_corners, patch_size=2, corner_dims=64, surf_dims=64):
-    c = struct.pack("<iiQ", 8, 6, n_surf)
+def camera_features(n_surf, n_corners, patch_size=2, corner_dims=64, surf_dims=64, patches=True):
+    c = struct.pack("<HHiI", 8, 6, patch_size, n_corners)
+    c += vec("H", [3] * n_corners) + vec("H", [2] * n_corners) + vec("B", [0] * n_corners) + vec("f", [10.0] * n_corners)
+    c += vec("B", [7] * (n_corners * patch_size * patch_size if patches else 0))
+    c += struct.pack("<i", corner_dims)
+    if corner_dims:
+        c += vec("b", [25] * (n_corners * corner_dims))
+    c += struct.pack("<I", n_surf)
     for i in range(n_surf):
         c += struct.pack("<6f3b", 1.0 + i, 2.0, 9.0, 1.2, 0.0, 500.0, 1, 0, 1)
     c += struct.pack("<i", surf_dims if n_surf else 0)
-    c += struct.pack("<f", 0.1) * (n_surf * (surf_dims if n_surf else 0))
-    c += struct.pack("<iQ", patch_size, n_corners)
-    for i in range(n_corners):
-        c += struct.pack("<3f3i", 3.0, 3.0, 10.0, 3, 3, 0)
-    c += vec("B", [7] * (n_corners * patch_size * patch_size))
-    c += struct.pack("<i", corner_dims)
-    c += struct.pack("<f", 0.2) * (n_corners * corner_dims)
+    c += vec("f", [0.1] * (n_surf * (surf_dims if n_surf else 0)))
     return c
 
 
@@ -79,16 +79,22 @@ def frame_payload(left, right):
     return struct.pack("<id", 3, 0.3) + left + right
 
 
+FEAT_VERSION = 3
 write("frame_features", "valid_payload.bin", frame_payload(camera_features(2, 1), camera_features(1, 2, corner_dims=0)))
+write("frame_features", "corners_only_payload.bin",
+      frame_payload(camera_features(0, 3, corner_dims=0, patches=False), camera_features(0, 2, corner_dims=0, patches=False)))
 write("frame_features", "empty_payload.bin", frame_payload(camera_features(0, 0, corner_dims=0), camera_features(0, 0, corner_dims=0)))
 write("frame_features", "valid_file.bin",
-      container(b"VMFEATv1", 2, frame_payload(camera_features(1, 0, corner_dims=0), camera_features(0, 1))))
+      container(b"VMFEATv1", FEAT_VERSION, frame_payload(camera_features(1, 0, corner_dims=0), camera_features(0, 1))))
 write("frame_features", "wrong_version_file.bin",
-      container(b"VMFEATv1", 1, frame_payload(camera_features(0, 0, corner_dims=0), camera_features(0, 0, corner_dims=0))))
+      container(b"VMFEATv1", 2, frame_payload(camera_features(0, 0, corner_dims=0), camera_features(0, 0, corner_dims=0))))
 write("frame_features", "bad_descriptor_size.bin", frame_payload(camera_features(1, 0, surf_dims=3), camera_features(0, 0)))
-write("frame_features", "crash-huge_surf_count.bin", struct.pack("<idiiQ", 0, 0.0, 8, 6, 40_000_000))
-write("frame_features", "crash-huge_corner_count.bin",
-      struct.pack("<idiiQi", 0, 0.0, 8, 6, 0, 0) + struct.pack("<iQ", 2, 40_000_000))
+level_at = 12 + 12 + 3 * 8 + 2 + 2  # frame and camera headers, two 1-value vec<uint16>, a count
+good = frame_payload(camera_features(0, 1, corner_dims=0), camera_features(0, 0))
+write("frame_features", "bad_corner_level.bin", good[:level_at] + b"\x20" + good[level_at + 1:])
+write("frame_features", "crash-huge_surf_count.bin",
+      struct.pack("<idHHiI", 0, 0.0, 8, 6, 2, 0) + struct.pack("<5Q", 0, 0, 0, 0, 0) + struct.pack("<iI", 0, 40_000_000))
+write("frame_features", "crash-huge_corner_count.bin", struct.pack("<idHHiI", 0, 0.0, 8, 6, 2, 40_000_000))
 
 # Containers of the artifact_container harness ("VMTEST01" v1); its payload is a tape of
 # (selector byte, value) read with ByteReader.

@@ -1,0 +1,116 @@
+// `vismap run` with the features stage running ahead of the tracker (issue 12) against the
+// sequential path (--threads 1: features, then track): the same feature files, trajectories,
+// map and frame statuses byte for byte, and features for only --max-frames frames.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <algorithm>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "datasets/synth/synth.h"
+#include "pipeline/core/artifact.h"
+#include "pipeline/core/errors.h"
+#include "pipeline/stages/features_feed.h"
+#include "pipeline/stages/features_stage.h"
+#include "pipeline/stages/run_stage.h"
+#include "pipeline/stages/track_stage.h"
+#include "tests/test_data.h"
+
+namespace vismap {
+namespace {
+namespace fs = std::filesystem;
+
+// Every file below RUN/<dir> except manifests (they hold timings and thread counts).
+std::vector<std::pair<std::string, std::string>> Files(const std::string& run, const std::string& dir) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& e : fs::recursive_directory_iterator(run + "/" + dir)) {
+    if (!e.is_regular_file() || e.path().filename() == "manifest.json") continue;
+    out.emplace_back(fs::relative(e.path(), run).string(), ReadFileBytes(e.path().string()));
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+TEST(RunPipelined, SameBytesAsSequentialAndOnlyMaxFrames) {
+  synth::SynthConfig config = synth::PresetConfig("tiny");
+  config.max_frames = 60;  // ~4 m with keyframes and local BA windows; ~20 s for the three runs
+  const std::string data = testing::ScratchDir("run_pipelined_data");
+  const synth::SynthSummary written = synth::WriteSynthDataset(config, data);
+  RunInputs in;
+  in.dataset_descriptor = written.descriptor_path;
+  in.variant_path = std::string(VISMAP_SOURCE_DIR) + "/pipeline/variants/surf_ptam.json";
+  in.max_frames = 40;  // of the 60 written: the features stage must stop there too
+
+  in.threads = 1;
+  in.out_dir = testing::ScratchDir("run_pipelined_sequential");
+  const Json sequential = RunPipeline(in);
+  in.threads = 2;
+  in.out_dir = testing::ScratchDir("run_pipelined_two");
+  const Json two = RunPipeline(in);
+  in.threads = 3;  // more workers than cores: still the same bytes
+  in.out_dir = testing::ScratchDir("run_pipelined_three");
+  RunPipeline(in);
+
+  const std::string seq = testing::ScratchDir("run_pipelined_sequential");
+  for (const char* dir : {"features", "keyframes", "local_ba"}) {
+    const auto reference = Files(seq, dir);
+    ASSERT_FALSE(reference.empty()) << dir;
+    EXPECT_EQ(Files(testing::ScratchDir("run_pipelined_two"), dir), reference) << dir;
+    EXPECT_EQ(Files(testing::ScratchDir("run_pipelined_three"), dir), reference) << dir;
+  }
+  EXPECT_EQ(two["ate"]["rmse"], sequential["ate"]["rmse"]);
+  const Json run = ReadJsonFile(testing::ScratchDir("run_pipelined_two") + "/run.json");
+  EXPECT_EQ(run["stages"]["features"], "done (beside the track stage)");
+
+  // --max-frames 40: 40 frame files, no more, and a manifest that says so.
+  int frame_files = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(seq + "/features/frames")) ++frame_files;
+  EXPECT_EQ(frame_files, 40);
+  const Manifest features = ReadManifest(seq + "/features", "features", stages::kFeaturesManifestVersion);
+  EXPECT_EQ(features.counts.at("frames"), 40);
+
+  // A second run skips both stages, also on the pipelined path.
+  const Json again = RunPipeline(in);
+  const Json status = ReadJsonFile(in.out_dir + "/run.json");
+  EXPECT_EQ(status["stages"]["features"], "skipped (manifest matches)");
+  EXPECT_EQ(status["stages"]["track"], "skipped (manifest matches)");
+  EXPECT_EQ(again["ate"]["rmse"], sequential["ate"]["rmse"]);
+
+  // Features deleted, track up to date: the features stage recomputes beside a skipped
+  // track stage (the feed is detached, nothing waits) and writes the same files.
+  fs::remove_all(in.out_dir + "/features");
+  RunPipeline(in);
+  EXPECT_EQ(Files(in.out_dir, "features"), Files(seq, "features"));
+  EXPECT_EQ(ReadJsonFile(in.out_dir + "/run.json")["stages"]["track"], "skipped (manifest matches)");
+}
+
+// A failure on the features side reaches the tracker as the features stage's own error and
+// leaves no finished features/ folder (an unreadable image half-way).
+TEST(RunPipelined, FeaturesFailureStopsTheRun) {
+  synth::SynthConfig config = synth::PresetConfig("tiny");
+  config.max_frames = 20;
+  const std::string data = testing::ScratchDir("run_pipelined_bad_data");
+  const synth::SynthSummary written = synth::WriteSynthDataset(config, data);
+  std::vector<std::string> left;
+  for (const auto& e : fs::recursive_directory_iterator(data))
+    if (e.path().extension() == ".png" && e.path().string().find("left") != std::string::npos)
+      left.push_back(e.path().string());
+  std::sort(left.begin(), left.end());
+  ASSERT_EQ(left.size(), 20u);
+  const std::string victim = left[12];  // frames 0-11 are tracked before the workers meet it
+  RunInputs in;
+  in.dataset_descriptor = written.descriptor_path;
+  in.variant_path = std::string(VISMAP_SOURCE_DIR) + "/pipeline/variants/surf_ptam.json";
+  in.out_dir = testing::ScratchDir("run_pipelined_bad_run");
+  in.threads = 2;
+  std::ofstream(victim, std::ios::trunc) << "not a png";
+  EXPECT_THROW(RunPipeline(in), InputError);
+  EXPECT_FALSE(fs::exists(in.out_dir + "/features/manifest.json"));
+  EXPECT_FALSE(fs::exists(in.out_dir + "/local_ba/manifest.json"));
+  EXPECT_EQ(ReadJsonFile(in.out_dir + "/run.json")["status"], "Failed");
+}
+
+}  // namespace
+}  // namespace vismap
