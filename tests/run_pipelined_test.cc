@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <algorithm>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -22,12 +23,34 @@ namespace vismap {
 namespace {
 namespace fs = std::filesystem;
 
-// Every file below RUN/<dir> except manifests (they hold timings and thread counts).
+// A CSV without its timing columns (header "seconds" or ending in "_s": frames.csv, local_ba.csv).
+std::string WithoutTimings(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string line, out;
+  std::vector<bool> keep;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    if (keep.empty())
+      for (const std::string& h : cells)
+        keep.push_back(h != "seconds" && !(h.size() > 2 && h.compare(h.size() - 2, 2, "_s") == 0));
+    for (size_t i = 0; i < cells.size(); ++i)
+      if (i >= keep.size() || keep[i]) out += cells[i] + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+// Every file below RUN/<dir> except manifests (they hold timings and thread counts), CSVs
+// without their timing columns.
 std::vector<std::pair<std::string, std::string>> Files(const std::string& run, const std::string& dir) {
   std::vector<std::pair<std::string, std::string>> out;
   for (const auto& e : fs::recursive_directory_iterator(run + "/" + dir)) {
     if (!e.is_regular_file() || e.path().filename() == "manifest.json") continue;
-    out.emplace_back(fs::relative(e.path(), run).string(), ReadFileBytes(e.path().string()));
+    std::string bytes = ReadFileBytes(e.path().string());
+    if (e.path().extension() == ".csv") bytes = WithoutTimings(bytes);
+    out.emplace_back(fs::relative(e.path(), run).string(), bytes);
   }
   std::sort(out.begin(), out.end());
   return out;
@@ -84,6 +107,25 @@ TEST(RunPipelined, SameBytesAsSequentialAndOnlyMaxFrames) {
   RunPipeline(in);
   EXPECT_EQ(Files(in.out_dir, "features"), Files(seq, "features"));
   EXPECT_EQ(ReadJsonFile(in.out_dir + "/run.json")["stages"]["track"], "skipped (manifest matches)");
+
+  // A features folder lacking what the variant reads (no corner descriptors): the track stage
+  // refuses it, naming the option.
+  TrackStageInputs track;
+  track.dataset_descriptor = written.descriptor_path;
+  track.variant = LoadVariant(in.variant_path);
+  track.run_dir = testing::ScratchDir("run_pipelined_lacking");
+  track.max_frames = 10;
+  stages::FeaturesStageOptions lacking;
+  lacking.features = track.variant.features;
+  lacking.features.corner_surf_scale = 0.0;
+  lacking.max_frames = 10;
+  stages::RunFeaturesStage(written.descriptor_path, track.run_dir, lacking);
+  try {
+    RunTrackStage(track);
+    ADD_FAILURE() << "a features folder without corner descriptors was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("corner_surf_scale"), std::string::npos) << e.what();
+  }
 }
 
 // A failure on the features side reaches the tracker as the features stage's own error and

@@ -42,7 +42,7 @@ static vismap::app::CommandRegistrar registrar("features", [](CLI::App& app) {
   sub->footer(
       "Writes: RUN/features/ (one rename when complete; RUN/features.partial/ while running,\n"
       "resumed after an interruption):\n"
-      "  frames/NNNNNN.bin  per frame and camera: corners; the left corners' 8-bit SURF descriptors\n"
+      "  frames/NNNNNN.bin  per frame and camera: corners; the left corners' SURF descriptors\n"
       "                     when corner_surf_scale > 0 (both cameras: \"corner_surf_cameras\": \"both\");\n"
       "                     patches with \"patches\": true; SURF blobs with \"surf_keypoints\": true\n"
       "  manifest.json      options, input hashes, counts, timings");

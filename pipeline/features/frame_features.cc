@@ -12,7 +12,6 @@ namespace vismap::features {
 namespace {
 
 constexpr int kCornerDescriptorSize = 64;
-constexpr float kQuantization = 127.f;  // int8 steps of a unit-length descriptor's values
 
 void PutCamera(ByteWriter* w, const CameraFeatures& c) {
   VISMAP_CHECK(c.width >= 0 && c.width <= 65535 && c.height >= 0 && c.height <= 65535,
@@ -45,12 +44,9 @@ void PutCamera(ByteWriter* w, const CameraFeatures& c) {
   if (dims > 0) {
     VISMAP_CHECK(dims == kCornerDescriptorSize && c.corner_descriptors.rows == static_cast<int>(m),
                  "corner descriptors do not match the corners");
-    std::vector<int8_t> q(m * dims);
-    for (size_t i = 0; i < m; ++i) {
-      const float* row = c.corner_descriptors.ptr<float>(static_cast<int>(i));
-      for (int k = 0; k < dims; ++k) q[i * dims + k] = static_cast<int8_t>(std::lround(row[k] * kQuantization));
-    }
-    w->PutVector(q);
+    VISMAP_CHECK(c.corner_descriptors.isContinuous(), "continuous corner descriptors expected");
+    const float* values = c.corner_descriptors.ptr<float>(0);
+    w->PutVector(std::vector<float>(values, values + m * dims));
   }
   w->Put<uint32_t>(static_cast<uint32_t>(c.surf.size()));
   for (const SurfKeypoint& k : c.surf) {
@@ -103,11 +99,10 @@ CameraFeatures GetCamera(ByteReader* r, size_t payload_size, const std::string& 
   if (dims != 0 && dims != kCornerDescriptorSize)
     ThrowInputError(source, 0, "bad corner descriptor size " + std::to_string(dims));
   if (dims > 0) {
-    const std::vector<int8_t> q = r->GetVector<int8_t>();
-    if (q.size() != uint64_t{m} * dims) ThrowInputError(source, 0, "corner descriptors do not match the corners");
+    const std::vector<float> values = r->GetVector<float>();
+    if (values.size() != uint64_t{m} * dims) ThrowInputError(source, 0, "corner descriptors do not match the corners");
     c.corner_descriptors.create(static_cast<int>(m), dims, CV_32F);
-    float* out = c.corner_descriptors.ptr<float>(0);
-    for (size_t i = 0; i < q.size(); ++i) out[i] = q[i] / kQuantization;
+    std::copy(values.begin(), values.end(), c.corner_descriptors.ptr<float>(0));
   }
   const uint32_t n = r->Get<uint32_t>();
   constexpr size_t kSurfKeypointBytes = 6 * sizeof(float) + 3 * sizeof(int8_t);
@@ -253,17 +248,7 @@ cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& 
     k.size = k.scale * 9.f / 1.2f;
     keypoints.push_back(k);
   }
-  cv::Mat descriptors = DescribeSurf(grey, &keypoints, SurfOptions());
-  QuantizeCornerDescriptors(&descriptors);  // every reader sees the artifact's values
-  return descriptors;
-}
-
-void QuantizeCornerDescriptors(cv::Mat* descriptors) {
-  if (descriptors->empty()) return;
-  VISMAP_CHECK(descriptors->type() == CV_32F && descriptors->isContinuous(), "CV_32F descriptors expected");
-  float* v = descriptors->ptr<float>(0);
-  const size_t n = descriptors->total();
-  for (size_t i = 0; i < n; ++i) v[i] = static_cast<float>(std::lround(v[i] * kQuantization)) / kQuantization;
+  return DescribeSurf(grey, &keypoints, SurfOptions());
 }
 
 std::string SerializeFrameFeatures(const FrameFeatures& frame) {

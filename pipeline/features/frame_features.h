@@ -23,10 +23,8 @@
 //   vec<uint16> level_y, vec<uint8> level, vec<f32> score, each of m values (x, y are
 //   (level_x + 0.5) 2^level - 0.5, recomputed on reading as DetectCorners computes them);
 //   vec<uint8> patches (empty, or m x patch_size^2);
-//   int32 corner_descriptor_size (0 or 64), then when 64 vec<int8> of m x 64 values,
-//   each round(127 v), read back as q / 127 (SURF descriptors are unit vectors;
-//   DescribeCornersWithSurf returns the values already quantized, so what is read equals
-//   what was computed);
+//   int32 corner_descriptor_size (0 or 64), then when 64 vec<f32> of m x 64 values
+//   (exact: 8-bit descriptors were tried and moved the KITTI slice's ATE, docs/performance.md);
 //   uint32 n SURF blobs, n x {f32 x, y, size, scale, angle, response; i8 laplacian, octave,
 //   layer}, int32 descriptor_size, vec<f32> of n x descriptor_size.
 // Version 2 (before issue 12) stored x, y, int32 levels, SURF blobs always and float
@@ -76,7 +74,7 @@ struct CameraFeatures {
   std::vector<Corner> corners;   // only corners whose patch fits
   int patch_size = 0;
   std::vector<uint8_t> patches;  // corners.size() x patch_size^2, row-major per patch, or empty
-  cv::Mat corner_descriptors;    // CV_32F, corners.size() x 64 (quantized values), or empty
+  cv::Mat corner_descriptors;    // CV_32F, corners.size() x 64, or empty
 };
 
 struct FrameFeatures {
@@ -89,12 +87,8 @@ struct FrameFeatures {
 CameraFeatures ComputeCameraFeatures(const cv::Mat& grey, const FeatureOptions& options, bool right_camera = false);
 
 // 64-d SURF descriptors (oriented) at corners, one scale per pyramid level:
-// surf_scale x 2^level, quantized to the artifact's 8 bits (QuantizeCornerDescriptors), so
-// the tracker, the vocabulary and localize see the same values whether they were read from
-// features/ or computed. Empty for no corners.
+// surf_scale x 2^level. Empty for no corners.
 cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& corners, double surf_scale);
-// The artifact's 8-bit form: every value v becomes round(127 v) / 127 (|v| <= 1).
-void QuantizeCornerDescriptors(cv::Mat* descriptors);
 
 std::string SerializeFrameFeatures(const FrameFeatures& frame);
 FrameFeatures ParseFrameFeatures(const std::string& payload, const std::string& source);

@@ -44,7 +44,7 @@ TEST(FrameFeatures, SerializationRoundTripsExactly) {
     EXPECT_EQ(a.level, b.level);
     EXPECT_EQ(a.score, b.score);
   }
-  // The 8-bit descriptors read back as the values computed (already quantized).
+  // Descriptors read back exactly.
   EXPECT_EQ(cv::norm(back.right.corner_descriptors, frame.right.corner_descriptors, cv::NORM_INF), 0.0);
   EXPECT_EQ(SerializeFrameFeatures(back), bytes);
   // Truncated or padded payloads are input errors, not crashes.
@@ -87,23 +87,6 @@ TEST(FrameFeatures, ComputesOnlyWhatTheOptionsAskFor) {
   EXPECT_EQ(FeatureOptions::FromJson(both.ToJson(), "cfg").ToJson(), both.ToJson());
 }
 
-// round(127 v) / 127: a value at most half a step away, and idempotent.
-TEST(FrameFeatures, CornerDescriptorQuantization) {
-  cv::Mat d(1, 4, CV_32F);
-  d.at<float>(0, 0) = 0.5f;
-  d.at<float>(0, 1) = -0.0041f;  // 0.52 steps: rounds to -1
-  d.at<float>(0, 2) = 0.0039f;   // 0.495 steps: rounds to 0
-  d.at<float>(0, 3) = 1.0f;
-  QuantizeCornerDescriptors(&d);
-  EXPECT_FLOAT_EQ(d.at<float>(0, 0), 64.f / 127.f);
-  EXPECT_FLOAT_EQ(d.at<float>(0, 1), -1.f / 127.f);
-  EXPECT_EQ(d.at<float>(0, 2), 0.f);
-  EXPECT_EQ(d.at<float>(0, 3), 1.f);
-  const cv::Mat again = d.clone();
-  QuantizeCornerDescriptors(&d);
-  EXPECT_EQ(cv::norm(d, again, cv::NORM_INF), 0.0);
-}
-
 TEST(FrameFeatures, EmptyImageGivesEmptyFeatures) {
   const CameraFeatures c = ComputeCameraFeatures(cv::Mat(), FeatureOptions());
   EXPECT_TRUE(c.surf.empty());
@@ -116,6 +99,7 @@ TEST(FrameFeatures, EmptyImageGivesEmptyFeatures) {
 
 TEST(FeatureOptions, JsonRoundTripAndUnknownKeys) {
   FeatureOptions o;
+  o.surf_keypoints = true;  // "surf" is in the JSON only when computed
   o.surf.hessian_threshold = 250;
   o.corners.detector = CornerDetector::kHarris;
   const FeatureOptions back = FeatureOptions::FromJson(o.ToJson(), "cfg");

@@ -66,7 +66,7 @@ def camera_features(n_surf, n_corners, patch_size=2, corner_dims=64, surf_dims=6
     c += vec("B", [7] * (n_corners * patch_size * patch_size if patches else 0))
     c += struct.pack("<i", corner_dims)
     if corner_dims:
-        c += vec("b", [25] * (n_corners * corner_dims))
+        c += vec("f", [0.2] * (n_corners * corner_dims))
     c += struct.pack("<I", n_surf)
     for i in range(n_surf):
         c += struct.pack("<6f3b", 1.0 + i, 2.0, 9.0, 1.2, 0.0, 500.0, 1, 0, 1)
