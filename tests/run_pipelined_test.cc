@@ -66,25 +66,27 @@ TEST(RunPipelined, SameBytesAsSequentialAndOnlyMaxFrames) {
   in.variant_path = std::string(VISMAP_SOURCE_DIR) + "/pipeline/variants/surf_ptam.json";
   in.max_frames = 40;  // of the 60 written: the features stage must stop there too
 
+  const std::string seq = testing::ScratchDir("run_pipelined_sequential");
+  const std::string two_dir = testing::ScratchDir("run_pipelined_two");
+  const std::string three_dir = testing::ScratchDir("run_pipelined_three");
   in.threads = 1;
-  in.out_dir = testing::ScratchDir("run_pipelined_sequential");
+  in.out_dir = seq;
   const Json sequential = RunPipeline(in);
   in.threads = 2;
-  in.out_dir = testing::ScratchDir("run_pipelined_two");
+  in.out_dir = two_dir;
   const Json two = RunPipeline(in);
   in.threads = 3;  // more workers than cores: still the same bytes
-  in.out_dir = testing::ScratchDir("run_pipelined_three");
+  in.out_dir = three_dir;
   RunPipeline(in);
 
-  const std::string seq = testing::ScratchDir("run_pipelined_sequential");
   for (const char* dir : {"features", "keyframes", "local_ba"}) {
     const auto reference = Files(seq, dir);
     ASSERT_FALSE(reference.empty()) << dir;
-    EXPECT_EQ(Files(testing::ScratchDir("run_pipelined_two"), dir), reference) << dir;
-    EXPECT_EQ(Files(testing::ScratchDir("run_pipelined_three"), dir), reference) << dir;
+    EXPECT_EQ(Files(two_dir, dir), reference) << dir;
+    EXPECT_EQ(Files(three_dir, dir), reference) << dir;
   }
   EXPECT_EQ(two["ate"]["rmse"], sequential["ate"]["rmse"]);
-  const Json run = ReadJsonFile(testing::ScratchDir("run_pipelined_two") + "/run.json");
+  const Json run = ReadJsonFile(two_dir + "/run.json");
   EXPECT_EQ(run["stages"]["features"], "done (beside the track stage)");
 
   // --max-frames 40: 40 frame files, no more, and a manifest that says so.
@@ -137,7 +139,7 @@ TEST(RunPipelined, FeaturesFailureStopsTheRun) {
   const synth::SynthSummary written = synth::WriteSynthDataset(config, data);
   std::vector<std::string> left;
   for (const auto& e : fs::recursive_directory_iterator(data))
-    if (e.path().extension() == ".png" && e.path().string().find("left") != std::string::npos)
+    if (e.path().extension() == ".png" && e.path().filename().string().rfind("SVS_L", 0) == 0)
       left.push_back(e.path().string());
   std::sort(left.begin(), left.end());
   ASSERT_EQ(left.size(), 20u);
