@@ -217,7 +217,12 @@ TEST_F(Reliability, FullDiskIsOneLineAndLeavesNothing) {
   EXPECT_TRUE(fs::is_empty(mount_point)) << "partial output left on the full disk";
   // The same for a run folder: features that do not fit.
   const std::string data = Synth(dir_ + "/data");
-  ExpectOneLineError(RunVismap("features --dataset " + data + " --out " + mount_point + "/run"), "features");
+  // Everything the stage can store (corners alone of 8 tiny frames fit in 256 kB since issue 12).
+  WriteText(dir_ + "/everything.json",
+            R"({"surf_keypoints": true, "patches": true, "corner_surf_scale": 2.0, "corner_surf_cameras": "both"})");
+  ExpectOneLineError(RunVismap("features --dataset " + data + " --config " + dir_ + "/everything.json --out " +
+                               mount_point + "/run"),
+                     "features");
   EXPECT_EQ(Temporaries(mount_point), std::vector<std::string>{});
 }
 
