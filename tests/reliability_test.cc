@@ -146,9 +146,10 @@ TEST_F(Reliability, ReRenderedImagesInvalidateTheFeaturesAndTrackCache) {
 
 TEST_F(Reliability, TrackRefusesFeaturesMadeWithAnotherConfiguration) {
   const std::string data = Synth(dir_ + "/data");
-  // A corner option, and the SURF filter geometry (the tracker reads no SURF blob, but the
-  // features folder must still say what made it).
-  const std::pair<std::string, Json> changes[] = {{"/corners/fast_threshold", 30}, {"/surf/geometry", "papers"}};
+  // A corner option, and the scale of the corners' SURF descriptors (what the tracker reads of
+  // SURF; the blob detector's options, `surf.geometry` among them, change no byte of a features
+  // folder that holds no blobs, so they are in its key only when blobs are computed).
+  const std::pair<std::string, Json> changes[] = {{"/corners/fast_threshold", 30}, {"/corner_surf_scale", 2.5}};
   for (const auto& [pointer, value] : changes) {
     Json variant = ReadJsonFile(kVariant);
     variant["features"][Json::json_pointer(pointer)] = value;
@@ -223,7 +224,12 @@ TEST_F(Reliability, FullDiskIsOneLineAndLeavesNothing) {
   EXPECT_TRUE(fs::is_empty(mount_point)) << "partial output left on the full disk";
   // The same for a run folder: features that do not fit.
   const std::string data = Synth(dir_ + "/data");
-  ExpectOneLineError(RunVismap("features --dataset " + data + " --out " + mount_point + "/run"), "features");
+  // Everything the stage can store (corners alone of 8 tiny frames fit in 256 kB since issue 12).
+  WriteText(dir_ + "/everything.json",
+            R"({"surf_keypoints": true, "patches": true, "corner_surf_scale": 2.0, "corner_surf_cameras": "both"})");
+  ExpectOneLineError(RunVismap("features --dataset " + data + " --config " + dir_ + "/everything.json --out " +
+                               mount_point + "/run"),
+                     "features");
   EXPECT_EQ(Temporaries(mount_point), std::vector<std::string>{});
 }
 
