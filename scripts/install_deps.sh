@@ -10,6 +10,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format clang-tidy
   python3-numpy python3-matplotlib python3-opencv
+  chromium  # the headless browser of tests/report_browser_test.py (report.html)
 )
 FUZZ_PACKAGES=(clang-14 libclang-rt-14-dev)
 check=0

@@ -57,6 +57,7 @@ def load_json(path, cache):
 
 
 def lookup(doc, path, dotted, fmt):
+    """The number at DOTTED in DOC (read from PATH), checked: an integer where FMT is "{:,}"."""
     value = doc
     for part in dotted.split("."):
         if not isinstance(value, dict) or part not in value:
@@ -66,18 +67,27 @@ def lookup(doc, path, dotted, fmt):
     if isinstance(value, bool) or not isinstance(value, (int, float)) or (integral and not isinstance(value, int)):
         wanted = "an integer" if integral else "a number"
         raise TableError(f"{path}: key '{dotted}' is {json.dumps(value)}, not {wanted}")
-    return fmt.format(value)
+    return value
 
 
-def read_row(label, run_dir):
+def read_values(run_dir):
+    """The figures of COLUMNS for RUN_DIR, as the files hold them (the numbers, unformatted)."""
     cache = {}
-    cells = [label]
+    values = []
     for _, rel, key, fmt in COLUMNS:
         if key == "counts.map_points" and os.path.isfile(os.path.join(run_dir, "full_ba", "manifest.json")):
             rel = os.path.join("full_ba", "manifest.json")
         path = os.path.join(run_dir, rel)
-        cells.append(lookup(load_json(path, cache), path, key, fmt))
-    return cells
+        values.append(lookup(load_json(path, cache), path, key, fmt))
+    return values
+
+
+def format_values(values):
+    return [fmt.format(v) for (_, _, _, fmt), v in zip(COLUMNS, values)]
+
+
+def read_row(label, run_dir):
+    return [label] + format_values(read_values(run_dir))
 
 
 def parse_args(argv):
