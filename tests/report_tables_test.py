@@ -195,6 +195,42 @@ class ReportTablesTest(unittest.TestCase):
         self.assertEqual(first, second)
 
 
+class Table61RunsTest(unittest.TestCase):
+    """A run on recorded Rawseeds data and the thesis segment is a row of Table 6.1; the same on a
+    synthetic descriptor (same reader, names its world.json) or another segment is not."""
+
+    def test_rows(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            def descriptor(name, extra):
+                path = os.path.join(tmp, f"{name}.json")
+                with open(path, "w") as f:
+                    json.dump({"name": name, "reader": "rawseeds", "extra_files": extra}, f)
+                return path
+
+            real = descriptor("bicocca_2009-02-25b", {"relations": "x.relations"})
+            synth = descriptor("bicocca_synth", {"world": "world.json"})
+            entries = []
+            for rid, desc, segment in [("real_seg", real, "thesis_segment"), ("real_whole", real, ""),
+                                       ("synth_seg", synth, "thesis_segment")]:
+                run = fx.write_run(os.path.join(tmp, "runs"), rid, ate=(0.61, 0.33), descriptor=desc, segment=segment)
+                entries.append({"id": rid, "run_dir": run, "variant": "surf_ptam_loops"})
+            entries.append({"id": "real_failed", "run_dir": os.path.join(tmp, "runs", "real_seg"), "status": "failed",
+                            "error": "no images"})
+            runs_json = fx.write_runs_json(os.path.join(tmp, "runs.json"), "rawseeds", entries)
+            r = report(runs_json, "--out", os.path.join(tmp, "out"))
+            self.assertEqual(r.returncode, 0, r.stderr)
+            rows = read_csv(os.path.join(tmp, "out", "table_6_1.csv"))
+            md = read_text(os.path.join(tmp, "out", "table_6_1.md"))
+        ours = [row for row in rows if row["source"].startswith("vismap run")]
+        self.assertEqual([row["method"] for row in ours], ["real_seg"])
+        self.assertEqual(float(ours[0]["mean ATE [m]"]), 0.61)
+        self.assertEqual(float(ours[0]["std ATE [m]"]), 0.33)
+        self.assertEqual(ours[0]["source"], "vismap run, surf_ptam_loops")
+        self.assertNotIn("No run of this study", md)
+        # a failed run cannot say which segment it would have run: it is in Table 6.2 only
+        self.assertNotIn("real_failed", md)
+
+
 class BadInputTest(unittest.TestCase):
     def setUp(self):
         self.tmp = tempfile.TemporaryDirectory()

@@ -94,15 +94,15 @@ def topview(run, out_path):
         est_path = _estimate_path(run.run_dir, metrics)
         world_to_gt = map_frame.recover(run.eval_dir(), dict(metrics, inputs={"estimate": est_path}))
         extent = float(np.ptp(errors[:, 1:3], axis=0).max())
-        # The recovered map must reproduce the aligned estimate; 1 % of the path's extent is far
-        # above the fit's residual on every run measured (< 1e-6 m: the same poses) and far below
+        # The recovered map must reproduce the aligned estimate in the plane; 1 % of the path's
+        # extent is far above the residual measured (5e-5 m on tiny, 18 m of path) and far below
         # a wrong map, which is off by metres.
         if world_to_gt.rms > 0.01 * max(extent, 1.0):
             raise ValueError(f"world -> ground truth fit residual {world_to_gt.rms:.3f} m")
         points = world_to_gt.apply(map_frame.read_ply_points(os.path.join(run.run_dir, stage, "map.ply")))
         step = max(1, len(points) // MAX_MAP_POINTS_DRAWN)
-        size = float(np.clip(2000.0 / max(len(points), 1), 0.3, 4.0))  # dots stay visible on a small map
-        ax.scatter(points[::step, 0], points[::step, 1], s=size, color="tab:green", alpha=0.4, linewidths=0,
+        size = float(np.clip(20000.0 / max(len(points), 1), 0.8, 4.0))  # dots stay visible on a small map
+        ax.scatter(points[::step, 0], points[::step, 1], s=size, color="tab:green", alpha=0.5, linewidths=0,
                    label=f"map points ({stage}, {len(points):,})")
         kf_path = os.path.join(os.path.dirname(est_path), "trajectory_keyframes.tum")
         if os.path.isfile(kf_path):
@@ -118,10 +118,13 @@ def topview(run, out_path):
     plot_eval.draw_topview(ax, metrics, errors, walls, run.id)
     if walls:
         ax.plot([], [], color="0.75", lw=2, label="floor plan")
-    pad = 0.1 * max(float(np.ptp(errors[:, 1])), float(np.ptp(errors[:, 2])), 1.0)
-    ax.set_xlim(errors[:, [1, 4]].min() - pad, errors[:, [1, 4]].max() + pad)  # the path, not far map points
-    ax.set_ylim(errors[:, [2, 5]].min() - pad, errors[:, [2, 5]].max() + pad)
-    legend = ax.legend(loc="best", fontsize=8)
+    # The view: the path and the floor plan, not map points far away (KITTI sees 60 m deep).
+    xs = np.concatenate([errors[:, 1], errors[:, 4]] + [np.array([w[0], w[2]]) for w in walls])
+    ys = np.concatenate([errors[:, 2], errors[:, 5]] + [np.array([w[1], w[3]]) for w in walls])
+    pad = 0.05 * max(float(np.ptp(xs)), float(np.ptp(ys)), 1.0)
+    ax.set_xlim(xs.min() - pad, xs.max() + pad)
+    ax.set_ylim(ys.min() - pad, ys.max() + pad)
+    legend = ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=3, fontsize=8)
     for handle in legend.legendHandles:
         if isinstance(handle, matplotlib.collections.PathCollection):
             handle.set_sizes([12])
@@ -195,6 +198,17 @@ def map_points(run, out_path):
     created = np.cumsum(f["new_points"])
     fig, ax = plt.subplots(figsize=(8, 4))
     ax.plot(idx, created, color="tab:blue", label=f"created ({int(created[-1]):,})")
+    # local_ba.csv has one row per local BA, in the order of the frames whose local_ba_s > 0.
+    ba_path = os.path.join(run.run_dir, "local_ba", "local_ba.csv")
+    ba_frames = np.flatnonzero(f["local_ba_s"] > 0)
+    ba = read_frames_csv(ba_path) if os.path.isfile(ba_path) else {}
+    net_note = ""
+    if "points_removed" in ba and len(ba["points_removed"]) == len(ba_frames):
+        removed = np.zeros(len(idx))
+        removed[ba_frames] = ba["points_removed"]
+        net = created - np.cumsum(removed)
+        ax.plot(idx, net, color="tab:green", label=f"in the map after local BA ({int(net[-1]):,})")
+        net_note = ", less the outliers each local BA removed (local_ba/local_ba.csv)"
     final = run.table62[4] if run.table62 else None  # table62.COLUMNS: map points
     if final is not None:
         ax.axhline(final, color="tab:red", ls="--", lw=1, label=f"in the final map ({final:,})")
@@ -204,8 +218,8 @@ def map_points(run, out_path):
     ax.legend(loc="upper left")
     ax.set_title(f"{run.id}: map points over time")
     _save(fig, out_path)
-    return ("Map points created up to each frame (cumulative new_points of keyframes/frames.csv) and the number "
-            "in the final map (local BA removes outliers, loop correction merges duplicates).")
+    return ("Map points created up to each frame (cumulative new_points of keyframes/frames.csv)" + net_note
+            + ", and the number in the final map (table 6.2's: after loop correction's merge when there is one).")
 
 
 def draw_run(run, fig_dir):

@@ -94,13 +94,15 @@ def _manifest(run_dir, stage_dir, name="manifest.json"):
         raise table62.TableError(f"{path}: not readable JSON ({e})")
 
 
-def _descriptor_reader(descriptor):
-    """The "reader" of a dataset descriptor, or None when the file cannot be read."""
+def is_real_rawseeds(descriptor):
+    """True for a descriptor of recorded Rawseeds data: reader "rawseeds" and not written by
+    `vismap synth`, whose descriptors use the same reader and name their world.json."""
     try:
         with open(descriptor) as f:
-            return json.load(f).get("reader")
+            doc = json.load(f)
+        return doc.get("reader") == "rawseeds" and "world" not in doc.get("extra_files", {})
     except (OSError, ValueError, AttributeError):
-        return None
+        return False
 
 
 class RunFigures:
@@ -150,7 +152,7 @@ def read_run(entry):
         dataset = keyframes.get("extra", {}).get("dataset", {})
         r.descriptor = dataset.get("descriptor")
         r.segment = keyframes.get("extra", {}).get("config", {}).get("segment", "") or ""
-        r.real_rawseeds = bool(r.descriptor) and _descriptor_reader(r.descriptor) == "rawseeds"
+        r.real_rawseeds = bool(r.descriptor) and is_real_rawseeds(r.descriptor)
         loops = _manifest(r.run_dir, "loop_candidates")
         if loops is not None:
             c = loops.get("counts", {})

@@ -98,5 +98,6 @@ def table_6_1(runs, peers, peers_path, out_dir):
                _num(m["length"]["gt"], "{:.2f}"), _num(m["length"]["est"], "{:.2f}"), Cell(DASH)], "run")
     if not ours:
         t.notes.append("No run of this study is on the real Rawseeds Bicocca thesis segment (a dataset whose "
-                       "descriptor has reader \"rawseeds\", segment \"thesis_segment\"): only the peers are shown.")
+                       "descriptor has reader \"rawseeds\" and is not synthetic, segment \"thesis_segment\"): only the "
+                       "peers are shown.")
     return t
