@@ -37,16 +37,18 @@ def wall_segments(floorplan_path):
     return [[w["x0"], w["y0"], w["x1"], w["y1"]] if isinstance(w, dict) else list(w[:4]) for w in walls]
 
 
-def draw_topview(ax, metrics, errors, walls=(), title=""):
-    """Ground truth, aligned estimate and start over the walls, equal axes, in the ground truth's frame."""
+def draw_topview(ax, metrics, errors, walls=(), title="", axes=(0, 1)):
+    """Ground truth, aligned estimate and start over the walls, equal axes, in the ground truth's
+    frame; AXES: the two coordinates drawn (x, y; KITTI's camera frame: x, z)."""
+    a, b = axes
     for w in walls:
         ax.plot([w[0], w[2]], [w[1], w[3]], color="0.75", lw=2)
-    ax.plot(errors[:, 1], errors[:, 2], color="k", lw=1.2, label="ground truth")
-    ax.plot(errors[:, 4], errors[:, 5], color="tab:red", lw=1.0, label="estimate (aligned)")
-    ax.plot(errors[0, 1], errors[0, 2], marker="^", color="tab:blue", ms=9, ls="none", label="start")
+    ax.plot(errors[:, 1 + a], errors[:, 1 + b], color="k", lw=1.2, label="ground truth")
+    ax.plot(errors[:, 4 + a], errors[:, 4 + b], color="tab:red", lw=1.0, label="estimate (aligned)")
+    ax.plot(errors[0, 1 + a], errors[0, 1 + b], marker="^", color="tab:blue", ms=9, ls="none", label="start")
     ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
+    ax.set_xlabel(f"{'xyz'[a]} [m]")
+    ax.set_ylabel(f"{'xyz'[b]} [m]")
     ax.grid(alpha=0.3)
     ate = metrics["ate"]
     ax.set_title(f"{title}\nATE {ate['mean']:.3f} ± {ate['std']:.3f} m, "

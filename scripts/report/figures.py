@@ -84,53 +84,61 @@ def _estimate_path(run_dir, metrics):
     raise FileNotFoundError(f"{run_dir}: the estimate {given} of eval/metrics.json is missing")
 
 
+def view_axes(errors):
+    """The two ground-truth coordinates of a top view: all but the one of least spread (the
+    height: z of Rawseeds and the presets, y of KITTI's camera frame), in x, y, z order."""
+    drop = int(np.argmin(np.ptp(errors[:, 1:4], axis=0)))
+    return tuple(k for k in range(3) if k != drop)
+
+
 def topview(run, out_path):
     metrics, errors = plot_eval.read_eval(run.eval_dir())
     plan = floorplan_of(run.descriptor)
-    fig, ax = plt.subplots(figsize=(8, 8))
+    walls = plot_eval.wall_segments(plan) if plan else []
+    a, b = view_axes(errors)
+    # The view: the path and the floor plan, not map points far away (KITTI sees 60 m deep).
+    xs = np.concatenate([errors[:, 1 + a], errors[:, 4 + a]] + [np.array([w[0], w[2]]) for w in walls])
+    ys = np.concatenate([errors[:, 1 + b], errors[:, 4 + b]] + [np.array([w[1], w[3]]) for w in walls])
+    pad = 0.05 * max(float(np.ptp(xs)), float(np.ptp(ys)), 1.0)
+    width, height = float(np.ptp(xs)) + 2 * pad, float(np.ptp(ys)) + 2 * pad
+    fig, ax = plt.subplots(figsize=(8, float(np.clip(8 * height / width + 1.8, 3.5, 9.0))))
     notes = []
     stage = "full_ba" if os.path.isfile(os.path.join(run.run_dir, "full_ba", "map.ply")) else "local_ba"
     try:
         est_path = _estimate_path(run.run_dir, metrics)
-        world_to_gt = map_frame.recover(run.eval_dir(), dict(metrics, inputs={"estimate": est_path}))
-        extent = float(np.ptp(errors[:, 1:3], axis=0).max())
-        # The recovered map must reproduce the aligned estimate in the plane; 1 % of the path's
-        # extent is far above the residual measured (5e-5 m on tiny, 18 m of path) and far below
-        # a wrong map, which is off by metres.
-        if world_to_gt.rms > 0.01 * max(extent, 1.0):
+        world_to_gt = map_frame.recover(run.eval_dir(), dict(metrics, inputs={"estimate": est_path}), (a, b))
+        # The recovered map must reproduce the aligned estimate in the view's plane; 1 % of the
+        # path's extent is far above the residual measured (5e-5 m on tiny, 18 m of path; KITTI
+        # slice 3-D) and far below a wrong map, which is off by metres.
+        if world_to_gt.rms > 0.01 * max(width, height):
             raise ValueError(f"world -> ground truth fit residual {world_to_gt.rms:.3f} m")
         points = world_to_gt.apply(map_frame.read_ply_points(os.path.join(run.run_dir, stage, "map.ply")))
         step = max(1, len(points) // MAX_MAP_POINTS_DRAWN)
         size = float(np.clip(20000.0 / max(len(points), 1), 0.8, 4.0))  # dots stay visible on a small map
-        ax.scatter(points[::step, 0], points[::step, 1], s=size, color="tab:green", alpha=0.5, linewidths=0,
+        ax.scatter(points[::step, a], points[::step, b], s=size, color="tab:green", alpha=0.5, linewidths=0,
                    label=f"map points ({stage}, {len(points):,})")
         kf_path = os.path.join(os.path.dirname(est_path), "trajectory_keyframes.tum")
         if os.path.isfile(kf_path):
             kf = map_frame.read_tum(kf_path)
             body = world_to_gt.apply(map_frame.compared_positions(kf, _eval_config(run), metrics.get("frame")))
-            ax.plot(body[:, 0], body[:, 1], "s", ms=2.5, color="tab:orange", ls="none",
+            ax.plot(body[:, a], body[:, b], "s", ms=2.5, color="tab:orange", ls="none",
                     label=f"keyframes ({len(kf)})")
     except (OSError, ValueError, KeyError) as e:
         notes.append(f"no map points drawn: {e}")
-    walls = plot_eval.wall_segments(plan) if plan else ()
-    if len(walls) == 0:
+    if not walls:
         notes.append("no floor plan for this dataset")
-    plot_eval.draw_topview(ax, metrics, errors, walls, run.id)
+    plot_eval.draw_topview(ax, metrics, errors, walls, run.id, (a, b))
     if walls:
         ax.plot([], [], color="0.75", lw=2, label="floor plan")
-    # The view: the path and the floor plan, not map points far away (KITTI sees 60 m deep).
-    xs = np.concatenate([errors[:, 1], errors[:, 4]] + [np.array([w[0], w[2]]) for w in walls])
-    ys = np.concatenate([errors[:, 2], errors[:, 5]] + [np.array([w[1], w[3]]) for w in walls])
-    pad = 0.05 * max(float(np.ptp(xs)), float(np.ptp(ys)), 1.0)
     ax.set_xlim(xs.min() - pad, xs.max() + pad)
     ax.set_ylim(ys.min() - pad, ys.max() + pad)
-    legend = ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=3, fontsize=8)
+    legend = ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3, fontsize=8)
     for handle in legend.legendHandles:
         if isinstance(handle, matplotlib.collections.PathCollection):
             handle.set_sizes([12])
     _save(fig, out_path)
-    caption = (f"Top view in the ground truth's frame (eval/errors.csv), keyframes and map points of "
-               f"{stage}/ moved into it by the evaluator's plane fit and alignment"
+    caption = (f"Top view in the ground truth's frame (eval/errors.csv, axes {'xyz'[a]}, {'xyz'[b]}), keyframes "
+               f"and map points of {stage}/ moved into it by the evaluator's plane fit and alignment"
                + (f", over {os.path.basename(plan)}" if plan else "") + ". " + "; ".join(notes))
     return caption.strip()
 

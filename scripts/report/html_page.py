@@ -15,8 +15,9 @@ body { font-family: DejaVu Sans, Helvetica, Arial, sans-serif; margin: 1.5em aut
        padding: 0 1em; color: #222; }
 h1 { font-size: 1.5em; } h2 { font-size: 1.25em; margin-top: 1.6em; border-bottom: 1px solid #ccc; }
 h3 { font-size: 1.05em; margin-bottom: 0.3em; }
-table { border-collapse: collapse; font-size: 0.85em; margin: 0.5em 0; }
-th, td { border: 1px solid #ccc; padding: 0.2em 0.5em; }
+table { border-collapse: collapse; font-size: 0.8em; margin: 0.5em 0; }
+th, td { border: 1px solid #ccc; padding: 0.2em 0.4em; }
+td:first-child { white-space: nowrap; } td:last-child { min-width: 10em; max-width: 24em; overflow-wrap: anywhere; }
 th { background: #f0f0f0; } td.num { text-align: right; font-variant-numeric: tabular-nums; }
 tr.bad td { background: #fde8e8; } tr.ref td { color: #666; font-style: italic; }
 p.note, figcaption, p.meta { font-size: 0.85em; color: #555; }
@@ -47,7 +48,7 @@ def table_html(table, files, anchors):
            "<p class=\"meta\">" + " · ".join(f'<a href="{_href(f)}">{html.escape(f)}</a>' for f in files) + "</p>",
            "<table>", "<tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in table.header) + "</tr>"]
     for row, kind in zip(table.rows, table.kinds):
-        anchor = anchors.get(row[0].text) if kind != "ref" else None
+        anchor = anchors.get(row[0].text) if kind in ("run", "bad") else None
         cells = "".join(_cell(c, table.numeric[i], anchor if i == 0 else None) for i, c in enumerate(row))
         out.append(f"<tr class=\"{kind}\">{cells}</tr>")
     out.append("</table>")

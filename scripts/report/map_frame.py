@@ -68,8 +68,9 @@ class WorldToGroundTruth:
         return self.scale * points @ self.rotation.T + self.translation
 
 
-def recover(eval_dir, metrics):
-    """The world -> ground-truth similarity of an eval/ folder of `vismap run`."""
+def recover(eval_dir, metrics, view=(0, 1)):
+    """The world -> ground-truth similarity of an eval/ folder of `vismap run`; its residual is
+    measured in the VIEW plane (the two coordinates a top view draws)."""
     with open(os.path.join(eval_dir, "config.json")) as f:
         config = json.load(f)
     est = read_tum(metrics["inputs"]["estimate"])
@@ -82,7 +83,7 @@ def recover(eval_dir, metrics):
     scale, rot, trans = umeyama(src, dst)
     # In-plane residual only: after a plane fit the aligned estimate is flat (z = 0), so z keeps
     # the poses' distances to the plane (metrics.json's plane.rms_distance), which the top view drops.
-    residual = (dst - (scale * src @ rot.T + trans))[:, :2]
+    residual = (dst - (scale * src @ rot.T + trans))[:, list(view)]
     return WorldToGroundTruth(scale, rot, trans, float(np.sqrt((residual ** 2).sum(1).mean())), len(common))
 
 

@@ -49,7 +49,7 @@ def table_6_2(runs, out_dir):
         t.add(head + cells + [_num(r.reinitializations, "{:,}")] + loops_cells(r.loops) + [Cell("done")], "run")
     for name, row in table62.THESIS_ROWS.items():
         t.add([Cell(f"thesis: {name}"), Cell(DASH), Cell(DASH), Cell(DASH)] + [_thesis_cell(x) for x in row]
-              + [Cell(DASH)] * 6 + [Cell("thesis Table 6.2 (SPEC.md)")], "ref")
+              + [Cell(DASH)] * 6 + [Cell("thesis (SPEC.md)")], "ref")
     t.notes.append("Map points: full_ba's (after the duplicates were merged) for a run with loop correction; "
                    "lengths and ATE from eval/metrics.json (of full_ba/ when it exists).")
     return t
@@ -64,8 +64,8 @@ def table_runtime(runs, out_dir):
             t.add([run_link(r, out_dir)] + [Cell(DASH)] * (len(STAGES) + 1) + [Cell(r.problem)], "bad")
             continue
         total = sum(r.stage_wall_s.values())
-        t.add([run_link(r, out_dir)] + [_num(r.stage_wall_s.get(s), "{:.1f}") for s in STAGES]
-              + [_num(total, "{:.1f}"), Cell("done")], "run")
+        t.add([run_link(r, out_dir)] + [_num(r.stage_wall_s.get(s), "{:.2f}") for s in STAGES]
+              + [_num(total, "{:.2f}"), Cell("done")], "run")
     t.notes.append("A stage that was skipped (its manifest matched) shows the time of the run that wrote it; "
                    "eval is read + evaluate; track is the local_ba manifest's total.")
     return t
@@ -83,7 +83,7 @@ def table_6_1(runs, peers, peers_path, out_dir):
         t.add([Cell(PEER_NAMES.get(key, key)), Cell(f"published trajectory ({os.path.basename(peers_path)})"),
                _num(s["matched"], "{:,}"), _num(s["ate_mean"], "{:.3f}"), _num(s["ate_std"], "{:.3f}"),
                _num(s["ate_rmse"], "{:.3f}"), _num(s["length_gt"], "{:.2f}"), _num(s["length_est"], "{:.2f}"),
-               Cell(f"{thesis['mean']:.2f} ± {thesis['std']:.2f}") if thesis else Cell(DASH)], "ref")
+               Cell(f"{thesis['mean']:.2f} ± {thesis['std']:.2f}") if thesis else Cell(DASH)], "peer")
     t.add([Cell("Our approach (thesis)"), Cell("thesis Table 6.1")] + [Cell(DASH)] * 6
           + [Cell(f"{THESIS_OURS[0]:.2f} ± {THESIS_OURS[1]:.2f}")], "ref")
     ours = [r for r in runs if r.real_rawseeds and r.segment == "thesis_segment"]

@@ -33,7 +33,9 @@ class Table:
     def __init__(self, name, title, header, numeric, caption=""):
         self.name, self.title, self.header, self.numeric, self.caption = name, title, header, numeric, caption
         self.rows = []
-        self.kinds = []  # per row: "run", "bad" (a failed, missing or unreadable run) or "ref" (published figures)
+        # per row: "run", "bad" (a failed, missing or unreadable run), "peer" (a published trajectory
+        # scored by vismap eval) or "ref" (a figure printed in the thesis)
+        self.kinds = []
         self.notes = []
 
     def add(self, cells, kind):
