@@ -184,7 +184,7 @@ class ReportTablesTest(unittest.TestCase):
             out = {}
             for path in sorted(glob.glob(os.path.join(folder, "**", "*"), recursive=True)):
                 if os.path.isfile(path) and not path.endswith("runs.json"):
-                    out[os.path.relpath(path, folder)] = hashlib.sha256(read_text(path, "rb")).hexdigest()
+                    out[os.path.relpath(path, folder)] = hashlib.sha256(read_bytes(path)).hexdigest()
             return out
 
         again = os.path.join(self.tmp.name, "again")
