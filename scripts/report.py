@@ -59,9 +59,12 @@ def build(study, peers, peers_path, out_dir, stage_dir):
     table_list = [study_tables.table_6_1(runs, peers, peers_path, out_dir), study_tables.table_6_2(runs, out_dir),
                   study_tables.table_runtime(runs, out_dir)]
     table_files = {t.name: write_table(t, stage_dir) for t in table_list}
-    figures_of, fig_rel_of, anchors = {}, {}, {}
+    figures_of, fig_rel_of, anchors, used = {}, {}, {}, set()
     for r in runs:
         folder = study_runs.folder_name(r.id)
+        while folder in used:  # "a/b" and "a_b" are two runs: the later one gets a suffix
+            folder += "_"
+        used.add(folder)
         anchors[r.id] = "run-" + folder
         fig_rel_of[r.id] = f"figures/{folder}"
         if r.ok:
