@@ -7,7 +7,7 @@ PYTHON := /usr/bin/python3
 VISMAP := $(BUILD)/vismap
 export VISMAP_DATA ?= $(abspath ../shared/datasets)
 
-.PHONY: all deps configure build test demo bench format lint sanitize fuzz reproduce clean
+.PHONY: all deps configure build test demo bench format lint sanitize fuzz reproduce baselines clean
 
 all: build
 
@@ -59,8 +59,19 @@ format:
 lint: configure
 	find pipeline evaluation datasets -name '*.cc' ! -name '*_test.cc' | xargs clang-tidy -p $(BUILD) --quiet
 
+# The thesis study (results/thesis_study.json) and its report in runs/reproduce/report/
+# (docs/studies.md). VISMAP_RAWSEEDS=DIR adds the real Bicocca; REPRODUCE_MAX_FRAMES=N a quick check.
 reproduce: build
 	@bash scripts/reproduce.sh $(VISMAP)
+
+# Rewrites the CI study's figures (results/baselines/ci_study.json) on purpose, from runs of this
+# build made from scratch; the diff shows in review (docs/studies.md, "Accuracy regression in CI").
+BASELINES_RUNS := $(BUILD)/ci_baselines
+baselines: build
+	rm -rf $(BASELINES_RUNS)
+	$(VISMAP) study run results/ci_study.json --runs $(BASELINES_RUNS) --jobs $(JOBS)
+	$(VISMAP) -q study report results/ci_study.json --runs $(BASELINES_RUNS) --out $(BASELINES_RUNS)/report
+	$(PYTHON) scripts/check_baselines.py $(BASELINES_RUNS)/report/metrics.csv results/baselines/ci_study.json --write
 
 clean:
 	rm -rf $(BUILD) build-sanitize build-fuzz

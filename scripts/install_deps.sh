@@ -10,6 +10,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format clang-tidy
   python3-numpy python3-matplotlib python3-opencv
+  parallel  # GNU parallel: `vismap study export --parallel` and its test (docs/studies.md)
 )
 FUZZ_PACKAGES=(clang-14 libclang-rt-14-dev)
 check=0

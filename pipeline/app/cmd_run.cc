@@ -28,6 +28,9 @@ void Register(CLI::App& app) {
   sub->add_option("--align", in->align, "Evaluation alignment: se2 | se3 | sim3 | none (default by dataset)");
   sub->add_option("--max-frames", in->max_frames, "Only the first N frames (features, track and eval)")
       ->check(CLI::Range(1, 1 << 30));
+  sub->add_option("--threads", in->threads,
+                  "Features stage workers (0: all cores; the result is the same for any count)")
+      ->check(CLI::Range(0, 256));
   sub->add_flag("--force", in->force, "Recompute stages whose manifests match");
   auto overwrite = std::make_shared<bool>(false);
   sub->add_flag("--overwrite", *overwrite, "Write into --out even when it is not a vismap run folder");

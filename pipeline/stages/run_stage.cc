@@ -43,6 +43,7 @@ Json RunPipeline(const RunInputs& in) {
     features.segment = in.segment;
     features.force = in.force;
     features.max_frames = in.max_frames;  // only the frames the track stage reads
+    features.threads = in.threads;
     const stages::FeaturesStageSummary extracted =
         RunFeaturesStage(in.dataset_descriptor, in.out_dir, features);
     stages["features"] = extracted.skipped ? "skipped (manifest matches)" : "done";

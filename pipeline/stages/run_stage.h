@@ -24,6 +24,7 @@ struct RunInputs {
   std::string align;  // overrides the evaluation alignment when not empty
   bool force = false;
   int max_frames = 0;
+  int threads = 0;  // features stage workers (0: all cores); recorded in features/manifest.json
 };
 
 // Returns metrics.json's content (empty when the dataset has no ground truth).

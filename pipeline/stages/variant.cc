@@ -4,8 +4,9 @@
 
 namespace vismap {
 
-Variant LoadVariant(const std::string& path) {
-  const Json j = ReadJsonFile(path);
+Variant LoadVariant(const std::string& path) { return VariantFromJson(ReadJsonFile(path), path); }
+
+Variant VariantFromJson(const Json& j, const std::string& path) {
   if (!j.is_object()) ThrowInputError(path, 0, "a variant file must hold a JSON object");
   Variant v;
   v.source = path;

@@ -46,5 +46,8 @@ struct Variant {
 
 // Reads and checks a variant file; InputError naming the file and key on any problem.
 Variant LoadVariant(const std::string& path);
+// The same checks on a variant already parsed (`path` names it in messages): `vismap study`
+// checks a variant merged with a study's overrides before it writes it.
+Variant VariantFromJson(const Json& j, const std::string& path);
 
 }  // namespace vismap

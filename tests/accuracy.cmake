@@ -1,0 +1,10 @@
+# The CI accuracy check (docs/studies.md): the CI study against results/baselines/ci_study.json,
+# and the proof that a deliberately worse variant turns it red. Each starts from an empty folder
+# (the cache keys do not hash the code: an earlier build's runs would look up to date).
+add_test(NAME accuracy_regression
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_LIST_DIR}/accuracy_test.py check $<TARGET_FILE:vismap>
+                 ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/ci_study)
+add_test(NAME accuracy_detects_regression
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_LIST_DIR}/accuracy_test.py detects $<TARGET_FILE:vismap>
+                 ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/ci_study_worse)
+set_tests_properties(accuracy_regression accuracy_detects_regression PROPERTIES TIMEOUT 900)
