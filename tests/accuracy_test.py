@@ -15,9 +15,9 @@ import shutil
 import subprocess
 import sys
 
-# The deliberately worse setting: Stereo PTAM tracking on corners of FAST threshold 60 instead
-# of 15 (far fewer corners; docs/studies.md gives the figures it produced).
-WORSE = {"variant": "stereo_ptam", "options": {"features": {"corners": {"fast_threshold": 60}}}}
+# The deliberately worse setting: Stereo PTAM tracking on corners of FAST threshold 120 instead
+# of 15 (far fewer corners: on the tiny seed-1 run mean ATE 0.0070 -> 0.044 m, 0 -> 14 lost frames).
+WORSE = {"variant": "stereo_ptam", "options": {"features": {"corners": {"fast_threshold": 120}}}}
 
 
 def run(cmd):
