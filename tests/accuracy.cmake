@@ -8,3 +8,7 @@ add_test(NAME accuracy_detects_regression
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_LIST_DIR}/accuracy_test.py detects $<TARGET_FILE:vismap>
                  ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/ci_study_worse)
 set_tests_properties(accuracy_regression accuracy_detects_regression PROPERTIES TIMEOUT 900)
+# The comparison itself on hand-made figures (< 1 s of work).
+add_test(NAME accuracy_check_baselines
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_LIST_DIR}/check_baselines_test.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(accuracy_check_baselines PROPERTIES TIMEOUT 60)

@@ -32,6 +32,11 @@ def vismap(*args, check=True):
     return out
 
 
+def load(path):
+    with open(path) as f:
+        return json.load(f)
+
+
 def write_json(path, obj):
     with open(path, "w") as f:
         json.dump(obj, f, indent=2)
@@ -94,19 +99,19 @@ class StudyTest(unittest.TestCase):
         vismap("study", "run", self.study, "--jobs", "1")
         for i in self.ids:
             run = os.path.join(self.out, "runs", i)
-            frozen = json.load(open(os.path.join(run, "study_run.json")))
+            frozen = load(os.path.join(run, "study_run.json"))
             self.assertEqual(frozen["id"], i)
             self.assertEqual(frozen["dataset"]["seed"], 3)
-            self.assertEqual(frozen["effective_variant"], json.load(open(os.path.join(self.out, "configs", i + ".json"))))
+            self.assertEqual(frozen["effective_variant"], load(os.path.join(self.out, "configs", i + ".json")))
             self.assertTrue(os.path.exists(os.path.join(run, "eval", "metrics.json")))
-            self.assertEqual(json.load(open(os.path.join(self.out, "status", i + ".json")))["status"], "Done")
+            self.assertEqual(load(os.path.join(self.out, "status", i + ".json"))["status"], "Done")
         self.assertIn("done     tiny_s3__stereo_ptam", vismap("study", "plan", self.study).stdout)
         serial = {i: snapshot(os.path.join(self.out, "runs", i)) for i in self.ids}
 
         # resume: a second run skips every stage and leaves the folders as they were.
         vismap("study", "run", self.study)
         for i in self.ids:
-            stages = json.load(open(os.path.join(self.out, "runs", i, "run.json")))["stages"]
+            stages = load(os.path.join(self.out, "runs", i, "run.json"))["stages"]
             self.assertEqual(stages["features"], "skipped (manifest matches)")
             self.assertEqual(stages["track"], "skipped (manifest matches)")
             self.assertEqual(snapshot(os.path.join(self.out, "runs", i)), serial[i])
@@ -120,7 +125,8 @@ class StudyTest(unittest.TestCase):
         shutil.move(runs, os.path.join(self.work, "jobs2_runs"))
         jobs = os.path.join(self.work, "jobs.txt")
         vismap("study", "export", self.study, "--parallel", jobs)
-        lines = open(jobs).read().splitlines()
+        with open(jobs) as f:
+            lines = f.read().splitlines()
         self.assertEqual(len(lines), 2)
         self.assertTrue(lines[0].endswith("--only tiny_s3__stereo_ptam"), lines[0])
         with open(jobs) as f:
@@ -131,7 +137,7 @@ class StudyTest(unittest.TestCase):
         # report: runs.json (the contract with scripts/report.py) and metrics.csv.
         report = os.path.join(self.work, "report")
         vismap("study", "report", self.study, "--out", report)
-        r = json.load(open(os.path.join(report, "runs.json")))
+        r = load(os.path.join(report, "runs.json"))
         self.assertEqual(r["study"], "t")
         self.assertEqual(r["study_file"], self.study)
         self.assertEqual([x["id"] for x in r["runs"]], self.ids)
@@ -141,17 +147,19 @@ class StudyTest(unittest.TestCase):
             self.assertEqual((x["dataset"], x["preset"], x["seed"], x["status"], x["error"], x["overrides"]),
                              ("tiny", "tiny", 3, "done", None, {}))
             self.assertEqual(x["run_dir"], os.path.join(runs, x["id"]))
-        rows = list(csv.DictReader(open(os.path.join(report, "metrics.csv"))))
+        with open(os.path.join(report, "metrics.csv")) as f:
+            rows = list(csv.DictReader(f))
         self.assertEqual([row["id"] for row in rows], self.ids)
         for row in rows:
-            m = json.load(open(os.path.join(runs, row["id"], "eval", "metrics.json")))
+            m = load(os.path.join(runs, row["id"], "eval", "metrics.json"))
             self.assertAlmostEqual(float(row["ate_mean"]), m["ate"]["mean"], places=5)
             self.assertEqual(int(row["frames"]), FRAMES)
 
         # Slurm: the script's syntax, and task 1 runs the second run and only that one.
         script = os.path.join(self.work, "array.sbatch")
         vismap("study", "export", self.study, "--slurm", script)
-        text = open(script).read()
+        with open(script) as f:
+            text = f.read()
         self.assertIn("#SBATCH --array=0-1\n", text)
         subprocess.run(["bash", "-n", script], check=True)
         shutil.move(runs, os.path.join(self.work, "parallel_runs"))
@@ -179,14 +187,14 @@ class StudyTest(unittest.TestCase):
         out = vismap("study", "run", study, "--jobs", "2", check=False)
         self.assertEqual(out.returncode, 1, out.stdout + out.stderr)
         base = os.path.join(self.work, "failing_out")
-        failed = json.load(open(os.path.join(base, "status", "broken__surf_ptam.json")))
+        failed = load(os.path.join(base, "status", "broken__surf_ptam.json"))
         self.assertEqual(failed["status"], "Failed")
         self.assertTrue(failed["error"].startswith("vismap: error: "), failed["error"])
         self.assertIn("no_such_folder", failed["error"])
-        self.assertEqual(json.load(open(os.path.join(base, "status", "tiny_s3__surf_ptam.json")))["status"], "Done")
+        self.assertEqual(load(os.path.join(base, "status", "tiny_s3__surf_ptam.json"))["status"], "Done")
         report = os.path.join(self.work, "failing_report")
         vismap("study", "report", study, "--out", report)
-        r = {x["id"]: x for x in json.load(open(os.path.join(report, "runs.json")))["runs"]}
+        r = {x["id"]: x for x in load(os.path.join(report, "runs.json"))["runs"]}
         self.assertEqual((r["broken__surf_ptam"]["status"], r["broken__surf_ptam"]["error"]), ("failed", failed["error"]))
         self.assertEqual(r["broken__surf_ptam"]["seed"], None)
         self.assertEqual(r["broken__surf_ptam"]["preset"], None)

@@ -90,6 +90,7 @@ void Export(const StudyArgs& a) {
             ")");
   } else {
     AtomicWriteFile(a.slurm, study::SlurmArrayScript(exe, s, selected, a.runs));
+    fs::create_directories(s.out_dir + "/logs");  // sbatch does not create the --output folder
     fs::permissions(a.slurm, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
                     fs::perm_options::add);
     LogInfo("wrote " + a.slurm + ": an array of " + std::to_string(selected.size()) + " tasks (sbatch " + a.slurm +
@@ -144,7 +145,8 @@ void Register(CLI::App& app) {
   exp->footer(
       "Writes: --parallel FILE: one `vismap study run STUDY --only ID` line per run (parallel -j N < FILE,\n"
       "or --sshloginfile with the study's folder on a shared file system); --slurm FILE: an sbatch array\n"
-      "script, one run per task (logs in OUT/logs/slurm-<job>_<task>.out; re-submit: finished runs skip).");
+      "script, one run per task (logs in OUT/logs/slurm-<job>_<task>.out, the folder created now; re-submit:\n"
+      "finished runs skip).");
   AddStudyArguments(exp, export_args.get());
   exp->add_option("--parallel", export_args->parallel, "GNU parallel job list to write");
   exp->add_option("--slurm", export_args->slurm, "sbatch array script to write");
