@@ -25,10 +25,10 @@ def run(cmd):
     return subprocess.run(cmd).returncode
 
 
-def kitti_present(source):
-    root = os.path.join(os.environ.get("VISMAP_DATA", os.path.join(source, "..", "shared", "datasets")),
-                        "kitti", "sequences", "01_frames_000000-000050")
-    return os.path.isdir(root)
+def kitti_present(vismap, source):
+    """The KITTI slice opens (its descriptor finds VISMAP_DATA, or shared/datasets above it)."""
+    descriptor = os.path.join(source, "datasets", "descriptors", "kitti_01_slice.json")
+    return subprocess.run([vismap, "-q", "dataset-info", descriptor], capture_output=True).returncode == 0
 
 
 def check(vismap, source, work):
@@ -42,7 +42,7 @@ def check(vismap, source, work):
     ids = subprocess.run([vismap, "study", "plan", study, "--ids"], capture_output=True, text=True,
                          check=True).stdout.split()
     only, subset = [], []
-    if not kitti_present(source):
+    if not kitti_present(vismap, source):
         only = ["--only"] + [i for i in ids if not i.startswith("kitti")]
         subset = ["--subset"]
         print("the KITTI slice is not in VISMAP_DATA: its runs are left out of the check")
