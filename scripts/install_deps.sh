@@ -11,6 +11,7 @@ PACKAGES=(
   clang-format clang-tidy
   python3-numpy python3-matplotlib python3-opencv
   chromium  # the headless browser of tests/report_browser_test.py (report.html)
+  parallel  # GNU parallel: `vismap study export --parallel` and its test (docs/studies.md)
 )
 FUZZ_PACKAGES=(clang-14 libclang-rt-14-dev)
 check=0
