@@ -81,7 +81,9 @@ void BM_TrackFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_TrackFrame)->Unit(benchmark::kMillisecond)->Iterations(10)->UseManualTime();
 
-void BM_LocalBaWindow(benchmark::State& state) {
+// Local BA of the window with `solver` (LocalBaOptions::linear_solver): "schur_lm" (ours, the
+// default) and Ceres's "dense_schur" side by side, interleaved in one run.
+void BM_LocalBaWindow(benchmark::State& state, const std::string& solver) {
   Prepared p;
   if (!Prepare(12, &p)) {
     state.SkipWithError("KITTI slice not found (set VISMAP_DATA)");
@@ -90,18 +92,26 @@ void BM_LocalBaWindow(benchmark::State& state) {
   const frontend::LocalBaConfig config = frontend::SelectLocalWindow(p.tracker->map(), 10);
   frontend::LocalBaSummary s;
   frontend::Map map = p.tracker->map();
+  frontend::LocalBaOptions options = p.variant.track.local_ba;
+  options.linear_solver = solver;
   for (auto _ : state) {
     state.PauseTiming();
     map = p.tracker->map();
     state.ResumeTiming();
-    s = frontend::RunLocalBundleAdjustment(config, p.variant.track.local_ba, &map);
+    s = frontend::RunLocalBundleAdjustment(config, options, &map);
   }
   state.counters["observations"] = s.observations;
   state.counters["free_keyframes"] = static_cast<double>(config.free_keyframes.size());
   state.counters["iterations"] = s.iterations;
   state.counters["final_rms_px"] = s.final_rms_px;
+  state.counters["final_cost"] = s.final_cost;
 }
-BENCHMARK(BM_LocalBaWindow)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK_CAPTURE(BM_LocalBaWindow, schur_lm, std::string("schur_lm"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
+BENCHMARK_CAPTURE(BM_LocalBaWindow, ceres_dense_schur, std::string("dense_schur"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
 
 }  // namespace
 }  // namespace vismap

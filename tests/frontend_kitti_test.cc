@@ -86,22 +86,26 @@ TEST(FrontendKitti, StereoPtamTracksTheSliceWithoutSurf) {
   EXPECT_LT(m["ate"]["rmse"].get<double>(), 0.30);
 }
 
+// Same input, configuration and (one) thread -> the same bytes, for both variants: the SURF
+// coarse pass and local BA (SURF PTAM), the pyramid coarse pass with its retries (Stereo PTAM).
 TEST(FrontendKitti, TwoRunsGiveIdenticalTrajectories) {
   VISMAP_REAL_DATA(slice, "kitti/sequences/01_frames_000000-000050");
-  std::string trajectories[2];
-  for (int run = 0; run < 2; ++run) {
-    TrackStageInputs in;
-    in.dataset_descriptor = kDescriptor;
-    in.variant = LoadVariant(kSurfPtam);
-    in.run_dir = testing::ScratchDir("frontend_determinism_" + std::to_string(run));
-    in.max_frames = 8;
-    RunTrackStage(in);
-    trajectories[run] = Slurp(in.run_dir + "/local_ba/trajectory_frames.tum") +
-                        Slurp(in.run_dir + "/keyframes/trajectory_frames.tum") +
-                        Slurp(in.run_dir + "/local_ba/map.ply");
+  for (const std::string& variant : {kSurfPtam, kStereoPtam}) {
+    std::string outputs[2];
+    for (int run = 0; run < 2; ++run) {
+      TrackStageInputs in;
+      in.dataset_descriptor = kDescriptor;
+      in.variant = LoadVariant(variant);
+      in.run_dir = testing::ScratchDir("frontend_determinism_" + std::to_string(run));
+      in.max_frames = 8;
+      RunTrackStage(in);
+      outputs[run] = Slurp(in.run_dir + "/local_ba/trajectory_frames.tum") +
+                     Slurp(in.run_dir + "/keyframes/trajectory_frames.tum") +
+                     Slurp(in.run_dir + "/local_ba/map.ply") + Slurp(in.run_dir + "/local_ba/map.bin");
+    }
+    EXPECT_GT(outputs[0].size(), 1000u) << variant;
+    EXPECT_TRUE(outputs[0] == outputs[1]) << variant;
   }
-  EXPECT_GT(trajectories[0].size(), 1000u);
-  EXPECT_EQ(trajectories[0], trajectories[1]);
 }
 
 }  // namespace

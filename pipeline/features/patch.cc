@@ -1,6 +1,7 @@
 #include "pipeline/features/patch.h"
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "pipeline/core/errors.h"
@@ -50,19 +51,25 @@ float ZmssdAt(const cv::Mat& grey, const Patch& templ, int x, int y) {
   if (templ.empty() || !Fits(grey, x, y, templ.size)) return std::numeric_limits<float>::infinity();
   const int n = templ.size;
   // sum (t - I)^2 - n^2 (mean_t - mean_I)^2 equals Eq. 3.7; one pass over the image patch.
-  double sum_i = 0.0, sum_diff2 = 0.0;
+  // Templates hold grey levels (ExtractPatch, a map point's 8-bit patch), so the sums are
+  // integers: accumulated in int64 they are exact, the same as the double sums they replace,
+  // and the loop vectorizes.
+  int64_t sum_i = 0, sum_diff2 = 0;
   for (int r = 0; r < n; ++r) {
     const uint8_t* row = grey.ptr<uint8_t>(y - n / 2 + r) + (x - n / 2);
     const float* t = templ.values.data() + r * n;
+    int32_t row_i = 0, row_diff2 = 0;  // at most 255 * n and 255^2 * n per row
     for (int c = 0; c < n; ++c) {
-      const double d = static_cast<double>(t[c]) - row[c];
-      sum_i += row[c];
-      sum_diff2 += d * d;
+      const int32_t d = static_cast<int32_t>(t[c]) - row[c];
+      row_i += row[c];
+      row_diff2 += d * d;
     }
+    sum_i += row_i;
+    sum_diff2 += row_diff2;
   }
   const double count = static_cast<double>(n) * n;
-  const double mean_diff = templ.mean - sum_i / count;
-  return static_cast<float>(std::max(0.0, sum_diff2 - count * mean_diff * mean_diff));
+  const double mean_diff = templ.mean - static_cast<double>(sum_i) / count;
+  return static_cast<float>(std::max(0.0, static_cast<double>(sum_diff2) - count * mean_diff * mean_diff));
 }
 
 PatchMatch SearchPatch(const cv::Mat& grey, const Patch& templ, double predicted_x, double predicted_y,

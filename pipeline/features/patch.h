@@ -19,7 +19,7 @@ namespace vismap::features {
 
 struct Patch {
   int size = 0;               // side n
-  std::vector<float> values;  // n * n, row-major
+  std::vector<float> values;  // n * n, row-major; grey levels (integers 0-255)
   float mean = 0.f;
   bool empty() const { return size == 0; }
 };

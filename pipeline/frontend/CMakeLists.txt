@@ -5,7 +5,7 @@ if(TARGET vismap_features)
   list(APPEND VISMAP_FRONTEND_DEPS vismap_features)
 endif()
 vismap_add_library(vismap_frontend
-  SOURCES map.cc triangulation.cc pose_refinement.cc tracking_quality.cc motion_model.cc small_blurry_image.cc keyframe_policy.cc reprojection_cost.cc relative_pose_cost.cc local_ba.cc tracker_options.cc association.cc coarse_pose.cc coarse_patch_search.cc map_builder.cc tracker.cc tracker_relocalization.cc
+  SOURCES map.cc triangulation.cc pose_refinement.cc tracking_quality.cc motion_model.cc small_blurry_image.cc keyframe_policy.cc reprojection_cost.cc relative_pose_cost.cc stereo_ba_solver.cc local_ba.cc tracker_options.cc association.cc coarse_pose.cc coarse_patch_search.cc map_builder.cc tracker.cc tracker_relocalization.cc
   DEPS ${VISMAP_FRONTEND_DEPS})
 
 vismap_add_test(frontend_test

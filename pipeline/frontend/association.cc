@@ -74,15 +74,16 @@ std::vector<Association> AssociateByPatches(const Map& map, const std::vector<Pr
     templ.mean = static_cast<float>(sum / templ.values.size());
     double best = std::numeric_limits<double>::infinity();
     int best_index = -1;
-    for (int i : grid.Near(pp.pixel, radius_px)) {
+    // Cell order without collecting and sorting the candidates; ties to the lower index.
+    grid.ForEachNear(pp.pixel, radius_px, [&](int i) {
       const Eigen::Vector2d& c = corner_pixels[i];
       const float d = features::ZmssdAt(image, templ, static_cast<int>(std::lround(c.x())),
                                         static_cast<int>(std::lround(c.y())));
-      if (d < best) {
+      if (d < best || (d == best && i < best_index)) {
         best = d;
         best_index = i;
       }
-    }
+    });
     if (best_index >= 0 && best / (n * n) < max_mean_zmssd) {
       all.push_back({pp.id, corner_pixels[best_index], best, best_index});
     }

@@ -68,16 +68,8 @@ bool CoarsePatchSearch::CoarsePatch(const MapPoint& point, features::Patch* patc
   return false;
 }
 
-CoarsePatchResult CoarsePatchSearch::Search(const Map& map, const std::vector<MapPointId>& ids,
-                                            const cv::Mat& image,
-                                            const std::vector<features::Corner>& corners,
-                                            const Rigid3d& prior_cam_from_world, double border_px,
-                                            double radius_px) const {
-  const double radius = radius_px > 0 ? radius_px : options_.radius_px;
-  CoarsePatchResult result;
-  result.cam_from_world = prior_cam_from_world;
-  const cv::Mat level_image = PyramidLevel(image, options_.level);
-  if (level_image.empty()) return result;
+CoarsePatchSearch::Frame CoarsePatchSearch::PrepareFrame(const Map& map, const cv::Mat& image,
+                                                          const std::vector<features::Corner>& corners) const {
   // The candidates: corners of every level (a map point made from a level-0 corner is rarely a
   // corner at level 2: on KITTI frame 1 level-2 corners alone gave 74 matches and 12 RANSAC
   // inliers of 594 points, all levels 332 and 131), by their level-0 pixels (grid, matches)
@@ -89,7 +81,32 @@ CoarsePatchResult CoarsePatchSearch::Search(const Map& map, const std::vector<Ma
     at_level.push_back(ToLevel(pixels.back(), options_.level));
   }
   const PinholeCamera& camera = map.rig().left;
-  const PointGrid grid(pixels, camera.width, camera.height, 16 << options_.level);
+  PointGrid grid(pixels, camera.width, camera.height, 16 << options_.level);
+  return Frame{PyramidLevel(image, options_.level), std::move(pixels), std::move(at_level), std::move(grid)};
+}
+
+CoarsePatchResult CoarsePatchSearch::Search(const Map& map, const std::vector<MapPointId>& ids,
+                                            const cv::Mat& image,
+                                            const std::vector<features::Corner>& corners,
+                                            const Rigid3d& prior_cam_from_world, double border_px,
+                                            double radius_px) const {
+  return SearchFrame(map, ids, image, PrepareFrame(map, image, corners), prior_cam_from_world, border_px,
+                     radius_px);
+}
+
+CoarsePatchResult CoarsePatchSearch::SearchFrame(const Map& map, const std::vector<MapPointId>& ids,
+                                                 const cv::Mat& image, const Frame& frame,
+                                                 const Rigid3d& prior_cam_from_world, double border_px,
+                                                 double radius_px) const {
+  const double radius = radius_px > 0 ? radius_px : options_.radius_px;
+  CoarsePatchResult result;
+  result.cam_from_world = prior_cam_from_world;
+  const cv::Mat& level_image = frame.level_image;
+  if (level_image.empty()) return result;
+  const std::vector<Eigen::Vector2d>& pixels = frame.pixels;
+  const std::vector<cv::Point>& at_level = frame.at_level;
+  const PointGrid& grid = frame.grid;
+  const PinholeCamera& camera = map.rig().left;
   // A patch at the coarse level must fit around the prediction: 2^level times the border.
   const double border = std::max(border_px, std::ldexp(0.5 * options_.patch_size + 1.0, options_.level));
   const std::vector<ProjectedPoint> projected = ProjectPoints(map, ids, prior_cam_from_world, camera, border);
@@ -149,11 +166,13 @@ CoarsePatchResult CoarsePatchSearch::SearchWithFallback(const Map& map, const st
                                                         const Rigid3d& prior, const Rigid3d& held,
                                                         double border_px, int enough,
                                                         double fallback_radius_px) const {
-  CoarsePatchResult best = Search(map, ids, image, corners, prior, border_px);
+  // The retries reuse the frame's coarse image and candidate grid (one pyramid a frame).
+  const Frame frame = PrepareFrame(map, image, corners);
+  CoarsePatchResult best = SearchFrame(map, ids, image, frame, prior, border_px, 0.0);
   if (static_cast<int>(best.matches.size()) >= enough || !(fallback_radius_px > 0)) return best;
   const int before = static_cast<int>(best.matches.size());
   for (const auto& [from, radius] : {std::pair(held, 0.0), std::pair(prior, fallback_radius_px)}) {
-    CoarsePatchResult retry = Search(map, ids, image, corners, from, border_px, radius);
+    CoarsePatchResult retry = SearchFrame(map, ids, image, frame, from, border_px, radius);
     if (retry.matches.size() > best.matches.size()) best = std::move(retry);
   }
   if (static_cast<int>(best.matches.size()) > before) best.inliers_before_fallback = before;

@@ -96,6 +96,19 @@ class CoarsePatchSearch {
   const CoarsePatchSearchOptions& options() const { return options_; }
 
  private:
+  // The frame's side of a search, the same for every retry of SearchWithFallback: its image at
+  // the coarse level and the corners' level-0 pixels (in a grid) and coarse-level pixels.
+  struct Frame {
+    cv::Mat level_image;
+    std::vector<Eigen::Vector2d> pixels;
+    std::vector<cv::Point> at_level;
+    PointGrid grid;
+  };
+  Frame PrepareFrame(const Map& map, const cv::Mat& image, const std::vector<features::Corner>& corners) const;
+  CoarsePatchResult SearchFrame(const Map& map, const std::vector<MapPointId>& ids, const cv::Mat& image,
+                                const Frame& frame, const Rigid3d& prior_cam_from_world, double border_px,
+                                double radius_px) const;
+
   // The point's patch at the coarse level from the newest left observation in a kept image;
   // false when there is none or it does not fit.
   bool CoarsePatch(const MapPoint& point, features::Patch* patch) const;

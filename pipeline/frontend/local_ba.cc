@@ -13,6 +13,7 @@
 #include "pipeline/core/errors.h"
 #include "pipeline/core/log.h"
 #include "pipeline/frontend/reprojection_cost.h"
+#include "pipeline/frontend/stereo_ba_solver.h"
 
 namespace vismap::frontend {
 
@@ -25,9 +26,9 @@ bool LocalBaOptions::Check(std::string* error) const {
     *error = "local BA: tukey_c > 0, min_sigma_px > 0, min_observations >= 1";
     return false;
   }
-  if (linear_solver != "dense_schur" && linear_solver != "sparse_schur" &&
+  if (linear_solver != "schur_lm" && linear_solver != "dense_schur" && linear_solver != "sparse_schur" &&
       linear_solver != "iterative_schur") {
-    *error = "BA: linear_solver must be dense_schur, sparse_schur or iterative_schur";
+    *error = "BA: linear_solver must be schur_lm, dense_schur, sparse_schur or iterative_schur";
     return false;
   }
   if (!(function_tolerance >= 0.0)) {
@@ -237,6 +238,33 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
     if (round == 0) summary.initial_rms_px = InlierRms(norms, summary.tukey_k_px);
     std::vector<bool> in_front(norms.size());
     for (size_t i = 0; i < norms.size(); ++i) in_front[i] = norms[i] >= 0.0;
+    if (options.linear_solver == "schur_lm") {
+      // Our Levenberg-Marquardt (stereo_ba_solver.h): Ceres's iterations without its machinery.
+      StereoBaProblem ba;
+      for (PoseBlock& b : s.poses) {
+        ba.poses.push_back(b.pose.data());
+        ba.pose_fixed.push_back(b.fixed);
+      }
+      for (Eigen::Vector3d& p : s.points) ba.points.push_back(p.data());
+      for (size_t i = 0; i < s.residuals.size(); ++i) {
+        if (in_front[i]) ba.terms.push_back({s.residuals[i].pose, s.residuals[i].point, &costs[i]});
+      }
+      for (size_t i = 0; i < factors.size(); ++i)
+        ba.factors.push_back({pose_index[factors[i]->a], pose_index[factors[i]->b], factor_costs[i].get()});
+      ba.tukey_a = options.robust ? summary.tukey_k_px : 0.0;
+      StereoBaSolverOptions solver;
+      solver.max_iterations = options.max_iterations;
+      solver.function_tolerance = options.function_tolerance;
+      const StereoBaSolverSummary solved = SolveStereoBa(ba, solver);
+      summary.iterations += solved.iterations;
+      summary.initial_cost = solved.initial_cost;
+      summary.final_cost = solved.final_cost;
+      if (!solved.usable) {
+        summary.success = false;
+        break;
+      }
+      continue;
+    }
     if (!problem || in_front != in_problem) {
       build_problem(in_front);
       in_problem = in_front;

@@ -17,7 +17,10 @@
 // keyframe pair). Points are 3 Euclidean coordinates as in the thesis.
 //
 // Jacobians are hand-written (reprojection_cost.h; checked against automatic and numeric
-// differentiation in reprojection_cost_test.cc). Ceres: DENSE_SCHUR with the points
+// differentiation in reprojection_cost_test.cc). Solver: by default ("schur_lm") our
+// Levenberg-Marquardt with the dense Schur complement (stereo_ba_solver.h), which takes the
+// iterations Ceres's DENSE_SCHUR took (the same up to rounding, local_ba_test.cc) in about a
+// third of the time (docs/performance.md). With Ceres: DENSE_SCHUR with the points
 // eliminated (ordering given, not searched for), one thread (two are not byte-deterministic),
 // no Jacobi column scaling (the same LM steps in exact arithmetic); the problem is built once
 // and reused by the second robust round with the new Tukey scale.
@@ -51,9 +54,11 @@ struct LocalBaOptions {
   int min_observations = 2;  // points with fewer after outlier removal are deleted
   // Tukey's loss (Eq. 3.26) when true; plain least squares (Eq. 3.9) when false.
   bool robust = true;
+  // "schur_lm" (our Levenberg-Marquardt with the dense Schur complement, stereo_ba_solver.h:
+  // Ceres's DENSE_SCHUR iterations at a third of the time, docs/performance.md), or Ceres with
   // "dense_schur" (a window's few cameras), "sparse_schur" (SuiteSparse; the whole map) or
   // "iterative_schur" (conjugate gradients with the Schur-Jacobi preconditioner).
-  std::string linear_solver = "dense_schur";
+  std::string linear_solver = "schur_lm";
   // Ceres's early stop: |delta cost| / cost below this ends a round (Ceres's default).
   double function_tolerance = 1e-6;
   bool Check(std::string* error) const;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <iostream>
 #include <random>
 #include <set>
 
@@ -192,6 +193,45 @@ TEST(LocalBa, IsDeterministic) {
     EXPECT_EQ(kf.world_from_left.rotation.coeffs(), b.map.keyframe(id).world_from_left.rotation.coeffs());
   }
   ASSERT_EQ(a.map.points().size(), b.map.points().size());
+}
+
+// Our Levenberg-Marquardt (stereo_ba_solver.h) against Ceres's DENSE_SCHUR, which it
+// replicates: the same iterations, the same result up to rounding, with and without
+// relative-pose factors (here between consecutive keyframes, from the true poses).
+TEST(LocalBa, SchurLmAgreesWithCeresDenseSchur) {
+  for (const bool with_factors : {false, true}) {
+    BaScene a, b;
+    MakeBaScene(&a, 4, 41);
+    MakeBaScene(&b, 4, 41);
+    LocalBaConfig config = SelectLocalWindow(a.map, 10);
+    if (with_factors) {
+      const std::vector<KeyframeId> ids(config.free_keyframes.begin(), config.free_keyframes.end());
+      for (size_t i = 1; i < ids.size(); ++i) {
+        const Rigid3d a_from_b = a.true_world_from_left[ids[i - 1].value].Inverse() * a.true_world_from_left[ids[i].value];
+        config.relative_pose_factors.push_back({ids[i - 1], ids[i], a_from_b, SqrtInformationFromSigmas(0.01, 0.005)});
+      }
+    }
+    LocalBaOptions ours, ceres;
+    ours.linear_solver = "schur_lm";
+    ceres.linear_solver = "dense_schur";
+    const LocalBaSummary sa = RunLocalBundleAdjustment(config, ours, &a.map);
+    const LocalBaSummary sb = RunLocalBundleAdjustment(config, ceres, &b.map);
+    ASSERT_TRUE(sa.success);
+    ASSERT_TRUE(sb.success);
+    EXPECT_EQ(sa.iterations, sb.iterations);
+    EXPECT_EQ(sa.observations_removed, sb.observations_removed);
+    EXPECT_EQ(sa.points_removed, sb.points_removed);
+    EXPECT_NEAR(sa.final_cost, sb.final_cost, 1e-9 * sb.final_cost);
+    double pose_diff = 0.0, point_diff = 0.0;
+    for (const auto& [id, kf] : a.map.keyframes())
+      pose_diff = std::max(pose_diff, PoseError(kf.world_from_left, b.map.keyframe(id).world_from_left));
+    ASSERT_EQ(a.map.points().size(), b.map.points().size());
+    for (const auto& [id, p] : a.map.points())
+      point_diff = std::max(point_diff, (p.position_in_world - b.map.point(id).position_in_world).norm());
+    std::cout << "factors " << with_factors << ": poses " << pose_diff << " m, points " << point_diff << " m, iterations " << sa.iterations << "\n";
+    EXPECT_LT(pose_diff, 1e-9);
+    EXPECT_LT(point_diff, 1e-7);
+  }
 }
 
 // Keyframes without a single map point (a white wall): only relative-pose factors hold them.

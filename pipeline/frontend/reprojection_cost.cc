@@ -69,4 +69,30 @@ bool StereoReprojectionCost::Evaluate(double const* const* parameters, double* r
   return true;
 }
 
+void StereoReprojectionCost::EvaluateTangent(const double* pose, const double* point, double* residual,
+                                             double* pose_jacobian, double* point_jacobian) const {
+  const Eigen::Map<const Eigen::Quaterniond> rotation(pose);
+  const Eigen::Map<const Eigen::Vector3d> translation(pose + 4);
+  const Eigen::Map<const Eigen::Vector3d> point_in_world(point);
+  const Eigen::Matrix3d r = rotation.toRotationMatrix();
+  const Eigen::Vector3d rotated = r * point_in_world;
+  const Eigen::Vector3d point_in_left = rotated + translation;
+  const Eigen::Vector3d p =
+      right_ ? Eigen::Vector3d(rotation_rl_ * point_in_left + translation_rl_) : point_in_left;
+  const double inv_z = 1.0 / p.z();
+  residual[0] = fx_ * p.x() * inv_z + cx_ - observed_ideal_.x();
+  residual[1] = fy_ * p.y() * inv_z + cy_ - observed_ideal_.y();
+  if (pose_jacobian == nullptr && point_jacobian == nullptr) return;
+  Eigen::Matrix<double, 2, 3> d_proj;
+  d_proj << fx_ * inv_z, 0.0, -fx_ * p.x() * inv_z * inv_z, 0.0, fy_ * inv_z, -fy_ * p.y() * inv_z * inv_z;
+  const Eigen::Matrix<double, 2, 3> d_left =
+      right_ ? Eigen::Matrix<double, 2, 3>(d_proj * rotation_rl_) : d_proj;
+  if (pose_jacobian != nullptr) {
+    Eigen::Map<Eigen::Matrix<double, 2, 6, Eigen::RowMajor>> d_pose(pose_jacobian);
+    d_pose.leftCols<3>() = -2.0 * d_left * Skew(rotated);
+    d_pose.rightCols<3>() = d_left;
+  }
+  if (point_jacobian != nullptr) Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>>(point_jacobian) = d_left * r;
+}
+
 }  // namespace vismap::frontend

@@ -39,6 +39,12 @@ class StereoReprojectionCost final : public ceres::SizedCostFunction<2, 7, 3> {
   // out of the problem by the caller.
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
+  // The same residual with the Jacobians in the pose manifold's tangent space, which Ceres
+  // obtains as the ambient 2x7 times the PlusJacobian: d/d(delta_rotation) = P C (-2 [R v]x),
+  // d/d(delta_t) = P C (2x6, row-major), d/dv = P C R (2x3); either may be null.
+  void EvaluateTangent(const double* pose, const double* point_in_world, double* residual,
+                       double* pose_jacobian, double* point_jacobian) const;
+
  private:
   Eigen::Vector2d observed_ideal_;
   double fx_, fy_, cx_, cy_;

@@ -159,6 +159,18 @@ TEST(ReprojectionCost, TangentJacobiansMatchCentralDifferences) {
     // transposed block is of order 1.
     const double relative_error = (analytic - numeric).cwiseAbs().maxCoeff() / analytic.cwiseAbs().maxCoeff();
     EXPECT_LT(relative_error, 1e-6) << trial << "\n" << analytic << "\n" << numeric;
+    // EvaluateTangent (stereo_ba_solver.h's linearization) gives that chain directly: equal up
+    // to rounding (1e-12 of the largest entry; a factor 2 or sign error is of order 1).
+    Eigen::Matrix<double, 2, 6, Eigen::RowMajor> t_pose;
+    Eigen::Matrix<double, 2, 3, Eigen::RowMajor> t_point;
+    Eigen::Vector2d r_tangent, r_ambient;
+    cost.EvaluateTangent(p.pose.data(), p.point_in_world.data(), r_tangent.data(), t_pose.data(), t_point.data());
+    const double* parameters[2] = {p.pose.data(), p.point_in_world.data()};
+    ASSERT_TRUE(cost.Evaluate(parameters, r_ambient.data(), nullptr));
+    Eigen::Matrix<double, 2, 9> tangent;
+    tangent << t_pose, t_point;
+    EXPECT_LT((tangent - analytic).cwiseAbs().maxCoeff() / analytic.cwiseAbs().maxCoeff(), 1e-12) << trial;
+    EXPECT_LT((r_tangent - r_ambient).norm(), 1e-9 * (1.0 + r_ambient.norm())) << trial;
   }
 }
 

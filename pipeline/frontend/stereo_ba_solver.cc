@@ -1,0 +1,441 @@
+#include "pipeline/frontend/stereo_ba_solver.h"
+
+#include <ceres/product_manifold.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+namespace vismap::frontend {
+
+namespace {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+using Matrix63d = Eigen::Matrix<double, 6, 3>;
+using Matrix26d = Eigen::Matrix<double, 2, 6>;
+using Matrix23d = Eigen::Matrix<double, 2, 3>;
+using Matrix66r = Eigen::Matrix<double, 6, 6, Eigen::RowMajor>;
+using PoseManifold = ceres::ProductManifold<ceres::EigenQuaternionManifold, ceres::EuclideanManifold<3>>;
+
+// Ceres's LevenbergMarquardtStrategy constants (Solver::Options defaults).
+constexpr double kMinDiagonal = 1e-6, kMaxDiagonal = 1e32, kMaxRadius = 1e16, kMinRadius = 1e-32;
+constexpr double kMinRelativeDecrease = 1e-3;
+constexpr int kMaxConsecutiveInvalidSteps = 5;
+
+// The problem's structure, fixed for one solve: which poses are free, each point's terms and
+// its (point, free pose) blocks W of J_point^T J_pose, in term order.
+struct Structure {
+  std::vector<int> free_slot;  // per pose: index among the free poses, or -1
+  int num_free = 0;
+  std::vector<int> point_begin;  // the points' W entries are [point_begin[j], point_begin[j + 1])
+  std::vector<int> w_slot;       // per W entry: the free slot
+  std::vector<int> term_w;       // per term: its W entry, or -1 for a fixed pose
+  std::vector<bool> point_active, pose_active;  // in some term (or factor): in Ceres's program
+};
+
+Structure BuildStructure(const StereoBaProblem& p) {
+  Structure s;
+  s.free_slot.assign(p.poses.size(), -1);
+  for (size_t i = 0; i < p.poses.size(); ++i) {
+    if (!p.pose_fixed[i]) s.free_slot[i] = s.num_free++;
+  }
+  s.point_active.assign(p.points.size(), false);
+  s.pose_active.assign(p.poses.size(), false);
+  // Terms by point (stable), then each point's distinct free poses in order of appearance.
+  std::vector<int> count(p.points.size() + 1, 0);
+  for (const StereoBaTerm& t : p.terms) ++count[t.point + 1];
+  for (size_t j = 0; j < p.points.size(); ++j) count[j + 1] += count[j];
+  std::vector<int> by_point(p.terms.size());
+  std::vector<int> fill(count.begin(), count.end() - 1);
+  for (size_t t = 0; t < p.terms.size(); ++t) by_point[fill[p.terms[t].point]++] = static_cast<int>(t);
+  s.term_w.assign(p.terms.size(), -1);
+  s.point_begin.assign(p.points.size() + 1, 0);
+  for (size_t j = 0; j < p.points.size(); ++j) {
+    s.point_begin[j] = static_cast<int>(s.w_slot.size());
+    for (int k = count[j]; k < count[j + 1]; ++k) {
+      const StereoBaTerm& t = p.terms[by_point[k]];
+      s.point_active[j] = true;
+      s.pose_active[t.pose] = true;
+      const int slot = s.free_slot[t.pose];
+      if (slot < 0) continue;
+      int w = s.point_begin[j];
+      while (w < static_cast<int>(s.w_slot.size()) && s.w_slot[w] != slot) ++w;
+      if (w == static_cast<int>(s.w_slot.size())) s.w_slot.push_back(slot);
+      s.term_w[by_point[k]] = w;
+    }
+  }
+  s.point_begin[p.points.size()] = static_cast<int>(s.w_slot.size());
+  for (const StereoBaPoseFactor& f : p.factors) s.pose_active[f.a] = s.pose_active[f.b] = true;
+  return s;
+}
+
+// The state x: copies of the pose and point blocks.
+struct State {
+  std::vector<std::array<double, 7>> poses;
+  std::vector<Eigen::Vector3d> points;
+};
+
+// The linearization at x: loss-corrected residuals and tangent Jacobians per term and factor,
+// and the blocks of J^T J and J^T r.
+struct Linearization {
+  std::vector<Eigen::Vector2d> r;
+  std::vector<Matrix26d> j_pose;  // zero for a fixed pose
+  std::vector<Matrix23d> j_point;
+  std::vector<Vector6d> factor_r;
+  std::vector<Matrix6d> factor_ja, factor_jb;
+  std::vector<Matrix6d> u;  // per free pose
+  std::vector<Vector6d> g_pose;
+  std::vector<Eigen::Matrix3d> v;  // per point
+  std::vector<Eigen::Vector3d> g_point;
+  std::vector<Matrix63d> w;  // per W entry
+  std::vector<Vector6d> d_pose;  // clamped diag(J^T J)
+  std::vector<Eigen::Vector3d> d_point;
+  double cost = 0.0;
+};
+
+class Solver {
+ public:
+  Solver(const StereoBaProblem& problem, const StereoBaSolverOptions& options)
+      : p_(problem), o_(options), s_(BuildStructure(problem)) {
+    x_.poses.resize(p_.poses.size());
+    for (size_t i = 0; i < p_.poses.size(); ++i) std::copy(p_.poses[i], p_.poses[i] + 7, x_.poses[i].begin());
+    x_.points.resize(p_.points.size());
+    for (size_t j = 0; j < p_.points.size(); ++j) x_.points[j] = Eigen::Map<const Eigen::Vector3d>(p_.points[j]);
+  }
+
+  StereoBaSolverSummary Run();
+
+ private:
+  // 1/2 rho(|r|^2) of a term's raw residual and the Corrector's scale sqrt(rho').
+  void Loss(const Eigen::Vector2d& r, double* cost, double* scale) const {
+    const double sq = r.squaredNorm();
+    if (p_.tukey_a <= 0.0) {
+      *cost = 0.5 * sq;
+      *scale = 1.0;
+      return;
+    }
+    const double a2 = p_.tukey_a * p_.tukey_a;  // ceres::TukeyLoss
+    if (sq <= a2) {
+      const double value = 1.0 - sq / a2;
+      *cost = 0.5 * (a2 / 3.0 * (1.0 - value * value * value));
+      *scale = value;  // sqrt(rho') with rho' = value^2; rho'' <= 0, so no curvature term
+    } else {
+      *cost = 0.5 * (a2 / 3.0);
+      *scale = 0.0;
+    }
+  }
+  double Cost(const State& x) const;
+  void Linearize();
+  // The damped step (J^T J + D / radius) delta = -J^T r by the Schur complement; false when
+  // the reduced system is not positive definite or the step not finite.
+  bool Step(double radius, std::vector<Vector6d>* d_pose, std::vector<Eigen::Vector3d>* d_point) const;
+  double ModelCostChange(const std::vector<Vector6d>& d_pose, const std::vector<Eigen::Vector3d>& d_point) const;
+  State Plus(const State& x, const std::vector<Vector6d>& d_pose, const std::vector<Eigen::Vector3d>& d_point) const;
+  double GradientMaxNorm() const;
+  // |x| and |x - y| over the blocks in Ceres's program (free and in a term or factor).
+  void Norms(const State& y, double* x_norm, double* step_norm) const;
+  void WriteBack() const {
+    for (size_t i = 0; i < p_.poses.size(); ++i) {
+      if (s_.free_slot[i] >= 0) std::copy(x_.poses[i].begin(), x_.poses[i].end(), p_.poses[i]);
+    }
+    for (size_t j = 0; j < p_.points.size(); ++j) Eigen::Map<Eigen::Vector3d>(p_.points[j]) = x_.points[j];
+  }
+
+  const StereoBaProblem& p_;
+  const StereoBaSolverOptions& o_;
+  const Structure s_;
+  const PoseManifold manifold_;
+  State x_;
+  Linearization lin_;
+};
+
+double Solver::Cost(const State& x) const {
+  double cost = 0.0;
+  Eigen::Vector2d r;
+  for (const StereoBaTerm& t : p_.terms) {
+    t.cost->EvaluateTangent(x.poses[t.pose].data(), x.points[t.point].data(), r.data(), nullptr, nullptr);
+    double c, scale;
+    Loss(r, &c, &scale);
+    cost += c;
+  }
+  Vector6d fr;
+  for (const StereoBaPoseFactor& f : p_.factors) {
+    const double* params[2] = {x.poses[f.a].data(), x.poses[f.b].data()};
+    f.cost->Evaluate(params, fr.data(), nullptr);
+    cost += 0.5 * fr.squaredNorm();
+  }
+  return cost;
+}
+
+void Solver::Linearize() {
+  Linearization& l = lin_;
+  const size_t nt = p_.terms.size(), nq = p_.points.size();
+  const int nf = s_.num_free;
+  // The factors' tangent Jacobians: ambient x the manifold's 7x6 PlusJacobian, as Ceres.
+  std::vector<Eigen::Matrix<double, 7, 6, Eigen::RowMajor>> plus(p_.poses.size());
+  for (size_t i = 0; i < p_.poses.size() && !p_.factors.empty(); ++i) {
+    if (s_.free_slot[i] >= 0) manifold_.PlusJacobian(x_.poses[i].data(), plus[i].data());
+  }
+  l.cost = 0.0;
+  l.r.resize(nt);
+  l.j_pose.resize(nt);
+  l.j_point.resize(nt);
+  l.u.assign(nf, Matrix6d::Zero());
+  l.g_pose.assign(nf, Vector6d::Zero());
+  l.v.assign(nq, Eigen::Matrix3d::Zero());
+  l.g_point.assign(nq, Eigen::Vector3d::Zero());
+  l.w.assign(s_.w_slot.size(), Matrix63d::Zero());
+  Eigen::Matrix<double, 2, 6, Eigen::RowMajor> pose_jacobian;
+  Eigen::Matrix<double, 2, 3, Eigen::RowMajor> point_jacobian;
+  for (size_t k = 0; k < nt; ++k) {
+    const StereoBaTerm& t = p_.terms[k];
+    const int slot = s_.free_slot[t.pose];
+    Eigen::Vector2d r;
+    // The tangent Jacobians directly (what Ceres gets as ambient x PlusJacobian).
+    t.cost->EvaluateTangent(x_.poses[t.pose].data(), x_.points[t.point].data(), r.data(),
+                            slot >= 0 ? pose_jacobian.data() : nullptr, point_jacobian.data());
+    double c, scale;
+    Loss(r, &c, &scale);
+    l.cost += c;
+    l.r[k] = scale * r;
+    l.j_point[k] = scale * point_jacobian;
+    if (slot >= 0) {
+      l.j_pose[k] = scale * pose_jacobian;
+      l.u[slot] += l.j_pose[k].transpose() * l.j_pose[k];
+      l.g_pose[slot] += l.j_pose[k].transpose() * l.r[k];
+      l.w[s_.term_w[k]] += l.j_pose[k].transpose() * l.j_point[k];
+    } else {
+      l.j_pose[k].setZero();
+    }
+    l.v[t.point] += l.j_point[k].transpose() * l.j_point[k];
+    l.g_point[t.point] += l.j_point[k].transpose() * l.r[k];
+  }
+  const size_t nfac = p_.factors.size();
+  l.factor_r.resize(nfac);
+  l.factor_ja.resize(nfac);
+  l.factor_jb.resize(nfac);
+  Eigen::Matrix<double, 6, 7, Eigen::RowMajor> amb_a, amb_b;
+  for (size_t k = 0; k < nfac; ++k) {
+    const StereoBaPoseFactor& f = p_.factors[k];
+    const int sa = s_.free_slot[f.a], sb = s_.free_slot[f.b];
+    const double* params[2] = {x_.poses[f.a].data(), x_.poses[f.b].data()};
+    double* jacobians[2] = {sa >= 0 ? amb_a.data() : nullptr, sb >= 0 ? amb_b.data() : nullptr};
+    f.cost->Evaluate(params, l.factor_r[k].data(), jacobians);
+    l.cost += 0.5 * l.factor_r[k].squaredNorm();
+    l.factor_ja[k] = sa >= 0 ? Matrix6d(amb_a * plus[f.a]) : Matrix6d::Zero();
+    l.factor_jb[k] = sb >= 0 ? Matrix6d(amb_b * plus[f.b]) : Matrix6d::Zero();
+    if (sa >= 0) {
+      l.u[sa] += l.factor_ja[k].transpose() * l.factor_ja[k];
+      l.g_pose[sa] += l.factor_ja[k].transpose() * l.factor_r[k];
+    }
+    if (sb >= 0) {
+      l.u[sb] += l.factor_jb[k].transpose() * l.factor_jb[k];
+      l.g_pose[sb] += l.factor_jb[k].transpose() * l.factor_r[k];
+    }
+  }
+  // Ceres's LM diagonal: the Jacobian's squared column norms, clamped.
+  l.d_pose.resize(nf);
+  for (int i = 0; i < nf; ++i) l.d_pose[i] = l.u[i].diagonal().cwiseMax(kMinDiagonal).cwiseMin(kMaxDiagonal);
+  l.d_point.resize(nq);
+  for (size_t j = 0; j < nq; ++j) l.d_point[j] = l.v[j].diagonal().cwiseMax(kMinDiagonal).cwiseMin(kMaxDiagonal);
+}
+
+bool Solver::Step(double radius, std::vector<Vector6d>* d_pose, std::vector<Eigen::Vector3d>* d_point) const {
+  const Linearization& l = lin_;
+  const int nf = s_.num_free;
+  const size_t nq = p_.points.size();
+  Eigen::MatrixXd reduced = Eigen::MatrixXd::Zero(6 * nf, 6 * nf);
+  Eigen::VectorXd rhs(6 * nf);
+  for (int i = 0; i < nf; ++i) {
+    reduced.block<6, 6>(6 * i, 6 * i) = l.u[i];
+    reduced.block<6, 6>(6 * i, 6 * i).diagonal() += l.d_pose[i] / radius;
+    rhs.segment<6>(6 * i) = -l.g_pose[i];
+  }
+  for (size_t k = 0; k < p_.factors.size(); ++k) {
+    const int sa = s_.free_slot[p_.factors[k].a], sb = s_.free_slot[p_.factors[k].b];
+    if (sa < 0 || sb < 0) continue;
+    const Matrix6d ab = l.factor_ja[k].transpose() * l.factor_jb[k];
+    reduced.block<6, 6>(6 * sa, 6 * sb) += ab;
+    reduced.block<6, 6>(6 * sb, 6 * sa) += ab.transpose();
+  }
+  // Eliminate each point: S -= W V^-1 W^T, rhs -= W V^-1 (-g_point) (Eq. 3.21).
+  std::vector<Eigen::Matrix3d> v_inverse(nq);
+  std::vector<Matrix63d> wv;
+  for (size_t j = 0; j < nq; ++j) {
+    if (!s_.point_active[j]) continue;
+    Eigen::Matrix3d damped = l.v[j];
+    damped.diagonal() += l.d_point[j] / radius;
+    v_inverse[j] = damped.inverse();
+    const int begin = s_.point_begin[j], end = s_.point_begin[j + 1];
+    wv.resize(end - begin);
+    for (int a = begin; a < end; ++a) {
+      wv[a - begin] = l.w[a] * v_inverse[j];
+      rhs.segment<6>(6 * s_.w_slot[a]) += wv[a - begin] * l.g_point[j];
+    }
+    for (int a = begin; a < end; ++a) {
+      const int sa = s_.w_slot[a];
+      reduced.block<6, 6>(6 * sa, 6 * sa) -= wv[a - begin] * l.w[a].transpose();
+      for (int b = a + 1; b < end; ++b) {
+        const int sb = s_.w_slot[b];
+        const Matrix6d m = wv[a - begin] * l.w[b].transpose();
+        reduced.block<6, 6>(6 * sa, 6 * sb) -= m;
+        reduced.block<6, 6>(6 * sb, 6 * sa) -= m.transpose();
+      }
+    }
+  }
+  Eigen::VectorXd pose_step;
+  if (nf > 0) {
+    const Eigen::LLT<Eigen::MatrixXd> llt(reduced);
+    if (llt.info() != Eigen::Success) return false;
+    pose_step = llt.solve(rhs);
+    if (!pose_step.allFinite()) return false;
+  }
+  d_pose->resize(nf);
+  for (int i = 0; i < nf; ++i) (*d_pose)[i] = pose_step.segment<6>(6 * i);
+  // Back-substitution: delta_point = V^-1 (-g_point - W^T delta_pose).
+  d_point->assign(nq, Eigen::Vector3d::Zero());
+  for (size_t j = 0; j < nq; ++j) {
+    if (!s_.point_active[j]) continue;
+    Eigen::Vector3d b = -l.g_point[j];
+    for (int a = s_.point_begin[j]; a < s_.point_begin[j + 1]; ++a)
+      b -= l.w[a].transpose() * (*d_pose)[s_.w_slot[a]];
+    (*d_point)[j] = v_inverse[j] * b;
+    if (!(*d_point)[j].allFinite()) return false;
+  }
+  return true;
+}
+
+double Solver::ModelCostChange(const std::vector<Vector6d>& d_pose,
+                               const std::vector<Eigen::Vector3d>& d_point) const {
+  // Ceres: -(J step)^T (r + J step / 2).
+  double change = 0.0;
+  for (size_t k = 0; k < p_.terms.size(); ++k) {
+    const StereoBaTerm& t = p_.terms[k];
+    const int slot = s_.free_slot[t.pose];
+    Eigen::Vector2d m = lin_.j_point[k] * d_point[t.point];
+    if (slot >= 0) m += lin_.j_pose[k] * d_pose[slot];
+    change -= m.dot(lin_.r[k] + 0.5 * m);
+  }
+  for (size_t k = 0; k < p_.factors.size(); ++k) {
+    const int sa = s_.free_slot[p_.factors[k].a], sb = s_.free_slot[p_.factors[k].b];
+    Vector6d m = Vector6d::Zero();
+    if (sa >= 0) m += lin_.factor_ja[k] * d_pose[sa];
+    if (sb >= 0) m += lin_.factor_jb[k] * d_pose[sb];
+    change -= m.dot(lin_.factor_r[k] + 0.5 * m);
+  }
+  return change;
+}
+
+State Solver::Plus(const State& x, const std::vector<Vector6d>& d_pose,
+                   const std::vector<Eigen::Vector3d>& d_point) const {
+  State y = x;
+  for (size_t i = 0; i < x.poses.size(); ++i) {
+    const int slot = s_.free_slot[i];
+    if (slot >= 0) manifold_.Plus(x.poses[i].data(), d_pose[slot].data(), y.poses[i].data());
+  }
+  for (size_t j = 0; j < x.points.size(); ++j) y.points[j] = x.points[j] + d_point[j];
+  return y;
+}
+
+double Solver::GradientMaxNorm() const {
+  // Ceres: max |x - Plus(x, -g)| over the program's parameters.
+  double norm = 0.0;
+  for (size_t i = 0; i < p_.poses.size(); ++i) {
+    const int slot = s_.free_slot[i];
+    if (slot < 0 || !s_.pose_active[i]) continue;
+    const Vector6d minus_g = -lin_.g_pose[slot];
+    std::array<double, 7> moved;
+    manifold_.Plus(x_.poses[i].data(), minus_g.data(), moved.data());
+    for (int c = 0; c < 7; ++c) norm = std::max(norm, std::abs(x_.poses[i][c] - moved[c]));
+  }
+  for (size_t j = 0; j < p_.points.size(); ++j) {
+    if (s_.point_active[j]) norm = std::max(norm, lin_.g_point[j].cwiseAbs().maxCoeff());
+  }
+  return norm;
+}
+
+void Solver::Norms(const State& y, double* x_norm, double* step_norm) const {
+  double xx = 0.0, dd = 0.0;
+  for (size_t i = 0; i < p_.poses.size(); ++i) {
+    if (s_.free_slot[i] < 0 || !s_.pose_active[i]) continue;
+    for (int c = 0; c < 7; ++c) {
+      xx += x_.poses[i][c] * x_.poses[i][c];
+      const double d = x_.poses[i][c] - y.poses[i][c];
+      dd += d * d;
+    }
+  }
+  for (size_t j = 0; j < p_.points.size(); ++j) {
+    if (!s_.point_active[j]) continue;
+    xx += x_.points[j].squaredNorm();
+    dd += (x_.points[j] - y.points[j]).squaredNorm();
+  }
+  *x_norm = std::sqrt(xx);
+  *step_norm = std::sqrt(dd);
+}
+
+StereoBaSolverSummary Solver::Run() {
+  StereoBaSolverSummary summary;
+  Linearize();
+  summary.initial_cost = summary.final_cost = lin_.cost;
+  summary.iterations = 1;  // Ceres's iteration 0
+  if (!std::isfinite(lin_.cost)) return summary;
+  summary.usable = true;
+  if (GradientMaxNorm() <= o_.gradient_tolerance) return summary;
+  double radius = o_.initial_trust_region_radius, decrease_factor = 2.0;
+  int invalid_steps = 0;
+  std::vector<Vector6d> d_pose;
+  std::vector<Eigen::Vector3d> d_point;
+  for (int iteration = 1; iteration <= o_.max_iterations; ++iteration) {
+    double model_change = 0.0;
+    const bool valid = Step(radius, &d_pose, &d_point) && (model_change = ModelCostChange(d_pose, d_point)) > 0.0;
+    if (!valid) {
+      if (++invalid_steps > kMaxConsecutiveInvalidSteps) {
+        summary.usable = false;
+        break;
+      }
+      radius /= decrease_factor;
+      decrease_factor *= 2.0;
+      ++summary.iterations;
+      if (radius < kMinRadius) break;
+      continue;
+    }
+    invalid_steps = 0;
+    const State candidate = Plus(x_, d_pose, d_point);
+    double candidate_cost = Cost(candidate);
+    if (!std::isfinite(candidate_cost)) candidate_cost = std::numeric_limits<double>::max();
+    double x_norm, step_norm;
+    Norms(candidate, &x_norm, &step_norm);
+    // Converged: Ceres returns without taking this last step.
+    if (step_norm <= o_.parameter_tolerance * (x_norm + o_.parameter_tolerance)) break;
+    if (std::abs(lin_.cost - candidate_cost) <= o_.function_tolerance * lin_.cost) break;
+    ++summary.iterations;
+    const double relative_decrease = (lin_.cost - candidate_cost) / model_change;
+    if (relative_decrease > kMinRelativeDecrease) {
+      x_ = candidate;
+      Linearize();
+      ++summary.successful_steps;
+      radius = std::min(kMaxRadius, radius / std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * relative_decrease - 1.0, 3)));
+      decrease_factor = 2.0;
+      if (GradientMaxNorm() <= o_.gradient_tolerance) break;
+    } else {
+      radius /= decrease_factor;
+      decrease_factor *= 2.0;
+    }
+    if (radius < kMinRadius) break;
+  }
+  summary.final_cost = lin_.cost;
+  WriteBack();
+  return summary;
+}
+
+}  // namespace
+
+StereoBaSolverSummary SolveStereoBa(const StereoBaProblem& problem, const StereoBaSolverOptions& options) {
+  return Solver(problem, options).Run();
+}
+
+}  // namespace vismap::frontend
