@@ -54,12 +54,23 @@ StereoGeometry StereoGeometry::FromCalibration(const PinholeCamera& left, const 
   return g;
 }
 
+StereoGeometry::Line StereoGeometry::EpipolarLine(const cv::Point2f& l) const {
+  Line line;
+  line.left_y = l.y;
+  if (rectified) return line;
+  line.coefficients = fundamental * Eigen::Vector3d(l.x, l.y, 1.0);
+  line.norm = std::hypot(line.coefficients.x(), line.coefficients.y());
+  return line;
+}
+
+double StereoGeometry::Distance(const Line& line, const cv::Point2f& r) const {
+  if (rectified) return std::abs(static_cast<double>(line.left_y) - r.y);
+  if (!(line.norm > 0.0)) return std::numeric_limits<double>::infinity();
+  return std::abs(line.coefficients.dot(Eigen::Vector3d(r.x, r.y, 1.0))) / line.norm;
+}
+
 double StereoGeometry::EpipolarDistance(const cv::Point2f& l, const cv::Point2f& r) const {
-  if (rectified) return std::abs(static_cast<double>(l.y) - r.y);
-  const Eigen::Vector3d line = fundamental * Eigen::Vector3d(l.x, l.y, 1.0);
-  const double norm = std::hypot(line.x(), line.y());
-  if (!(norm > 0.0)) return std::numeric_limits<double>::infinity();
-  return std::abs(line.dot(Eigen::Vector3d(r.x, r.y, 1.0))) / norm;
+  return Distance(EpipolarLine(l), r);
 }
 
 bool StereoMatchOptions::Check(std::string* error) const {
@@ -106,6 +117,7 @@ std::vector<StereoMatch> MatchStereo(const StereoSide& left, const StereoSide& r
     float c1 = kInf, c2 = kInf;
     int best = -1;
     float best_line = 0.f;
+    const StereoGeometry::Line epipolar = geometry.EpipolarLine(pl);  // once per left point
     for (size_t k = begin; k < end; ++k) {
       const int ri = by_y[k];
       const cv::Point2f& pr = right.points[ri];
@@ -115,7 +127,7 @@ std::vector<StereoMatch> MatchStereo(const StereoSide& left, const StereoSide& r
       } else if (std::abs(disparity) > options.max_disparity) {
         continue;
       }
-      const double line = geometry.EpipolarDistance(pl, pr);
+      const double line = geometry.Distance(epipolar, pr);
       if (!(line <= options.epipolar_band)) continue;
       float cost;
       if (options.cost == StereoCost::kDescriptor) {

@@ -41,6 +41,15 @@ struct StereoGeometry {
                                         const Rigid3d& right_from_left);
   // Distance (pixels) of the right point to the epipolar line of the left point.
   double EpipolarDistance(const cv::Point2f& left, const cv::Point2f& right) const;
+  // The same in two steps, so that a search computes each left point's line once: the line
+  // F (x, y, 1) and its normal's length (0 for a degenerate line: every distance infinite).
+  struct Line {
+    Eigen::Vector3d coefficients = Eigen::Vector3d::Zero();
+    double norm = 0.0;
+    float left_y = 0.f;  // rectified: the line is y = left_y
+  };
+  Line EpipolarLine(const cv::Point2f& left) const;
+  double Distance(const Line& line, const cv::Point2f& right) const;
 };
 
 enum class StereoCost { kDescriptor, kPatch };

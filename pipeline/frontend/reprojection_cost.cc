@@ -92,7 +92,10 @@ void StereoReprojectionCost::EvaluateTangent(const double* pose, const double* p
     d_pose.leftCols<3>() = -2.0 * d_left * Skew(rotated);
     d_pose.rightCols<3>() = d_left;
   }
-  if (point_jacobian != nullptr) Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>>(point_jacobian) = d_left * r;
+  if (point_jacobian != nullptr) {
+    Eigen::Map<Eigen::Matrix<double, 2, 3, Eigen::RowMajor>> d_point(point_jacobian);
+    d_point = d_left * r;
+  }
 }
 
 }  // namespace vismap::frontend
