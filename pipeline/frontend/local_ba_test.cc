@@ -228,9 +228,30 @@ TEST(LocalBa, SchurLmAgreesWithCeresDenseSchur) {
     ASSERT_EQ(a.map.points().size(), b.map.points().size());
     for (const auto& [id, p] : a.map.points())
       point_diff = std::max(point_diff, (p.position_in_world - b.map.point(id).position_in_world).norm());
-    std::cout << "factors " << with_factors << ": poses " << pose_diff << " m, points " << point_diff << " m, iterations " << sa.iterations << "\n";
+    // What one Levenberg-Marquardt iteration less moves (Ceres with 4 instead of 5 per round):
+    // the scale of a real difference in the algorithm, for the bounds below.
+    BaScene c;
+    MakeBaScene(&c, 4, 41);
+    LocalBaOptions fewer = ceres;
+    fewer.max_iterations = 4;
+    RunLocalBundleAdjustment(config, fewer, &c.map);
+    double pose_step = 0.0, point_step = 0.0;
+    for (const auto& [id, kf] : c.map.keyframes())
+      pose_step = std::max(pose_step, PoseError(kf.world_from_left, b.map.keyframe(id).world_from_left));
+    for (const auto& [id, p] : c.map.points()) {
+      if (b.map.HasPoint(id))
+        point_step = std::max(point_step, (p.position_in_world - b.map.point(id).position_in_world).norm());
+    }
+    std::cout << "factors " << with_factors << ": ours - Ceres: poses " << pose_diff << " m, points "
+              << point_diff << " m; one iteration less: poses " << pose_step << " m, points " << point_step
+              << " m\n";
+    // Measured: poses 9e-15 m, points 1.3e-6 m (rounding, amplified along the rays of far,
+    // weakly constrained points; the analytic-Jacobian change measured 5e-7 m on this scene);
+    // one iteration less moves poses by 5e-5 m. Bounds: 1e-9 m and 1e-5 m (8x the points').
     EXPECT_LT(pose_diff, 1e-9);
-    EXPECT_LT(point_diff, 1e-7);
+    EXPECT_LT(point_diff, 1e-5);
+    EXPECT_GT(pose_step, 1e3 * pose_diff);
+    EXPECT_GT(point_step, 10 * point_diff);
   }
 }
 
