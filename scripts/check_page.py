@@ -81,7 +81,7 @@ class DevToolsPipe:
                 return None
             chunk = os.read(self.from_chrome, 1 << 20)
             if not chunk:
-                raise PageError("chromium closed the DevTools pipe (did it start? try it by hand)")
+                raise BrowserGone("chromium closed the DevTools pipe (did it start? try it by hand)")
             self.buffer += chunk
         raw, self.buffer = self.buffer.split(b"\0", 1)
         return json.loads(raw)
@@ -132,7 +132,8 @@ def problems_of_events(events):
         if method == "Runtime.exceptionThrown":
             d = p.get("exceptionDetails", {})
             text = d.get("exception", {}).get("description") or d.get("text", "")
-            out.append(f"script exception: {text.splitlines()[0] if text else '?'} "
+            first = (text.strip().splitlines() or ["?"])[0]
+            out.append(f"script exception: {first} "
                        f"(line {d.get('lineNumber', -1) + 1})")
         elif method == "Runtime.consoleAPICalled" and p.get("type") in ("error", "assert"):
             args = " ".join(str(a.get("value", a.get("description", ""))) for a in p.get("args", []))
@@ -143,8 +144,24 @@ def problems_of_events(events):
     return out
 
 
-def check(page, screenshot=None, width=1280, height=900, exe=None):
-    """Returns the list of problems of PAGE (empty: clean); writes the screenshot if asked."""
+class BrowserGone(PageError):
+    """Chromium exited or broke the pipe before the check was done: the browser's failure, not the page's."""
+
+
+def check(page, screenshot=None, width=1280, height=900, exe=None, attempts=2):
+    """Returns the list of problems of PAGE (empty: clean); writes the screenshot if asked.
+    A browser that dies or breaks the pipe mid-check is retried once, said on stderr (once the
+    suite's report_browser exited 1 with nothing on stdout, its traceback lost: now it is kept)."""
+    for attempt in range(1, attempts + 1):
+        try:
+            return check_once(page, screenshot, width, height, exe)
+        except BrowserGone as e:
+            if attempt == attempts:
+                raise
+            print(f"check_page: {e}; retrying with a new browser", file=sys.stderr)
+
+
+def check_once(page, screenshot, width, height, exe):
     exe = exe or shutil.which("chromium") or shutil.which("chromium-browser")
     if not exe:
         raise PageError("chromium not found (Debian: apt-get install chromium; scripts/install_deps.sh)")
@@ -181,6 +198,11 @@ def check(page, screenshot=None, width=1280, height=900, exe=None):
                     f.write(base64.b64decode(shot["data"]))
                 os.replace(partial, screenshot)
             pipe.send("Browser.close", deadline=deadline)
+        except (OSError, ValueError, KeyError) as e:
+            # A broken pipe or a truncated/odd reply: say what and how chromium ended, not a traceback.
+            code = pipe.proc.poll()
+            raise BrowserGone(f"DevTools exchange failed ({type(e).__name__}: {e}); chromium "
+                              + ("still running" if code is None else f"exited with {code}")) from e
         finally:
             pipe.close()
     return problems, len(images)

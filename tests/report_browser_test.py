@@ -79,7 +79,7 @@ class ReportBrowserTest(unittest.TestCase):
     def assert_fails(self, page, expected):
         r = self.check(page)
         self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
-        self.assertIn(expected, r.stdout)
+        self.assertIn(expected, r.stdout, r.stderr)
 
     def test_missing_image_fails(self):
         page = self.broken_copy("no_png", remove=os.path.join("figures", "plain", "timing.png"))
