@@ -3,8 +3,10 @@
 parallel: byte-identical run folders), resume, a failed run among good ones, report's runs.json
 and metrics.csv, the Slurm array script (syntax and task -> run mapping).
 
-The study: the `tiny` preset's first FRAMES frames, seed 3, two variants (stereo_ptam,
-surf_ptam): 2 runs of ~2 s CPU each.
+The study: the `tiny` preset's first FRAMES frames, seed 3, three variants (stereo_ptam,
+surf_ptam, surf_ptam_fusion): 3 runs of ~2 s CPU each; the last two read the same features, which
+`study run` computes once and hard-links into both (GNU parallel's one-run jobs compute their own:
+the folders must still agree).
 
 Usage (ctest): study_test.py PATH/TO/vismap SOURCE_DIR
 """
@@ -46,13 +48,13 @@ class StudyTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.work = tempfile.mkdtemp(prefix="vismap_study_")
-        cls.variants = [os.path.join(SOURCE, "pipeline", "variants", v + ".json") for v in ("stereo_ptam", "surf_ptam")]
+        cls.variants = [os.path.join(SOURCE, "pipeline", "variants", v + ".json") for v in ("stereo_ptam", "surf_ptam", "surf_ptam_fusion")]
         cls.study = os.path.join(cls.work, "study.json")
         write_json(cls.study, {"name": "t", "out": "out", "seeds": [3], "threads": 1,
                                "datasets": [{"preset": "tiny", "max_frames": FRAMES}],
                                "variants": cls.variants})
         cls.out = os.path.join(cls.work, "out")
-        cls.ids = ["tiny_s3__stereo_ptam", "tiny_s3__surf_ptam"]
+        cls.ids = ["tiny_s3__stereo_ptam", "tiny_s3__surf_ptam", "tiny_s3__surf_ptam_fusion"]
 
     @classmethod
     def tearDownClass(cls):
@@ -108,6 +110,17 @@ class StudyTest(unittest.TestCase):
         self.assertIn("done     tiny_s3__stereo_ptam", vismap("study", "plan", self.study).stdout)
         serial = {i: snapshot(os.path.join(self.out, "runs", i)) for i in self.ids}
 
+        # shared features: one stage for the two SURF variants, hard-linked; stereo_ptam its own.
+        def inode(i):
+            return os.stat(os.path.join(self.out, "runs", i, "features", "frames", "000000.bin")).st_ino
+        self.assertEqual(inode(self.ids[1]), inode(self.ids[2]))
+        self.assertNotEqual(inode(self.ids[0]), inode(self.ids[1]))
+        shared = [d for d in os.listdir(os.path.join(self.out, "shared_features")) if not os.path.splitext(d)[1]]
+        self.assertEqual(len(shared), 1, shared)
+        for i in self.ids[1:]:
+            stages = load(os.path.join(self.out, "runs", i, "run.json"))["stages"]
+            self.assertEqual(stages["features"], "skipped (manifest matches)")
+
         # resume: a second run skips every stage and leaves the folders as they were.
         vismap("study", "run", self.study)
         for i in self.ids:
@@ -127,7 +140,7 @@ class StudyTest(unittest.TestCase):
         vismap("study", "export", self.study, "--parallel", jobs)
         with open(jobs) as f:
             lines = f.read().splitlines()
-        self.assertEqual(len(lines), 2)
+        self.assertEqual(len(lines), 3)
         self.assertTrue(lines[0].endswith("--only tiny_s3__stereo_ptam"), lines[0])
         with open(jobs) as f:
             subprocess.run(["parallel", "-j", "2"], stdin=f, check=True, timeout=600)
@@ -160,17 +173,17 @@ class StudyTest(unittest.TestCase):
         vismap("study", "export", self.study, "--slurm", script)
         with open(script) as f:
             text = f.read()
-        self.assertIn("#SBATCH --array=0-1\n", text)
+        self.assertIn("#SBATCH --array=0-2\n", text)
         subprocess.run(["bash", "-n", script], check=True)
         shutil.move(runs, os.path.join(self.work, "parallel_runs"))
         env = dict(os.environ, SLURM_ARRAY_TASK_ID="1")
         subprocess.run(["bash", script], env=env, check=True, timeout=600)
         self.assertEqual(os.listdir(runs), [self.ids[1]])
         self.assertEqual(snapshot(os.path.join(runs, self.ids[1])), serial[self.ids[1]])
-        env["SLURM_ARRAY_TASK_ID"] = "2"
+        env["SLURM_ARRAY_TASK_ID"] = "3"
         out = subprocess.run(["bash", script], env=env, capture_output=True, text=True)
         self.assertEqual(out.returncode, 2)
-        self.assertIn("the study has 2 runs", out.stderr)
+        self.assertIn("the study has 3 runs", out.stderr)
         env.pop("SLURM_ARRAY_TASK_ID")
         out = subprocess.run(["bash", script], env=env, capture_output=True, text=True)
         self.assertNotEqual(out.returncode, 0)

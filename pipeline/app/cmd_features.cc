@@ -14,6 +14,7 @@ struct FeaturesArgs {
   std::string config;
   std::string segment;
   int threads = 0;
+  int max_frames = 0;
   bool force = false, overwrite = false;
 };
 
@@ -28,6 +29,7 @@ void RunFeaturesCommand(const FeaturesArgs& args) {
   vismap::ClaimOutputFolder({args.out, "run", args.overwrite, {args.dataset, args.config}});
   options.segment = args.segment;
   options.threads = args.threads;
+  options.max_frames = args.max_frames;
   options.force = args.force;
   const vismap::stages::FeaturesStageSummary s = vismap::stages::RunFeaturesStage(args.dataset, args.out, options);
   std::printf("frames=%d computed=%d resumed=%d skipped=%d seconds=%.2f ms_per_frame=%.1f\n", s.frames, s.computed,
@@ -50,6 +52,7 @@ static vismap::app::CommandRegistrar registrar("features", [](CLI::App& app) {
   sub->add_option("--out", args->out, "Run directory (features/ is written inside)")->required();
   sub->add_option("--config", args->config, "JSON with feature options (its \"features\" object if present)");
   sub->add_option("--segment", args->segment, "Segment of the descriptor to use");
+  sub->add_option("--max-frames", args->max_frames, "Only the first N frames (0: all)")->check(CLI::Range(1, 1 << 30));
   sub->add_option("--threads", args->threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 256));
   sub->add_flag("--force", args->force, "Recompute even when the manifest matches");
   sub->add_flag("--overwrite", args->overwrite, "Write into --out even when it is not a vismap run folder");

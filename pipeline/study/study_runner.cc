@@ -14,6 +14,7 @@
 #include "pipeline/core/log.h"
 #include "pipeline/core/output_folder.h"
 #include "pipeline/study/child_process.h"
+#include "pipeline/study/shared_features.h"
 #include "pipeline/study/study_status.h"
 
 namespace vismap::study {
@@ -110,7 +111,30 @@ StudyRunSummary RunStudy(const StudyFile& study, const std::vector<StudyRun>& ru
   }
   RunTasks(renders, options.jobs);
 
-  // 2. The runs.
+  // 2. One features stage per group of runs that read the same frames with the same features
+  // options (shared_features.h); a failed one only costs the runs their own features stage.
+  std::vector<SharedFeatures> shared = GroupSharedFeatures(study, selected);
+  std::map<const StudyRun*, std::string> shared_dir_of;
+  std::vector<Task> feature_tasks;
+  for (const SharedFeatures& g : shared) {
+    if (!g.first->data_dir.empty() && !render_error[g.first->data_dir].empty()) continue;
+    for (const StudyRun* r : g.runs) shared_dir_of[r] = g.dir;
+    Task t;
+    t.label = "features shared by " + std::to_string(g.runs.size()) + " runs (" + g.first->id + ", ...)";
+    t.log_path = study.out_dir + "/logs/shared_features_" + g.key + ".log";
+    t.argv = SharedFeaturesCommand(exe, study, g);
+    t.before = [&locks, dir = g.dir, config = g.config_path, features = g.features] {
+      locks[dir] = std::make_shared<FileLock>(dir + ".lock");
+      fs::create_directories(fs::path(dir).parent_path());
+      WriteJsonFile(config, Json{{"features", features}});
+      return true;  // the child says "up to date" itself when it is
+    };
+    t.after = [&locks, dir = g.dir](const ChildExit&) { locks.erase(dir); };
+    feature_tasks.push_back(std::move(t));
+  }
+  RunTasks(feature_tasks, options.jobs);
+
+  // 3. The runs.
   StudyRunSummary summary;
   std::vector<Task> tasks;
   int index = 0;
@@ -121,7 +145,7 @@ StudyRunSummary RunStudy(const StudyFile& study, const std::vector<StudyRun>& ru
     t.label = "[" + std::to_string(index) + "/" + std::to_string(total) + "] " + r->id;
     t.log_path = r->log_path;
     t.argv = RunCommand(exe, study, *r, options.force);
-    t.before = [&study, &summary, &render_error, r, label = t.label] {
+    t.before = [&study, &summary, &render_error, &shared_dir_of, r, label = t.label] {
       std::string error = r->data_dir.empty() ? "" : render_error[r->data_dir];
       if (error.empty()) {
         try {
@@ -131,6 +155,8 @@ StudyRunSummary RunStudy(const StudyFile& study, const std::vector<StudyRun>& ru
           fs::create_directories(fs::path(r->config_path).parent_path());
           WriteJsonFile(r->config_path, r->effective_variant);
           WriteJsonFile(r->run_dir + "/study_run.json", FrozenRunJson(study, *r));
+          if (shared_dir_of.count(r) && LinkSharedFeatures(shared_dir_of.at(r), r->run_dir))
+            LogInfo(label + ": features/ linked from " + shared_dir_of.at(r));
         } catch (const InputError& e) {
           error = e.what();
         }
