@@ -307,7 +307,10 @@ void Tracker::AddKeyframe(const StereoFrame& frame, const std::vector<Associatio
     if (config.free_keyframes.erase(a)) config.fixed_keyframes.insert(a);
   }
   if (hook_) hook_->AddFactors(map_, &config);
-  ba_summaries_.push_back(RunLocalBundleAdjustment(config, options_.local_ba, &map_));
+  const LocalBaOptions ba = result->status == FrameStatus::kRelocalized
+                                ? RelocalizedKeyframeBa(options_.local_ba, result->sigma_px)
+                                : options_.local_ba;
+  ba_summaries_.push_back(RunLocalBundleAdjustment(config, ba, &map_));
   result->world_from_left = map_.keyframe(id).world_from_left;
   motion_.ReplaceLastPose(result->world_from_left);
   tracking_set_valid_ = false;
@@ -403,7 +406,7 @@ const FrameResult& Tracker::ProcessFrame(const StereoFrame& frame) {
   const KeyframeDecision decision =
       DecideKeyframe(found, CornerPixels(frame.corners[0]), map_.rig().left.width, map_.rig().left.height,
                      distance, rotation, options_.keyframes);
-  if (decision.add) AddKeyframe(frame, inliers, &result);
+  if (decision.add || relocalized) AddKeyframe(frame, inliers, &result);
   return Finish(result);
 }
 

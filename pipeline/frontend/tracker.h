@@ -17,7 +17,8 @@
 // A RelocalizationHook (relocalization_hook.h; the vocabulary tree in pipeline/loop) is asked
 // for every lost frame that no TrackerHook fallback took, before any re-initialization: when it
 // localizes the frame and tracking at that pose succeeds, the frame is "relocalized" and the
-// track goes on in the same gauge (tracker_relocalization.cc).
+// track goes on in the same gauge; the frame becomes a keyframe at once, whose local BA
+// corrects it against the old keyframes' points (tracker_relocalization.cc).
 //
 // A LoopClosingHook (loop_closing_hook.h; the vocabulary tree in pipeline/loop) is offered
 // every new keyframe before its local BA: when it closes a loop (and has corrected the map),
@@ -148,6 +149,8 @@ class Tracker {
   // Asks the relocalization hook for a lost frame's pose and tracks the frame there; true (and
   // `result`, `inliers` of that tracking) when both succeed (tracker_relocalization.cc).
   bool TryRelocalize(const StereoFrame& frame, FrameResult* result, std::vector<struct Association>* inliers);
+  // The local BA options for the keyframe a relocalized frame makes (tracker_relocalization.cc).
+  static LocalBaOptions RelocalizedKeyframeBa(LocalBaOptions usual, double tracking_sigma_px);
   const FrameResult& Finish(FrameResult result);
   // A frame whose pose the hook gave: a keyframe after the navigation distance or rotation.
   const FrameResult& FinishOnHookPose(const StereoFrame& frame,

@@ -1,6 +1,8 @@
 // Tracker::TryRelocalize (tracker.h): a lost frame localized by the RelocalizationHook
 // (relocalization_hook.h) and then tracked at that pose by the tracker's own two passes, so a
-// relocalization counts only when the tracker's quality test accepts it at that pose.
+// relocalization counts only when the tracker's quality test accepts it at that pose; and
+// Tracker::RelocalizedKeyframeBa, the local BA of the keyframe the relocalized frame becomes.
+#include <algorithm>
 #include <set>
 
 #include "pipeline/core/log.h"
@@ -64,6 +66,23 @@ bool Tracker::TryRelocalize(const StereoFrame& frame, FrameResult* result,
   *result = std::move(attempt);
   *inliers = std::move(found);
   return true;
+}
+
+// The relocalized pose rests on points the map saw from far away (on tiny after 30 black frames:
+// one wall 2 m ahead, mapped from 4-6 m with 7 cm depth scatter), so it is off by more than a
+// tracked pose (10.7 cm and 3.1 deg of pitch there, the plane's rotation-translation ambiguity),
+// and its re-observations of the old points sit at several pixels. The usual BA gate (Tukey
+// k = 4.685 sigma, sigma from the whole window's residuals, 0.5 px floor: k = 2.3 px) drops
+// them as outliers and keeps the keyframe where tracking put it (10.7 -> 8.7 cm); with the
+// gate's sigma floored at the frame's own tracking sigma they pull it back, and the 2 x 5
+// iterations that suffice for a tracked keyframe stop short of convergence from that far
+// (converged after 31 of 4 x 20; the keyframe then 6.3 cm off, the frames after the gap 0.040 m
+// ATE against the un-gapped run's 0.033 m). docs/loops.md "Relocalization" has the measurements.
+LocalBaOptions Tracker::RelocalizedKeyframeBa(LocalBaOptions usual, double tracking_sigma_px) {
+  usual.min_sigma_px = std::max(usual.min_sigma_px, tracking_sigma_px);
+  usual.robust_rounds = std::max(usual.robust_rounds, 4);
+  usual.max_iterations = std::max(usual.max_iterations, 20);
+  return usual;
 }
 
 }  // namespace vismap::frontend
