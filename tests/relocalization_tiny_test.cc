@@ -6,11 +6,14 @@
 // gap is off by the distance driven in the dark.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <vector>
 
 #include "datasets/dataset.h"
 #include "datasets/synth/synth.h"
@@ -25,6 +28,8 @@ namespace vismap {
 namespace {
 
 constexpr int kFrames = 110, kFirstBlack = 40, kEndBlack = 70;  // frames 40..69 black: 30 frames
+constexpr int kFirstAfter = 10;  // the frames right after the gap, before the turn (frames 70..79)
+constexpr double kSameAccuracy = 1.3;  // after-gap ATE / the reference's on the same frames
 
 std::string VariantPath(const std::string& name) {
   return std::string(VISMAP_SOURCE_DIR) + "/pipeline/variants/" + name;
@@ -69,6 +74,8 @@ struct GapRun {
   int frames_after = 0;   // frames after the gap with a pose
   double ate_before = 0;  // RMS position error [m] of the frames before the gap
   double ate_after = 0;   // of the frames after it, with the alignment of the frames before
+  double ate_first_after = 0;        // of the first kFirstAfter frames after it
+  std::vector<double> errors_after;  // per frame after the gap [m]
   std::string trajectory, map_ply;
 };
 
@@ -104,15 +111,24 @@ GapRun TrackThroughTheGap(const std::string& variant, const std::string& run_nam
   out.frames_after = static_cast<int>(est_after.size());
   EXPECT_EQ(static_cast<int>(est_before.size()), kFirstBlack);
   const Sim3d true_from_est = AlignPoints(est_before, true_before, AlignmentMode::kSe3);
-  auto rms = [&](const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& tru) {
+  auto rms = [&](const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& tru, size_t n) {
     double sum = 0.0;
-    for (size_t i = 0; i < est.size(); ++i) sum += (true_from_est * est[i] - tru[i]).squaredNorm();
-    return est.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(est.size()));
+    n = std::min(n, est.size());
+    for (size_t i = 0; i < n; ++i) sum += (true_from_est * est[i] - tru[i]).squaredNorm();
+    return n == 0 ? 0.0 : std::sqrt(sum / static_cast<double>(n));
   };
-  out.ate_before = rms(est_before, true_before);
-  out.ate_after = rms(est_after, true_after);
-  std::printf("%s: %d frames after the gap, ATE before %.4f m, after %.4f m; counts %s\n", variant.c_str(),
-              out.frames_after, out.ate_before, out.ate_after, out.counts.dump().c_str());
+  out.ate_before = rms(est_before, true_before, est_before.size());
+  out.ate_after = rms(est_after, true_after, est_after.size());
+  out.ate_first_after = rms(est_after, true_after, kFirstAfter);
+  std::string errors;
+  for (size_t i = 0; i < est_after.size(); ++i) {
+    out.errors_after.push_back((true_from_est * est_after[i] - true_after[i]).norm());
+    errors += " " + std::to_string(out.errors_after.back()).substr(0, 6);
+  }
+  std::printf("%s: %d frames after the gap, ATE before %.4f m, after %.4f m (first %d: %.4f m); counts %s\n"
+              "  errors after the gap [m]:%s\n",
+              variant.c_str(), out.frames_after, out.ate_before, out.ate_after, kFirstAfter, out.ate_first_after,
+              out.counts.dump().c_str(), errors.c_str());
   return out;
 }
 
@@ -136,13 +152,19 @@ TEST(RelocalizationTiny, ThirtyBlackFramesResumeInTheSameGauge) {
   // The accuracy before the gap is the reference's; after it, with the alignment of the frames
   // before, the error grows with the distance from them even without a gap (the reference:
   // 0.0016 m before, 0.0333 m after), so the frames after the gap are compared with the same
-  // frames of the reference. Measured (seed 1): before 0.0019 m, after 0.0797 m (2.4 x the
-  // reference: the pose after the gap rests on points triangulated 2.1 m back, whose stereo
-  // depth error at 5 m is ~10 cm); without relocalization 1.57 m (next test). Margins: before
-  // within 2 x the reference's, after within 3.5 x (a quarter of the way from the measured
-  // 2.4 x to the re-initialized 47 x would be 13 x; 3.5 x leaves ~45 % over the measurement).
+  // frames of the reference. Measured (seed 1): before 0.0021 m (1.3 x), after 0.0400 m
+  // (1.20 x the reference; 0.0797 m = 2.4 x before the relocalized keyframe's BA gated at its
+  // tracking sigma and ran to convergence, tracker_relocalization.cc); without relocalization
+  // 1.57 m (next test). Margins: before within 2 x the reference's; after within 1.3 x, "the
+  // same accuracy": 8 % over the measured 1.20 x, where settings next to the chosen one (gate
+  // floor 2.0 px instead of the tracking sigma, the old keyframes fixed) measured 1.14-1.24 x.
   EXPECT_LT(on.ate_before, 2.0 * reference.ate_before);
-  EXPECT_LT(on.ate_after, 3.5 * reference.ate_after);
+  EXPECT_LT(on.ate_after, kSameAccuracy * reference.ate_after);
+  // Not the same accuracy yet: the first 10 frames after the gap (before the turn at frame 80)
+  // measured 0.0563 m against the reference's 0.0121 m (4.7 x; the relocalized keyframe is
+  // 6.3 cm off: it sees one wall only, docs/loops.md), 0.0781 m (6.5 x) before the change. The
+  // bound, 5.5 x, is 18 % over the measurement and fails on the old 6.5 x.
+  EXPECT_LT(on.ate_first_after, 5.5 * reference.ate_first_after);
 
   // Deterministic: the same bytes again.
   const GapRun again = TrackThroughTheGap("surf_ptam_relocalization.json", "again");
@@ -158,7 +180,7 @@ TEST(RelocalizationTiny, WithoutRelocalizationTheGapStartsANewGauge) {
   EXPECT_EQ(off.counts["reinitializations"].get<int>(), 1);
   EXPECT_FALSE(off.counts.contains("relocalizations"));
   EXPECT_LT(off.ate_before, 2.0 * reference.ate_before);
-  EXPECT_GT(off.ate_after, 3.5 * reference.ate_after);  // measured 1.57 m: 47 x the reference
+  EXPECT_GT(off.ate_after, kSameAccuracy * reference.ate_after);  // measured 1.57 m: 47 x the reference
 }
 
 }  // namespace
