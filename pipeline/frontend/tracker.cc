@@ -407,6 +407,7 @@ const FrameResult& Tracker::ProcessFrame(const StereoFrame& frame) {
       DecideKeyframe(found, CornerPixels(frame.corners[0]), map_.rig().left.width, map_.rig().left.height,
                      distance, rotation, options_.keyframes);
   if (decision.add || relocalized) AddKeyframe(frame, inliers, &result);
+  if (relocalized) TrackAround(relocalized_against_);  // the keyframe reset the tracking set
   return Finish(result);
 }
 

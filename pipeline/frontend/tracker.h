@@ -149,6 +149,9 @@ class Tracker {
   // Asks the relocalization hook for a lost frame's pose and tracks the frame there; true (and
   // `result`, `inliers` of that tracking) when both succeed (tracker_relocalization.cc).
   bool TryRelocalize(const StereoFrame& frame, FrameResult* result, std::vector<struct Association>* inliers);
+  // The tracking set: the usual one plus the points of the keyframes around `match`, until the
+  // next keyframe after the relocalized one (tracker_relocalization.cc).
+  void TrackAround(KeyframeId match);
   // The local BA options for the keyframe a relocalized frame makes (tracker_relocalization.cc).
   static LocalBaOptions RelocalizedKeyframeBa(LocalBaOptions usual, double tracking_sigma_px);
   const FrameResult& Finish(FrameResult result);
@@ -178,6 +181,7 @@ class Tracker {
   bool have_last_time_ = false;
   double last_time_ = 0.0;
   int consecutive_lost_ = 0;
+  KeyframeId relocalized_against_;  // the keyframe the last relocalization matched
 };
 
 }  // namespace vismap::frontend

@@ -28,20 +28,7 @@ bool Tracker::TryRelocalize(const StereoFrame& frame, FrameResult* result,
     LogVerbose("frame " + std::to_string(frame.index) + ": " + result->note);
     return false;
   }
-  // Track against the map around the matched keyframe: the tracking set is the last keyframes'
-  // points plus those of the keyframes next to the match (ids within half the set's size), until
-  // the next keyframe recomputes it. A match among the last keyframes changes nothing.
-  const std::vector<MapPointId> usual = TrackingSet();
-  std::set<MapPointId> around(usual.begin(), usual.end());
-  const int64_t half = std::max(1, options_.tracking_set_keyframes / 2);
-  for (const auto& [id, kf] : map_.keyframes()) {
-    if (std::abs(id.value - answer.keyframe.value) > half) continue;
-    for (MapPointId p : map_.PointsObservedBy(id)) {
-      if (!map_.point(p).synthetic) around.insert(p);
-    }
-  }
-  tracking_set_.assign(around.begin(), around.end());
-  tracking_set_valid_ = true;
+  TrackAround(answer.keyframe);
 
   FrameResult attempt;
   attempt.index = result->index;
@@ -66,6 +53,25 @@ bool Tracker::TryRelocalize(const StereoFrame& frame, FrameResult* result,
   *result = std::move(attempt);
   *inliers = std::move(found);
   return true;
+}
+
+// Track against the map around the matched keyframe: the tracking set is the last keyframes'
+// points plus those of the keyframes next to the match (ids within half the set's size), until
+// the next keyframe recomputes it. A match among the last keyframes changes nothing.
+void Tracker::TrackAround(KeyframeId match) {
+  relocalized_against_ = match;
+  tracking_set_valid_ = false;
+  const std::vector<MapPointId> usual = TrackingSet();
+  std::set<MapPointId> around(usual.begin(), usual.end());
+  const int64_t half = std::max(1, options_.tracking_set_keyframes / 2);
+  for (const auto& [id, kf] : map_.keyframes()) {
+    if (std::abs(id.value - match.value) > half) continue;
+    for (MapPointId p : map_.PointsObservedBy(id)) {
+      if (!map_.point(p).synthetic) around.insert(p);
+    }
+  }
+  tracking_set_.assign(around.begin(), around.end());
+  tracking_set_valid_ = true;
 }
 
 // The relocalized pose rests on points the map saw from far away (on tiny after 30 black frames:
