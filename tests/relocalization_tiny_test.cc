@@ -28,7 +28,7 @@ namespace vismap {
 namespace {
 
 constexpr int kFrames = 110, kFirstBlack = 40, kEndBlack = 70;  // frames 40..69 black: 30 frames
-constexpr int kFirstAfter = 10;  // the frames right after the gap, before the turn (frames 70..79)
+constexpr int kFirstAfter = 10;        // the frames right after the gap, before the turn (frames 70..79)
 constexpr double kSameAccuracy = 1.3;  // after-gap ATE / the reference's on the same frames
 
 std::string VariantPath(const std::string& name) {
@@ -71,9 +71,9 @@ std::string ReadText(const std::string& path) {
 
 struct GapRun {
   Json counts;
-  int frames_after = 0;   // frames after the gap with a pose
-  double ate_before = 0;  // RMS position error [m] of the frames before the gap
-  double ate_after = 0;   // of the frames after it, with the alignment of the frames before
+  int frames_after = 0;              // frames after the gap with a pose
+  double ate_before = 0;             // RMS position error [m] of the frames before the gap
+  double ate_after = 0;              // of the frames after it, with the alignment of the frames before
   double ate_first_after = 0;        // of the first kFirstAfter frames after it
   std::vector<double> errors_after;  // per frame after the gap [m]
   std::string trajectory, map_ply;
@@ -125,10 +125,11 @@ GapRun TrackThroughTheGap(const std::string& variant, const std::string& run_nam
     out.errors_after.push_back((true_from_est * est_after[i] - true_after[i]).norm());
     errors += " " + std::to_string(out.errors_after.back()).substr(0, 6);
   }
-  std::printf("%s: %d frames after the gap, ATE before %.4f m, after %.4f m (first %d: %.4f m); counts %s\n"
-              "  errors after the gap [m]:%s\n",
-              variant.c_str(), out.frames_after, out.ate_before, out.ate_after, kFirstAfter, out.ate_first_after,
-              out.counts.dump().c_str(), errors.c_str());
+  std::printf(
+      "%s: %d frames after the gap, ATE before %.4f m, after %.4f m (first %d: %.4f m); counts %s\n"
+      "  errors after the gap [m]:%s\n",
+      variant.c_str(), out.frames_after, out.ate_before, out.ate_after, kFirstAfter, out.ate_first_after,
+      out.counts.dump().c_str(), errors.c_str());
   return out;
 }
 

@@ -56,8 +56,9 @@ bool Tracker::TryRelocalize(const StereoFrame& frame, FrameResult* result,
 }
 
 // Track against the map around the matched keyframe: the tracking set is the last keyframes'
-// points plus those of the keyframes next to the match (ids within half the set's size), until
-// the next keyframe recomputes it. A match among the last keyframes changes nothing.
+// points plus those of the keyframes next to the match (ids within half the set's size), until a
+// keyframe recomputes it (ProcessFrame sets it again after the relocalized frame's own keyframe,
+// so it lasts until the next one). A match among the last keyframes changes nothing.
 void Tracker::TrackAround(KeyframeId match) {
   relocalized_against_ = match;
   tracking_set_valid_ = false;
@@ -77,10 +78,10 @@ void Tracker::TrackAround(KeyframeId match) {
 // The relocalized pose rests on points the map saw from far away (on tiny after 30 black frames:
 // one wall 2 m ahead, mapped from 4-6 m with 7 cm depth scatter), so it is off by more than a
 // tracked pose (10.7 cm and 3.1 deg of pitch there, the plane's rotation-translation ambiguity),
-// and its re-observations of the old points sit at several pixels. The usual BA gate (Tukey
-// k = 4.685 sigma, sigma from the whole window's residuals, 0.5 px floor: k = 2.3 px) drops
-// them as outliers and keeps the keyframe where tracking put it (10.7 -> 8.7 cm); with the
-// gate's sigma floored at the frame's own tracking sigma they pull it back, and the 2 x 5
+// and its re-observations of the old points sit at several pixels. The usual BA gate (Tukey, Eq.
+// 3.26, k = 4.685 sigma, sigma (Eq. 3.27) from the whole window's residuals, 0.5 px floor: k = 2.3
+// px) drops them as outliers and keeps the keyframe where tracking put it (10.7 -> 8.7 cm); with
+// the gate's sigma floored at the frame's own tracking sigma they pull it back, and the 2 x 5
 // iterations that suffice for a tracked keyframe stop short of convergence from that far
 // (converged after 31 of 4 x 20; the keyframe then 6.3 cm off, the frames after the gap 0.040 m
 // ATE against the un-gapped run's 0.033 m). docs/loops.md "Relocalization" has the measurements.
