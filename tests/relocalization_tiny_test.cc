@@ -157,8 +157,9 @@ TEST(RelocalizationTiny, ThirtyBlackFramesResumeInTheSameGauge) {
   // (1.20 x the reference; 0.0797 m = 2.4 x before the relocalized keyframe's BA gated at its
   // tracking sigma and ran to convergence, tracker_relocalization.cc); without relocalization
   // 1.57 m (next test). Margins: before within 2 x the reference's; after within 1.3 x, "the
-  // same accuracy": 8 % over the measured 1.20 x, where settings next to the chosen one (gate
-  // floor 2.0 px instead of the tracking sigma, the old keyframes fixed) measured 1.14-1.24 x.
+  // same accuracy": 8 % over the measured 1.20 x. Not loose: the variants of the change tried
+  // (gate floor 2.0 px, the old keyframes fixed, stereo observations; docs/loops.md) measured
+  // 1.10-1.33 x.
   EXPECT_LT(on.ate_before, 2.0 * reference.ate_before);
   EXPECT_LT(on.ate_after, kSameAccuracy * reference.ate_after);
   // Not the same accuracy yet: the first 10 frames after the gap (before the turn at frame 80)
