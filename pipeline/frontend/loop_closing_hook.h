@@ -12,9 +12,18 @@
 //   // every keyframe, after its points are made and before its local BA:
 //   //   LoopClosure c = hook->OnKeyframe(keyframe, &map);
 //   //   c.closed: the map was corrected; the tracker switches to the nearest keyframes
+//   // on map reuse, a tracked frame the keyframe policy did not take, every
+//   // MapReuseOptions::revisit_query_distance_m metres driven (thesis §6.7 queries "every 10th image"):
+//   //   if (hook->RevisitQuery(map, frame.index, corners, surf_rows).loop) the frame becomes a
+//   //   keyframe (no new points) and goes to OnKeyframe, where the loop is accepted as usual
+// A lap driven again on map reuse makes almost no keyframes (the keyframe policy sees mapped
+// ground), so without the revisit queries nothing would be queried there.
 #pragma once
 
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 #include "pipeline/frontend/map.h"
 
@@ -28,6 +37,14 @@ struct LoopClosure {
   std::string note;
 };
 
+// A revisit query's answer: `loop` when the frame, were it the next keyframe, would close a
+// loop against `match` (verified, the K_B heuristics and the loop separation passed).
+struct RevisitAnswer {
+  bool loop = false;
+  KeyframeId match;
+  int inliers = 0;
+};
+
 class LoopClosingHook {
  public:
   virtual ~LoopClosingHook() = default;
@@ -37,12 +54,20 @@ class LoopClosingHook {
   // order. The hook may move keyframes and points of *map (never add or remove them).
   // Deterministic for the same map and calls.
   virtual LoopClosure OnKeyframe(KeyframeId keyframe, Map* map) = 0;
+
+  // A tracked frame that is no keyframe (map reuse on): its left corners (distorted pixels) and
+  // their SURF rows (CV_32F, one per corner). Changes nothing. Deterministic.
+  virtual RevisitAnswer RevisitQuery(const Map& map, int frame_index, const std::vector<Eigen::Vector2d>& left_pixels,
+                                     const cv::Mat& left_descriptors) = 0;
 };
 
 // The tracking set after a loop: the points of the `keyframes` keyframes nearest to the current
 // camera, by centre distance among those whose viewing direction lies within max_angle_deg.
+// revisit_query_distance_m > 0: on map reuse, a tracked frame that is no keyframe is queried
+// (RevisitQuery) once the camera has moved that far since the last keyframe or query; 0: never.
 struct MapReuseOptions {
   double max_angle_deg = 60.0;
+  double revisit_query_distance_m = 0.0;
 };
 
 }  // namespace vismap::frontend

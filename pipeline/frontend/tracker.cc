@@ -124,6 +124,7 @@ bool Tracker::StartMap(const StereoFrame& frame, const Rigid3d& world_from_left,
   OfferToLoopClosing(id, !anchors_.empty(), result);
   anchors_.insert(id);
   tracking_set_valid_ = false;
+  revisit_origin_ = world_from_left.translation;
   result->keyframe = true;
   result->new_points = created.created;
   result->time.map_building += watch.Seconds();
@@ -257,7 +258,7 @@ void Tracker::Track(const StereoFrame& frame, const Rigid3d& world_from_predicte
 }
 
 void Tracker::AddKeyframe(const StereoFrame& frame, const std::vector<Association>& inliers,
-                          FrameResult* result) {
+                          FrameResult* result, bool make_points) {
   Stopwatch watch;
   Keyframe kf;
   kf.frame_index = frame.index;
@@ -282,8 +283,12 @@ void Tracker::AddKeyframe(const StereoFrame& frame, const std::vector<Associatio
       if (o.keyframe == id && o.camera == CameraSide::kLeft) occupied.push_back(o.pixel);
     }
   }
-  const NewPointsSummary created = CreateStereoPoints(frame, features, id, occupied, options_.map_points,
-                                                      options_.patches.patch_size, &map_);
+  // A revisit keyframe (made for its loop on mapped ground): a corner no old point matched
+  // would mostly make a copy of an old point the re-observation missed.
+  const NewPointsSummary created =
+      make_points ? CreateStereoPoints(frame, features, id, occupied, options_.map_points,
+                                       options_.patches.patch_size, &map_)
+                  : NewPointsSummary();
   LogVerbose("frame " + std::to_string(frame.index) + ": keyframe, " + std::to_string(created.candidates) +
              " free corners, " + std::to_string(created.stereo_matches) + " stereo matches, " +
              std::to_string(created.created) + " new points; re-observed " +
@@ -294,6 +299,7 @@ void Tracker::AddKeyframe(const StereoFrame& frame, const std::vector<Associatio
   if (!loop_closing_) StoreKeyframeFeatures(id, features);
   if (options_.patches.coarse == "pyramid") coarse_patches_.AddKeyframe(id, frame.image[0]);
   tracking_set_valid_ = false;
+  revisit_origin_ = result->world_from_left.translation;
   result->keyframe = true;
   result->new_points = created.created;
   result->reobserved = reobserved.observations_added;
@@ -403,7 +409,11 @@ const FrameResult& Tracker::ProcessFrame(const StereoFrame& frame) {
   const KeyframeDecision decision =
       DecideKeyframe(found, CornerPixels(frame.corners[0]), map_.rig().left.width, map_.rig().left.height,
                      distance, rotation, options_.keyframes);
-  if (decision.add) AddKeyframe(frame, inliers, &result);
+  if (decision.add) {
+    AddKeyframe(frame, inliers, &result);
+  } else if (RevisitQueryDue(result.world_from_left)) {
+    RevisitQuery(frame, inliers, &result);
+  }
   return Finish(result);
 }
 

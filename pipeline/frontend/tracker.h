@@ -109,6 +109,8 @@ class Tracker {
   // Loops the LoopClosingHook closed, and frames tracked with the nearest keyframes' points.
   int loops_closed() const { return loops_closed_; }
   int map_reuse_frames() const { return map_reuse_frames_; }
+  // Keyframes made for a loop a revisit query found (map reuse).
+  int revisit_keyframes() const { return revisit_keyframes_; }
 
  private:
   bool StartMap(const StereoFrame& frame, const Rigid3d& world_from_left, FrameResult* result);
@@ -126,8 +128,9 @@ class Tracker {
                                 double border);
   void Track(const StereoFrame& frame, const Rigid3d& world_from_predicted, FrameResult* result,
              std::vector<struct Association>* inliers);
+  // make_points false: the keyframe only re-observes (a revisit keyframe, tracker_map_reuse.cc).
   void AddKeyframe(const StereoFrame& frame, const std::vector<struct Association>& inliers,
-                   FrameResult* result);
+                   FrameResult* result, bool make_points = true);
   const std::vector<MapPointId>& TrackingSet();
   // The keyframes whose points form the tracking set: the last ones, or after a loop the
   // nearest ones (tracker_map_reuse.cc).
@@ -143,6 +146,13 @@ class Tracker {
   // note says so. `reinitialized`: the keyframe starts a new gauge (map reuse stops unless the
   // hook closes a loop at it).
   void OfferToLoopClosing(KeyframeId id, bool reinitialized, FrameResult* result);
+  // On map reuse, with revisit queries on: the camera has moved revisit_query_distance_m from
+  // the last keyframe or revisit query.
+  bool RevisitQueryDue(const Rigid3d& world_from_left) const;
+  // Asks the LoopClosingHook whether this tracked frame would close a loop; if so it becomes a
+  // keyframe without new points and the loop is closed at it (OfferToLoopClosing).
+  void RevisitQuery(const StereoFrame& frame, const std::vector<struct Association>& inliers,
+                    FrameResult* result);
   // Distance to the nearest keyframe's centre and the rotation [deg] to that keyframe.
   void NearestKeyframe(const Rigid3d& world_from_left, double* distance_m, double* rotation_deg) const;
   // Asks the relocalization hook for a lost frame's pose and tracks the frame there; true (and
@@ -162,6 +172,8 @@ class Tracker {
   std::vector<KeyframeId> reuse_keyframes_;
   int loops_closed_ = 0;
   int map_reuse_frames_ = 0;
+  int revisit_keyframes_ = 0;
+  Eigen::Vector3d revisit_origin_ = Eigen::Vector3d::Zero();  // the last keyframe or revisit query
   Map map_;
   DecayingVelocityModel motion_;
   CoarsePatchSearch coarse_patches_;  // the "pyramid" coarse pass (keyframe images at its level)

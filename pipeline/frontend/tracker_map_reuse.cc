@@ -4,7 +4,10 @@
 // keyframe; once it closes a loop, Tracker::UpdateReuseKeyframes picks, every frame, the
 // keyframes nearest to the predicted pose, so a revisited place is tracked on its old points,
 // the new keyframes re-observe them and the map builder creates points only where no old one
-// was matched (Tracker::AddKeyframe's `occupied` pixels).
+// was matched (Tracker::AddKeyframe's `occupied` pixels). A lap driven again that way makes
+// almost no keyframes, so Tracker::RevisitQuery asks the hook about plain tracked frames too,
+// every revisit_query_distance_m, and makes a frame that closes a loop a keyframe (the loop
+// becomes an edge between keyframes, for the pose graph and the ba stage).
 #include <algorithm>
 #include <cmath>
 #include <tuple>
@@ -86,6 +89,23 @@ void Tracker::OfferToLoopClosing(KeyframeId id, bool reinitialized, FrameResult*
                            std::to_string(closure.inliers) + " inliers; keyframe moved " + moved + " m)";
   result->note = result->note.empty() ? note : result->note + "; " + note;
   LogVerbose("keyframe " + std::to_string(id.value) + ": " + note);
+}
+
+bool Tracker::RevisitQueryDue(const Rigid3d& world_from_left) const {
+  return map_reuse_ && loop_closing_ && reuse_options_.revisit_query_distance_m > 0.0 &&
+         (world_from_left.translation - revisit_origin_).norm() >= reuse_options_.revisit_query_distance_m;
+}
+
+void Tracker::RevisitQuery(const StereoFrame& frame, const std::vector<Association>& inliers,
+                           FrameResult* result) {
+  revisit_origin_ = result->world_from_left.translation;
+  const RevisitAnswer answer = loop_closing_->RevisitQuery(
+      map_, frame.index, CornerPixels(frame.corners[0]), DescribeCorners(frame, 0, options_.map_points.surf_scale));
+  if (!answer.loop) return;
+  ++revisit_keyframes_;
+  result->note = "revisit query: a loop against keyframe " + std::to_string(answer.match.value) + " (" +
+                 std::to_string(answer.inliers) + " inliers), made a keyframe";
+  AddKeyframe(frame, inliers, result, /*make_points=*/false);
 }
 
 }  // namespace vismap::frontend

@@ -21,6 +21,8 @@ bool LoopDetectorOptions::Check(std::string* error) const {
     *error = "max_group_spread_m must be > 0";
   } else if (min_loop_separation < 0) {
     *error = "min_loop_separation must be >= 0";
+  } else if (recent_frames < 0 || min_loop_separation_frames < 0) {
+    *error = "recent_frames and min_loop_separation_frames must be >= 0";
   } else {
     return verification.Check(error);
   }
@@ -38,6 +40,8 @@ LoopDetectorOptions LoopDetectorOptions::FromJson(JsonFields f) {
   f.Read("max_group_gap", &o.max_group_gap);
   f.Read("max_group_spread_m", &o.max_group_spread_m);
   f.Read("min_loop_separation", &o.min_loop_separation);
+  f.Read("recent_frames", &o.recent_frames);
+  f.Read("min_loop_separation_frames", &o.min_loop_separation_frames);
   f.Finish();
   std::string error;
   if (!o.Check(&error)) f.Fail("", error);
@@ -53,7 +57,9 @@ Json LoopDetectorOptions::ToJson() const {
           {"min_old_frames", min_old_frames},
           {"max_group_gap", max_group_gap},
           {"max_group_spread_m", max_group_spread_m},
-          {"min_loop_separation", min_loop_separation}};
+          {"min_loop_separation", min_loop_separation},
+          {"recent_frames", recent_frames},
+          {"min_loop_separation_frames", min_loop_separation_frames}};
 }
 
 LoopDetector::LoopDetector(const VocabularyTree* tree, LoopDetectorOptions options)
@@ -93,12 +99,8 @@ void LoopDetector::Retrain(const VocabularyTree* tree, const frontend::Map& map)
     database_.Add(id, KeyframeQuery(*tree_, map, frontend::KeyframeId(id)).words);
 }
 
-LoopQueryResult LoopDetector::AddKeyframe(const frontend::Map& map, frontend::KeyframeId keyframe) {
-  const Stopwatch watch;
+LoopQueryResult LoopDetector::Evaluate(const frontend::Map& map, const QueryImage& query, int frame_index) const {
   LoopQueryResult result;
-  result.query = keyframe;
-  const QueryImage query = KeyframeQuery(*tree_, map, keyframe);
-
   const int64_t order = inserted_;
   const int64_t newest_admitted = order - 1 - options_.skip_latest;
   const std::vector<DatabaseHit> hits = database_.Query(
@@ -108,15 +110,36 @@ LoopQueryResult LoopDetector::AddKeyframe(const frontend::Map& map, frontend::Ke
     c.keyframe = frontend::KeyframeId(hit.id);
     c.score = hit.score;
     c.recent = order - order_of_.at(hit.id) < options_.recent_keyframes;
+    if (c.recent && options_.recent_frames > 0 && map.HasKeyframe(c.keyframe))
+      c.recent = frame_index - map.keyframe(c.keyframe).frame_index < options_.recent_frames;
     if (hit.score >= options_.min_score && map.HasKeyframe(c.keyframe)) {
       c.verification = VerifyAgainstKeyframe(*tree_, map, c.keyframe, query, options_.verification);
     }
     result.candidates.push_back(std::move(c));
   }
-  ApplyHeuristics(map, &result);
+  ApplyHeuristics(map, frame_index, &result);
+  return result;
+}
+
+LoopQueryResult LoopDetector::Probe(const frontend::Map& map, const QueryImage& query, int frame_index) const {
+  const Stopwatch watch;
+  LoopQueryResult result = Evaluate(map, query, frame_index);
+  result.seconds = watch.Seconds();
+  return result;
+}
+
+LoopQueryResult LoopDetector::AddKeyframe(const frontend::Map& map, frontend::KeyframeId keyframe) {
+  const Stopwatch watch;
+  const QueryImage query = KeyframeQuery(*tree_, map, keyframe);
+  const int frame_index = map.keyframe(keyframe).frame_index;
+  LoopQueryResult result = Evaluate(map, query, frame_index);
+  result.query = keyframe;
+  const int64_t order = inserted_;
   if (result.accepted) {
+    result.loop.query = keyframe;
     accepted_.push_back(result.loop);
     last_loop_order_ = order;
+    last_loop_frame_ = frame_index;
   }
   database_.Add(keyframe.value, query.words);
   order_of_[keyframe.value] = order;
@@ -125,7 +148,7 @@ LoopQueryResult LoopDetector::AddKeyframe(const frontend::Map& map, frontend::Ke
   return result;
 }
 
-void LoopDetector::ApplyHeuristics(const frontend::Map& map, LoopQueryResult* result) const {
+void LoopDetector::ApplyHeuristics(const frontend::Map& map, int frame_index, LoopQueryResult* result) const {
   std::vector<const LoopCandidate*> old;
   for (const LoopCandidate& c : result->candidates) {
     if (!c.recent && c.verification.verified) old.push_back(&c);
@@ -173,13 +196,18 @@ void LoopDetector::ApplyHeuristics(const frontend::Map& map, LoopQueryResult* re
     why << "K_B group of " << result->group_size << " < " << options_.min_old_frames;
   } else if (spread > options_.max_group_spread_m) {
     why << "K_B group spread " << spread << " m > " << options_.max_group_spread_m;
-  } else if (last_loop_order_ >= 0 && inserted_ - last_loop_order_ < options_.min_loop_separation) {
-    why << "within " << options_.min_loop_separation << " keyframes of the last loop";
+  } else if (last_loop_order_ >= 0 && inserted_ - last_loop_order_ < options_.min_loop_separation &&
+             (options_.min_loop_separation_frames == 0 ||
+              frame_index - last_loop_frame_ < options_.min_loop_separation_frames)) {
+    why << "within " << options_.min_loop_separation << " keyframes"
+        << (options_.min_loop_separation_frames > 0
+                ? " and " + std::to_string(options_.min_loop_separation_frames) + " frames"
+                : std::string())
+        << " of the last loop";
   } else {
     result->accepted = true;
     why << "accepted";
     AcceptedLoop& loop = result->loop;
-    loop.query = result->query;
     loop.match = best->keyframe;
     loop.score = best->score;
     loop.surf_matches = best->verification.matches;

@@ -11,6 +11,8 @@ bool OnlineLoopOptions::Check(std::string* error) const {
     *error = "online.correction must be 'pose_graph' or 'none'";
   } else if (!(map_reuse.max_angle_deg > 0.0) || map_reuse.max_angle_deg > 180.0) {
     *error = "online.map_reuse.max_angle_deg must be in (0, 180]";
+  } else if (!(map_reuse.revisit_query_distance_m >= 0.0)) {
+    *error = "online.map_reuse.revisit_query_distance_m must be >= 0";
   } else if (!pose_graph.Check(error)) {
     *error = "online." + *error;
   } else {
@@ -29,7 +31,9 @@ Json OnlineLoopOptions::ToJson() const {
             {"sigma_rotation_rad", pose_graph.sigma_rotation_rad},
             {"loop_sigma_factor", pose_graph.loop_sigma_factor},
             {"max_iterations", pose_graph.max_iterations}}},
-          {"map_reuse", {{"max_angle_deg", map_reuse.max_angle_deg}}}};
+          {"map_reuse",
+           {{"max_angle_deg", map_reuse.max_angle_deg},
+            {"revisit_query_distance_m", map_reuse.revisit_query_distance_m}}}};
 }
 
 bool LoopClosingOptions::Check(std::string* error) const {
@@ -79,6 +83,7 @@ LoopClosingOptions LoopClosingOptions::FromJson(JsonFields f) {
   pg.Finish();
   JsonFields reuse = on.Object("map_reuse");
   reuse.Read("max_angle_deg", &o.online.map_reuse.max_angle_deg);
+  reuse.Read("revisit_query_distance_m", &o.online.map_reuse.revisit_query_distance_m);
   reuse.Finish();
   on.Finish();
   f.Finish();

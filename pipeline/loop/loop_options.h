@@ -23,13 +23,14 @@ namespace vismap::loop {
 // stored", §6.8 map reuse; pipeline/loop/tracker_loop_closer.h):
 //   {"enabled": true, "first_training_keyframes": 30, "retrain_growth": 2.0,
 //    "correction": "pose_graph" | "none", "pose_graph": {sigmas, max_iterations},
-//    "map_reuse": {"max_angle_deg": 60}}
+//    "map_reuse": {"max_angle_deg": 60, "revisit_query_distance_m": 2.0}}
 // Vocabulary "train": the tree is trained on the keyframes so far once there are
 // first_training_keyframes (no loop can be accepted earlier: they are all "recent") and again
 // whenever the keyframes have grown retrain_growth times since. "pose_graph": at each accepted
 // loop the keyframes' poses are optimized over the chain and every loop so far (pose_graph.h)
 // and the points move with their source keyframes, so the new keyframe sits where the loop
-// measured it and the old points project where they are seen.
+// measured it and the old points project where they are seen. revisit_query_distance_m: on map
+// reuse a tracked frame is queried every that many metres (loop_closing_hook.h, RevisitQuery).
 struct OnlineLoopOptions {
   bool enabled = false;
   int first_training_keyframes = 30;

@@ -74,6 +74,17 @@ QueryImage MakeQueryImage(const VocabularyTree& tree, std::vector<Eigen::Vector2
   return q;
 }
 
+bool MakeQueryImageFromRows(const VocabularyTree& tree, const std::vector<Eigen::Vector2d>& keypoints,
+                            const cv::Mat& rows, QueryImage* query) {
+  if (rows.empty() || rows.rows != static_cast<int>(keypoints.size()) || rows.cols != tree.dims() ||
+      rows.type() != CV_32F)
+    return false;
+  const cv::Mat dense = rows.isContinuous() ? rows : rows.clone();
+  *query = MakeQueryImage(tree, keypoints,
+                          std::vector<float>(dense.ptr<float>(0), dense.ptr<float>(0) + dense.total()));
+  return true;
+}
+
 Verification VerifyAgainstKeyframe(const VocabularyTree& tree, const frontend::Map& map,
                                    frontend::KeyframeId candidate, const QueryImage& query,
                                    const VerificationOptions& options) {

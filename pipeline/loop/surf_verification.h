@@ -15,6 +15,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 #include <string>
 #include <utility>
 #include <vector>
@@ -50,6 +51,10 @@ struct QueryImage {
 };
 QueryImage MakeQueryImage(const VocabularyTree& tree, std::vector<Eigen::Vector2d> keypoints,
                           std::vector<float> descriptors);
+// The same from a frame's corners and their SURF rows (CV_32F, one per corner); false (and
+// *query untouched) when the rows do not fit the tree (none, another count, size or type).
+bool MakeQueryImageFromRows(const VocabularyTree& tree, const std::vector<Eigen::Vector2d>& keypoints,
+                            const cv::Mat& rows, QueryImage* query);
 
 struct Verification {
   bool verified = false;

@@ -81,4 +81,25 @@ frontend::LoopClosure TrackerLoopCloser::OnKeyframe(frontend::KeyframeId keyfram
   return closure;
 }
 
+frontend::RevisitAnswer TrackerLoopCloser::RevisitQuery(const frontend::Map& map, int frame_index,
+                                                        const std::vector<Eigen::Vector2d>& left_pixels,
+                                                        const cv::Mat& left_descriptors) {
+  frontend::RevisitAnswer answer;
+  if (!detector_) return answer;  // no tree yet (cannot happen on map reuse: a loop was closed)
+  const Stopwatch watch;
+  QueryImage query;
+  if (MakeQueryImageFromRows(*tree_, left_pixels, left_descriptors, &query)) {
+    const LoopQueryResult r = detector_->Probe(map, query, frame_index);
+    answer.loop = r.accepted;
+    answer.match = r.loop.match;
+    answer.inliers = r.loop.inliers;
+    ++summary_.revisit_queries;
+    summary_.revisit_loops += r.accepted;
+    LogVerbose("frame " + std::to_string(frame_index) + ": revisit query, " + std::to_string(r.old_verified) +
+               " verified old keyframes: " + r.verdict);
+  }
+  summary_.revisit_s += watch.Seconds();
+  return answer;
+}
+
 }  // namespace vismap::loop

@@ -11,6 +11,9 @@
 //   TrackerLoopCloser closer(variant.loops);        // "file": the tree is loaded here
 //   tracker.SetLoopClosingHook(&closer, variant.loops.online.map_reuse);
 //   ... closer.results(), closer.accepted_loops(), closer.summary() after the run
+// RevisitQuery (a frame on map reuse that is no keyframe): LoopDetector::Probe with the current
+// tree, nothing inserted; when it would close a loop the tracker makes the frame a keyframe and
+// OnKeyframe queries it again (the same descriptors and database: the same answer) and accepts.
 // Vocabulary "train": the keyframes are recorded until first_training_keyframes exist, then a
 // tree is trained on them (seeded: deterministic) and they enter the database unqueried; the
 // tree is retrained when the keyframes have grown retrain_growth times (the database rebuilt).
@@ -35,6 +38,9 @@ struct TrackerLoopCloserSummary {
   int trained_on = 0;     // keyframes the current tree was trained on
   double training_s = 0.0, detect_s = 0.0, correction_s = 0.0;  // wall time
   double max_correction_m = 0.0;  // largest move of a query keyframe by a correction
+  int revisit_queries = 0;        // frames probed on map reuse (RevisitQuery)
+  int revisit_loops = 0;          // of those, answered "would close a loop"
+  double revisit_s = 0.0;         // their wall time (quantization, query, verification)
 };
 
 class TrackerLoopCloser final : public frontend::LoopClosingHook {
@@ -43,6 +49,9 @@ class TrackerLoopCloser final : public frontend::LoopClosingHook {
   explicit TrackerLoopCloser(LoopClosingOptions options);
 
   frontend::LoopClosure OnKeyframe(frontend::KeyframeId keyframe, frontend::Map* map) override;
+  frontend::RevisitAnswer RevisitQuery(const frontend::Map& map, int frame_index,
+                                       const std::vector<Eigen::Vector2d>& left_pixels,
+                                       const cv::Mat& left_descriptors) override;
 
   // One result per queried keyframe, in creation order (the loops stage's `results`).
   const std::vector<LoopQueryResult>& results() const { return results_; }

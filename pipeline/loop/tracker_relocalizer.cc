@@ -60,17 +60,13 @@ frontend::RelocalizationAnswer TrackerRelocalizer::Relocalize(const frontend::Ma
     }
     if (!tree_ || map.keyframes().size() >= options_.retrain_growth * summary_.trained_on) Train(map);
   }
-  if (left_descriptors.empty() || left_descriptors.rows != static_cast<int>(left_pixels.size()) ||
-      left_descriptors.cols != tree_->dims() || left_descriptors.type() != CV_32F) {
+  QueryImage query;
+  if (!MakeQueryImageFromRows(*tree_, left_pixels, left_descriptors, &query)) {
     answer.note =
         "the frame has no SURF rows of the vocabulary's " + std::to_string(tree_->dims()) + " dimensions";
     return answer;
   }
-  const cv::Mat rows = left_descriptors.isContinuous() ? left_descriptors : left_descriptors.clone();
-  std::vector<float> descriptors(rows.ptr<float>(0), rows.ptr<float>(0) + rows.total());
-  const Relocalization r =
-      loop::Relocalize(*tree_, *database_, map, MakeQueryImage(*tree_, left_pixels, std::move(descriptors)),
-                       options_.relocalizer);
+  const Relocalization r = loop::Relocalize(*tree_, *database_, map, query, options_.relocalizer);
   answer.localized = r.localized;
   answer.world_from_left = r.world_from_left;
   answer.keyframe = r.keyframe;

@@ -90,14 +90,20 @@ void WriteOnlineLoopCandidates(const TrackStageInputs& in, const loop::TrackerLo
   record.timings_s = {{"vocabulary", s.training_s},
                       {"detect", s.detect_s},
                       {"per_keyframe_mean", s.detect_s / std::max(1, s.queried)},
-                      {"correction", s.correction_s}};
-  record.elapsed_s = s.training_s + s.detect_s + s.correction_s;
+                      {"correction", s.correction_s},
+                      {"revisit_queries", s.revisit_s},
+                      {"per_revisit_query_mean", s.revisit_s / std::max(1, s.revisit_queries)}};
+  record.elapsed_s = s.training_s + s.detect_s + s.correction_s + s.revisit_s;
   record.extra["source"] = "online, in the track stage (loops.online)";
   record.extra["unqueried_keyframes"] = s.unqueried;
+  record.extra["revisit_queries"] = s.revisit_queries;
+  record.extra["revisit_loops"] = s.revisit_loops;
   Json ground_truth;
   const std::map<std::string, int64_t> counts =
       WriteLoopCandidates(in.run_dir + "/loop_candidates", map, dataset, options, wanted, record, &ground_truth);
   LogInfo("loops (online): " + std::to_string(s.queried) + " keyframes queried, " +
+          std::to_string(s.revisit_queries) + " revisit queries (" + std::to_string(s.revisit_loops) +
+          " made a keyframe), " +
           std::to_string(counts.at("accepted_loops")) + " loops closed" +
           (counts.count("false_accepted") ? ", " + std::to_string(counts.at("false_accepted")) + " false" : ""));
 }
@@ -251,6 +257,7 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   if (loop_closer) {
     counts["loops_closed"] = tracker.loops_closed();
     counts["map_reuse_frames"] = tracker.map_reuse_frames();
+    counts["revisit_keyframes"] = tracker.revisit_keyframes();
   }
   counts["keyframes"] = static_cast<int64_t>(tracker.map().keyframes().size());
   counts["map_points"] = static_cast<int64_t>(tracker.map().points().size());
@@ -283,10 +290,13 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
                              {"accepted_loops", ls.accepted},
                              {"trainings", ls.trainings},
                              {"trained_on_keyframes", ls.trained_on},
-                             {"max_correction_m", ls.max_correction_m}};
+                             {"max_correction_m", ls.max_correction_m},
+                             {"revisit_queries", ls.revisit_queries},
+                             {"revisit_loops", ls.revisit_loops}};
     timings["loops_training"] = ls.training_s;
     timings["loops_detect"] = ls.detect_s;
     timings["loops_correction"] = ls.correction_s;
+    timings["loops_revisit_queries"] = ls.revisit_s;
   }
   extra["config"] = config;
   extra["dataset"] = {{"descriptor", in.dataset_descriptor},
