@@ -12,3 +12,9 @@ vismap_add_benchmark(loop_benchmark
 vismap_add_test(map_reuse_integration_test
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/map_reuse_tiny_test.cc
   DEPS vismap_stages TIMEOUT 1800)
+
+# Revisit queries on map reuse: a loop on lap 2 after the first one and on lap 3 of tiny driven
+# three times, none false, no extra map points (issue 9 "loops found on every lap").
+vismap_add_test(revisit_loops_integration_test
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/revisit_loops_tiny_test.cc
+  DEPS vismap_stages TIMEOUT 1800)
