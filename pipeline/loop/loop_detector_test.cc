@@ -180,6 +180,77 @@ TEST(LoopDetector, InsertAndRetrainKeepTheLaterQueries) {
   EXPECT_EQ(online.accepted_loops().size(), static_cast<size_t>(accepted));
 }
 
+// Online revisit queries (tracker_loop_closer.h): Probe answers as AddKeyframe would for the
+// same image and inserts nothing.
+TEST(LoopDetector, ProbeAnswersAsAddKeyframeAndInsertsNothing) {
+  const Rigid3d drift(So3Exp(Eigen::Vector3d(0, 0.05, 0)), Eigen::Vector3d(0.4, 0.0, -0.3));
+  const testing::LoopScene scene = testing::MakeLoopScene(45, drift, 1);
+  const VocabularyTree tree = TrainOnMap(scene.map);
+  LoopDetector detector(&tree, LoopDetectorOptions());
+  int accepted = 0;
+  for (const auto& [id, kf] : scene.map.keyframes()) {
+    const frontend::ImageFeatures& left = kf.features[0];
+    const LoopQueryResult probe =
+        detector.Probe(scene.map, MakeQueryImage(tree, left.keypoints, left.descriptors), kf.frame_index);
+    EXPECT_FALSE(detector.database().Has(id.value));
+    const int size = detector.database().size();
+    const LoopQueryResult added = detector.AddKeyframe(scene.map, id);
+    EXPECT_EQ(detector.database().size(), size + 1);
+    EXPECT_EQ(probe.verdict, added.verdict) << "keyframe " << id.value;
+    ASSERT_EQ(probe.candidates.size(), added.candidates.size());
+    for (size_t i = 0; i < probe.candidates.size(); ++i) {
+      EXPECT_EQ(probe.candidates[i].keyframe, added.candidates[i].keyframe);
+      EXPECT_EQ(probe.candidates[i].verification.inliers, added.candidates[i].verification.inliers);
+    }
+    EXPECT_EQ(probe.accepted, added.accepted);
+    if (added.accepted) {
+      EXPECT_EQ(probe.loop.match, added.loop.match);
+      EXPECT_FALSE(probe.loop.query.valid());  // a probe is no keyframe
+      EXPECT_EQ(added.loop.query, id);
+    }
+    accepted += added.accepted;
+  }
+  EXPECT_GE(accepted, 1);
+}
+
+// Map reuse makes few keyframes, so the loop separation and the recent/old split can count
+// frames too (the scene has one frame per keyframe, 30 a lap).
+TEST(LoopDetector, SeparationAndRecencyInFrames) {
+  const Rigid3d drift(So3Exp(Eigen::Vector3d(0, 0.05, 0)), Eigen::Vector3d(0.4, 0.0, -0.3));
+  const testing::LoopScene scene = testing::MakeLoopScene(45, drift, 1);
+  const VocabularyTree tree = TrainOnMap(scene.map);
+  auto accepted_frames = [&](const LoopDetectorOptions& options) {
+    std::vector<int> frames;
+    for (const LoopQueryResult& r : RunDetector(scene.map, tree, options)) {
+      if (r.accepted) frames.push_back(scene.map.keyframe(r.query).frame_index);
+    }
+    return frames;
+  };
+  // Separation: 100 keyframes holds every later loop of lap 2 back ...
+  LoopDetectorOptions options;
+  options.min_loop_separation = 100;
+  EXPECT_EQ(accepted_frames(options).size(), 1u);
+  // ... unless 4 frames have passed since the last loop.
+  options.min_loop_separation_frames = 4;
+  const std::vector<int> every4 = accepted_frames(options);
+  EXPECT_GE(every4.size(), 3u);  // 15 lap-2 keyframes
+  for (size_t i = 1; i < every4.size(); ++i) EXPECT_GE(every4[i] - every4[i - 1], 4);
+
+  // Recency: with 100 recent keyframes every candidate is recent, no loop ...
+  LoopDetectorOptions recent;
+  recent.recent_keyframes = 100;
+  EXPECT_TRUE(accepted_frames(recent).empty());
+  // ... unless it is also 20 frames back or more (lap 1 seen from lap 2: 30 frames back).
+  recent.recent_frames = 20;
+  for (const LoopQueryResult& r : RunDetector(scene.map, tree, recent)) {
+    for (const LoopCandidate& c : r.candidates) {
+      const int back = scene.map.keyframe(r.query).frame_index - scene.map.keyframe(c.keyframe).frame_index;
+      EXPECT_EQ(c.recent, back < 20) << r.query.value << " -> " << c.keyframe.value;
+    }
+  }
+  EXPECT_FALSE(accepted_frames(recent).empty());
+}
+
 TEST(LoopDetectorOptions, UnknownKeysAndBadValuesAreErrors) {
   EXPECT_THROW(LoopDetectorOptions::FromJson(JsonFields(Json{{"neighbors", 3}}, "v.json")), InputError);
   EXPECT_THROW(LoopDetectorOptions::FromJson(JsonFields(Json{{"neighbours", 0}}, "v.json")), InputError);
@@ -187,6 +258,9 @@ TEST(LoopDetectorOptions, UnknownKeysAndBadValuesAreErrors) {
       JsonFields(Json{{"neighbours", 5}, {"verification", {{"min_inliers", 30}}}}, "v.json"));
   EXPECT_EQ(o.neighbours, 5);
   EXPECT_EQ(o.verification.min_inliers, 30);
+  EXPECT_THROW(LoopDetectorOptions::FromJson(JsonFields(Json{{"recent_frames", -1}}, "v.json")), InputError);
+  EXPECT_THROW(LoopDetectorOptions::FromJson(JsonFields(Json{{"min_loop_separation_frames", -1}}, "v.json")),
+               InputError);
 }
 
 }  // namespace
