@@ -118,9 +118,6 @@ TEST(MapReuseTiny, SecondLapReusesTheFirstLapsPoints) {
   EXPECT_FALSE(std::filesystem::exists(off.dir + "/loop_candidates"));
   EXPECT_GE(on.counts["loops_closed"].get<int>(), 1);
   EXPECT_GT(on.counts["map_reuse_frames"].get<int>(), 0);
-  // A revisit query on lap 2 (measured: frame 357, a loop against keyframe 17), so the
-  // same-bytes check below covers that path too.
-  EXPECT_GE(on.counts["revisit_keyframes"].get<int>(), 1);
   // Points made in lap 2 (frames 257-399), measured (seed 1): 225 with map reuse (the loop's
   // keyframe only), 3,920 without (10 keyframes): 5.7 %. The bound 25 % leaves 4x that. The
   // whole two laps (538 frames, docs/loops.md): 15,372 vs 25,025 map points (-38.6 %).

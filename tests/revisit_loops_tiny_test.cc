@@ -3,11 +3,13 @@
 // frames: laps 1 and 2 and two thirds of lap 3), surf_ptam_loops.json as shipped against the same
 // variant with the revisit queries off (map_reuse.revisit_query_distance_m 0, the variant before
 // them). Map reuse makes almost no keyframes on laps 2 and 3, so without the revisit queries the
-// tree is not asked there; with them a loop is closed on lap 2 after the first one and on lap 3,
-// none false, and the revisit keyframes add no map points.
+// tree is not asked there and lap 3 gets no loop; with them lap 3 gets one, none is false, the
+// revisit keyframes add no map points, and the run gives the same bytes twice.
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <vector>
 
 #include "datasets/dataset.h"
@@ -58,7 +60,13 @@ std::vector<int> LapStarts(const StereoDataset& dataset) {
   return starts;
 }
 
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
 struct LapsRun {
+  std::string dir;
   Json counts;
   int points = 0;
   std::vector<int> loops_by_lap = std::vector<int>(3, 0);  // accepted loops by the query's lap
@@ -74,6 +82,7 @@ LapsRun Track(double revisit_query_distance_m, const std::string& name) {
   in.variant.loops.online.map_reuse.revisit_query_distance_m = revisit_query_distance_m;
   in.run_dir = testing::ScratchDir(name);
   LapsRun out;
+  out.dir = in.run_dir;
   out.counts = RunTrackStage(in).counts;
   const std::unique_ptr<StereoDataset> dataset = OpenDataset(data.descriptor_path);
   const std::vector<int> starts = LapStarts(*dataset);
@@ -103,22 +112,29 @@ TEST(RevisitLoopsTiny, ALoopOnEveryLapWithMapReuse) {
   // and nothing on lap 3, whose frames all run on map reuse without making a keyframe.
   EXPECT_EQ(off.counts["revisit_keyframes"].get<int>(), 0);
   EXPECT_EQ(off.loops_by_lap[2], 0);
-  // With them (measured): lap 2 frames 288 (the keyframe) and 357 (a revisit query), lap 3
-  // frames 529, 590 and 660 (revisit queries); all 5 true (ground truth: true camera centres
-  // within 2.5 m, viewing directions within 45 degrees), 4 revisit keyframes. The middle of lap
-  // 2 finds none: lap 1's keyframes there are fewer than 30 keyframes and 300 frames back (recent).
+  // With them (measured): lap 2 frame 288 (its first keyframe, as without), lap 3 frame 622 (a
+  // revisit query, against keyframe 19 = frame 109, 58 inliers); both true (ground truth: true
+  // camera centres within 2.5 m, viewing directions within 45 degrees), 1 revisit keyframe. The
+  // other revisit queries are held back by the 4 m separation (tiny's laps are 17 m of tight
+  // curves) or find lap 1's keyframes "recent" (a tiny lap is 256 frames, under recent_frames).
+  // A first version with a 60-frame separation closed 5 loops here (2 on lap 2, 3 on lap 3).
   EXPECT_EQ(on.loops_by_lap[0], 0);
-  EXPECT_GE(on.loops_by_lap[1], 2);
+  EXPECT_GE(on.loops_by_lap[1], 1);
   EXPECT_GE(on.loops_by_lap[2], 1);
   EXPECT_EQ(on.false_accepted, 0);
   EXPECT_EQ(on.true_accepted, on.loops_by_lap[1] + on.loops_by_lap[2]);
-  EXPECT_GE(on.counts["revisit_keyframes"].get<int>(), 2);
+  EXPECT_GE(on.counts["revisit_keyframes"].get<int>(), 1);
   EXPECT_EQ(on.counts["loops_closed"].get<int>(), on.true_accepted);
   // The revisit keyframes only re-observe: map points within 1 % of the run without them
   // (measured: 15,372 in both runs, here and on all 793 frames; the revisit keyframes' local BAs
   // could drop a few outliers more or fewer, hence a margin instead of equality).
   EXPECT_LT(on.points, 1.01 * off.points);
   EXPECT_GT(on.points, 0.99 * off.points);
+
+  // Deterministic, the revisit path included: the same bytes again.
+  const LapsRun again = Track(2.0, "revisit_again");
+  for (const char* file : {"/local_ba/map.bin", "/local_ba/trajectory_frames.tum", "/loop_candidates/candidates.csv"})
+    EXPECT_EQ(ReadText(again.dir + file), ReadText(on.dir + file)) << file;
 }
 
 }  // namespace

@@ -14,7 +14,7 @@
 //   //   c.closed: the map was corrected; the tracker switches to the nearest keyframes
 //   // on map reuse, a tracked frame the keyframe policy did not take, every
 //   // MapReuseOptions::revisit_query_distance_m metres driven (thesis §6.7 queries "every 10th image"):
-//   //   if (hook->RevisitQuery(map, frame.index, corners, surf_rows).loop) the frame becomes a
+//   //   if (hook->RevisitQuery(map, frame.index, pose, corners, surf_rows).loop) the frame becomes a
 //   //   keyframe (no new points) and goes to OnKeyframe, where the loop is accepted as usual
 // A lap driven again on map reuse makes almost no keyframes (the keyframe policy sees mapped
 // ground), so without the revisit queries nothing would be queried there.
@@ -57,7 +57,8 @@ class LoopClosingHook {
 
   // A tracked frame that is no keyframe (map reuse on): its left corners (distorted pixels) and
   // their SURF rows (CV_32F, one per corner). Changes nothing. Deterministic.
-  virtual RevisitAnswer RevisitQuery(const Map& map, int frame_index, const std::vector<Eigen::Vector2d>& left_pixels,
+  virtual RevisitAnswer RevisitQuery(const Map& map, int frame_index, const Rigid3d& world_from_left,
+                                     const std::vector<Eigen::Vector2d>& left_pixels,
                                      const cv::Mat& left_descriptors) = 0;
 };
 

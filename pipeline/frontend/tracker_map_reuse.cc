@@ -100,7 +100,8 @@ void Tracker::RevisitQuery(const StereoFrame& frame, const std::vector<Associati
                            FrameResult* result) {
   revisit_origin_ = result->world_from_left.translation;
   const RevisitAnswer answer = loop_closing_->RevisitQuery(
-      map_, frame.index, CornerPixels(frame.corners[0]), DescribeCorners(frame, 0, options_.map_points.surf_scale));
+      map_, frame.index, result->world_from_left, CornerPixels(frame.corners[0]),
+      DescribeCorners(frame, 0, options_.map_points.surf_scale));
   if (!answer.loop) return;
   ++revisit_keyframes_;
   result->note = "revisit query: a loop against keyframe " + std::to_string(answer.match.value) + " (" +

@@ -21,8 +21,8 @@ bool LoopDetectorOptions::Check(std::string* error) const {
     *error = "max_group_spread_m must be > 0";
   } else if (min_loop_separation < 0) {
     *error = "min_loop_separation must be >= 0";
-  } else if (recent_frames < 0 || min_loop_separation_frames < 0) {
-    *error = "recent_frames and min_loop_separation_frames must be >= 0";
+  } else if (recent_frames < 0 || !(min_loop_separation_m >= 0.0)) {
+    *error = "recent_frames and min_loop_separation_m must be >= 0";
   } else {
     return verification.Check(error);
   }
@@ -41,7 +41,7 @@ LoopDetectorOptions LoopDetectorOptions::FromJson(JsonFields f) {
   f.Read("max_group_spread_m", &o.max_group_spread_m);
   f.Read("min_loop_separation", &o.min_loop_separation);
   f.Read("recent_frames", &o.recent_frames);
-  f.Read("min_loop_separation_frames", &o.min_loop_separation_frames);
+  f.Read("min_loop_separation_m", &o.min_loop_separation_m);
   f.Finish();
   std::string error;
   if (!o.Check(&error)) f.Fail("", error);
@@ -59,7 +59,7 @@ Json LoopDetectorOptions::ToJson() const {
           {"max_group_spread_m", max_group_spread_m},
           {"min_loop_separation", min_loop_separation},
           {"recent_frames", recent_frames},
-          {"min_loop_separation_frames", min_loop_separation_frames}};
+          {"min_loop_separation_m", min_loop_separation_m}};
 }
 
 LoopDetector::LoopDetector(const VocabularyTree* tree, LoopDetectorOptions options)
@@ -99,7 +99,8 @@ void LoopDetector::Retrain(const VocabularyTree* tree, const frontend::Map& map)
     database_.Add(id, KeyframeQuery(*tree_, map, frontend::KeyframeId(id)).words);
 }
 
-LoopQueryResult LoopDetector::Evaluate(const frontend::Map& map, const QueryImage& query, int frame_index) const {
+LoopQueryResult LoopDetector::Evaluate(const frontend::Map& map, const QueryImage& query, int frame_index,
+                                       const Eigen::Vector3d& centre) const {
   LoopQueryResult result;
   const int64_t order = inserted_;
   const int64_t newest_admitted = order - 1 - options_.skip_latest;
@@ -117,13 +118,14 @@ LoopQueryResult LoopDetector::Evaluate(const frontend::Map& map, const QueryImag
     }
     result.candidates.push_back(std::move(c));
   }
-  ApplyHeuristics(map, frame_index, &result);
+  ApplyHeuristics(map, centre, &result);
   return result;
 }
 
-LoopQueryResult LoopDetector::Probe(const frontend::Map& map, const QueryImage& query, int frame_index) const {
+LoopQueryResult LoopDetector::Probe(const frontend::Map& map, const QueryImage& query, int frame_index,
+                                    const Rigid3d& world_from_left) const {
   const Stopwatch watch;
-  LoopQueryResult result = Evaluate(map, query, frame_index);
+  LoopQueryResult result = Evaluate(map, query, frame_index, world_from_left.translation);
   result.seconds = watch.Seconds();
   return result;
 }
@@ -132,14 +134,14 @@ LoopQueryResult LoopDetector::AddKeyframe(const frontend::Map& map, frontend::Ke
   const Stopwatch watch;
   const QueryImage query = KeyframeQuery(*tree_, map, keyframe);
   const int frame_index = map.keyframe(keyframe).frame_index;
-  LoopQueryResult result = Evaluate(map, query, frame_index);
+  LoopQueryResult result = Evaluate(map, query, frame_index, map.keyframe(keyframe).world_from_left.translation);
   result.query = keyframe;
   const int64_t order = inserted_;
   if (result.accepted) {
     result.loop.query = keyframe;
     accepted_.push_back(result.loop);
     last_loop_order_ = order;
-    last_loop_frame_ = frame_index;
+    last_loop_query_ = keyframe;
   }
   database_.Add(keyframe.value, query.words);
   order_of_[keyframe.value] = order;
@@ -148,7 +150,8 @@ LoopQueryResult LoopDetector::AddKeyframe(const frontend::Map& map, frontend::Ke
   return result;
 }
 
-void LoopDetector::ApplyHeuristics(const frontend::Map& map, int frame_index, LoopQueryResult* result) const {
+void LoopDetector::ApplyHeuristics(const frontend::Map& map, const Eigen::Vector3d& query_centre,
+                                   LoopQueryResult* result) const {
   std::vector<const LoopCandidate*> old;
   for (const LoopCandidate& c : result->candidates) {
     if (!c.recent && c.verification.verified) old.push_back(&c);
@@ -197,13 +200,12 @@ void LoopDetector::ApplyHeuristics(const frontend::Map& map, int frame_index, Lo
   } else if (spread > options_.max_group_spread_m) {
     why << "K_B group spread " << spread << " m > " << options_.max_group_spread_m;
   } else if (last_loop_order_ >= 0 && inserted_ - last_loop_order_ < options_.min_loop_separation &&
-             (options_.min_loop_separation_frames == 0 ||
-              frame_index - last_loop_frame_ < options_.min_loop_separation_frames)) {
-    why << "within " << options_.min_loop_separation << " keyframes"
-        << (options_.min_loop_separation_frames > 0
-                ? " and " + std::to_string(options_.min_loop_separation_frames) + " frames"
-                : std::string())
-        << " of the last loop";
+             (options_.min_loop_separation_m == 0.0 || !map.HasKeyframe(last_loop_query_) ||
+              (map.keyframe(last_loop_query_).world_from_left.translation - query_centre).norm() <
+                  options_.min_loop_separation_m)) {
+    why << "within " << options_.min_loop_separation << " keyframes";
+    if (options_.min_loop_separation_m > 0.0) why << " and " << options_.min_loop_separation_m << " m";
+    why << " of the last loop";
   } else {
     result->accepted = true;
     why << "accepted";

@@ -18,10 +18,11 @@
 // the loop's match. After an accepted loop, the next one is accepted only min_loop_separation
 // keyframes later (the keyframes right after a loop close the same loop again).
 //
-// Counted in frames too (online map reuse makes almost no keyframes on a lap driven again, so
-// a keyframe count stands still there): with recent_frames > 0 a candidate is recent only when
-// it is also fewer than recent_frames frames before the query; with min_loop_separation_frames
-// > 0 a loop is held back only while it is also fewer than that many frames after the last one.
+// Counted in frames and metres too (online map reuse makes almost no keyframes on a lap driven
+// again, so a keyframe count stands still there): with recent_frames > 0 a candidate is recent
+// only when it is also fewer than recent_frames frames before the query; with
+// min_loop_separation_m > 0 a loop is held back only while the query's camera centre is also
+// within that distance of the last loop's query keyframe (map frame).
 // Probe (online, a frame that is no keyframe) evaluates a query as if the frame were the next
 // keyframe, without inserting anything.
 #pragma once
@@ -50,7 +51,7 @@ struct LoopDetectorOptions {
   double max_group_spread_m = 3.0;  // group centres within this of the best member [m, map frame]
   int min_loop_separation = 10;     // keyframes between two accepted loops
   int recent_frames = 0;               // > 0: a recent candidate is also this few frames back
-  int min_loop_separation_frames = 0;  // > 0: or this many frames between two accepted loops
+  double min_loop_separation_m = 0.0;  // > 0: or this far from the last loop's query [m, map]
 
   bool Check(std::string* error) const;
   static LoopDetectorOptions FromJson(JsonFields fields);
@@ -85,7 +86,9 @@ class LoopDetector {
   // The query of a frame that is not (yet) a keyframe, as AddKeyframe would answer it were the
   // frame the next keyframe (`frame_index` its frame); nothing is inserted or remembered, the
   // result's `query` is invalid. The frame's left keypoints and SURF rows in `query`.
-  LoopQueryResult Probe(const frontend::Map& map, const QueryImage& query, int frame_index) const;
+  // `world_from_left`: the frame's pose in the map.
+  LoopQueryResult Probe(const frontend::Map& map, const QueryImage& query, int frame_index,
+                        const Rigid3d& world_from_left) const;
   // Inserts a keyframe without querying (online, before a tree existed): it can be a
   // candidate of later queries and counts in the recent/old split as if it had been queried.
   void Insert(const frontend::Map& map, frontend::KeyframeId keyframe);
@@ -99,8 +102,9 @@ class LoopDetector {
   const LoopDetectorOptions& options() const { return options_; }
 
  private:
-  LoopQueryResult Evaluate(const frontend::Map& map, const QueryImage& query, int frame_index) const;
-  void ApplyHeuristics(const frontend::Map& map, int frame_index, LoopQueryResult* result) const;
+  LoopQueryResult Evaluate(const frontend::Map& map, const QueryImage& query, int frame_index,
+                           const Eigen::Vector3d& centre) const;
+  void ApplyHeuristics(const frontend::Map& map, const Eigen::Vector3d& centre, LoopQueryResult* result) const;
 
   const VocabularyTree* tree_;
   LoopDetectorOptions options_;
@@ -109,7 +113,7 @@ class LoopDetector {
   int64_t inserted_ = 0;                 // keyframes added so far (their order index)
   std::map<int64_t, int64_t> order_of_;  // keyframe id -> insertion index
   int64_t last_loop_order_ = -1;
-  int last_loop_frame_ = 0;              // the frame of the last accepted loop's query
+  frontend::KeyframeId last_loop_query_;  // the last accepted loop's query keyframe
 };
 
 }  // namespace vismap::loop

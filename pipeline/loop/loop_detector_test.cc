@@ -191,7 +191,8 @@ TEST(LoopDetector, ProbeAnswersAsAddKeyframeAndInsertsNothing) {
   for (const auto& [id, kf] : scene.map.keyframes()) {
     const frontend::ImageFeatures& left = kf.features[0];
     const LoopQueryResult probe =
-        detector.Probe(scene.map, MakeQueryImage(tree, left.keypoints, left.descriptors), kf.frame_index);
+        detector.Probe(scene.map, MakeQueryImage(tree, left.keypoints, left.descriptors), kf.frame_index,
+                       kf.world_from_left);
     EXPECT_FALSE(detector.database().Has(id.value));
     const int size = detector.database().size();
     const LoopQueryResult added = detector.AddKeyframe(scene.map, id);
@@ -213,33 +214,38 @@ TEST(LoopDetector, ProbeAnswersAsAddKeyframeAndInsertsNothing) {
   EXPECT_GE(accepted, 1);
 }
 
-// Map reuse makes few keyframes, so the loop separation and the recent/old split can count
-// frames too (the scene has one frame per keyframe, 30 a lap).
-TEST(LoopDetector, SeparationAndRecencyInFrames) {
+// Map reuse makes few keyframes, so the loop separation can count metres and the recent/old
+// split frames too (the scene: one frame per keyframe, 30 a lap, keyframes 0.63 m apart).
+TEST(LoopDetector, SeparationInMetresAndRecencyInFrames) {
   const Rigid3d drift(So3Exp(Eigen::Vector3d(0, 0.05, 0)), Eigen::Vector3d(0.4, 0.0, -0.3));
   const testing::LoopScene scene = testing::MakeLoopScene(45, drift, 1);
   const VocabularyTree tree = TrainOnMap(scene.map);
-  auto accepted_frames = [&](const LoopDetectorOptions& options) {
-    std::vector<int> frames;
+  auto accepted_queries = [&](const LoopDetectorOptions& options) {
+    std::vector<frontend::KeyframeId> queries;
     for (const LoopQueryResult& r : RunDetector(scene.map, tree, options)) {
-      if (r.accepted) frames.push_back(scene.map.keyframe(r.query).frame_index);
+      if (r.accepted) queries.push_back(r.query);
     }
-    return frames;
+    return queries;
   };
   // Separation: 100 keyframes holds every later loop of lap 2 back ...
   LoopDetectorOptions options;
   options.min_loop_separation = 100;
-  EXPECT_EQ(accepted_frames(options).size(), 1u);
-  // ... unless 4 frames have passed since the last loop.
-  options.min_loop_separation_frames = 4;
-  const std::vector<int> every4 = accepted_frames(options);
-  EXPECT_GE(every4.size(), 3u);  // 15 lap-2 keyframes
-  for (size_t i = 1; i < every4.size(); ++i) EXPECT_GE(every4[i] - every4[i - 1], 4);
+  EXPECT_EQ(accepted_queries(options).size(), 1u);
+  // ... unless the camera is 2 m from the last loop's query (the chord of 4 keyframe steps).
+  options.min_loop_separation_m = 2.0;
+  const std::vector<frontend::KeyframeId> spaced = accepted_queries(options);
+  EXPECT_GE(spaced.size(), 3u);  // 15 lap-2 keyframes
+  for (size_t i = 1; i < spaced.size(); ++i) {
+    EXPECT_GE((scene.map.keyframe(spaced[i]).world_from_left.translation -
+               scene.map.keyframe(spaced[i - 1]).world_from_left.translation)
+                  .norm(),
+              2.0);
+  }
 
   // Recency: with 100 recent keyframes every candidate is recent, no loop ...
   LoopDetectorOptions recent;
   recent.recent_keyframes = 100;
-  EXPECT_TRUE(accepted_frames(recent).empty());
+  EXPECT_TRUE(accepted_queries(recent).empty());
   // ... unless it is also 20 frames back or more (lap 1 seen from lap 2: 30 frames back).
   recent.recent_frames = 20;
   for (const LoopQueryResult& r : RunDetector(scene.map, tree, recent)) {
@@ -248,7 +254,7 @@ TEST(LoopDetector, SeparationAndRecencyInFrames) {
       EXPECT_EQ(c.recent, back < 20) << r.query.value << " -> " << c.keyframe.value;
     }
   }
-  EXPECT_FALSE(accepted_frames(recent).empty());
+  EXPECT_FALSE(accepted_queries(recent).empty());
 }
 
 TEST(LoopDetectorOptions, UnknownKeysAndBadValuesAreErrors) {
@@ -259,7 +265,7 @@ TEST(LoopDetectorOptions, UnknownKeysAndBadValuesAreErrors) {
   EXPECT_EQ(o.neighbours, 5);
   EXPECT_EQ(o.verification.min_inliers, 30);
   EXPECT_THROW(LoopDetectorOptions::FromJson(JsonFields(Json{{"recent_frames", -1}}, "v.json")), InputError);
-  EXPECT_THROW(LoopDetectorOptions::FromJson(JsonFields(Json{{"min_loop_separation_frames", -1}}, "v.json")),
+  EXPECT_THROW(LoopDetectorOptions::FromJson(JsonFields(Json{{"min_loop_separation_m", -1.0}}, "v.json")),
                InputError);
 }
 

@@ -82,6 +82,7 @@ frontend::LoopClosure TrackerLoopCloser::OnKeyframe(frontend::KeyframeId keyfram
 }
 
 frontend::RevisitAnswer TrackerLoopCloser::RevisitQuery(const frontend::Map& map, int frame_index,
+                                                        const Rigid3d& world_from_left,
                                                         const std::vector<Eigen::Vector2d>& left_pixels,
                                                         const cv::Mat& left_descriptors) {
   frontend::RevisitAnswer answer;
@@ -89,7 +90,7 @@ frontend::RevisitAnswer TrackerLoopCloser::RevisitQuery(const frontend::Map& map
   const Stopwatch watch;
   QueryImage query;
   if (MakeQueryImageFromRows(*tree_, left_pixels, left_descriptors, &query)) {
-    const LoopQueryResult r = detector_->Probe(map, query, frame_index);
+    const LoopQueryResult r = detector_->Probe(map, query, frame_index, world_from_left);
     answer.loop = r.accepted;
     answer.match = r.loop.match;
     answer.inliers = r.loop.inliers;

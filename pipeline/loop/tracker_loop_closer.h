@@ -49,7 +49,7 @@ class TrackerLoopCloser final : public frontend::LoopClosingHook {
   explicit TrackerLoopCloser(LoopClosingOptions options);
 
   frontend::LoopClosure OnKeyframe(frontend::KeyframeId keyframe, frontend::Map* map) override;
-  frontend::RevisitAnswer RevisitQuery(const frontend::Map& map, int frame_index,
+  frontend::RevisitAnswer RevisitQuery(const frontend::Map& map, int frame_index, const Rigid3d& world_from_left,
                                        const std::vector<Eigen::Vector2d>& left_pixels,
                                        const cv::Mat& left_descriptors) override;
 
