@@ -180,6 +180,83 @@ TEST(LoopDetector, InsertAndRetrainKeepTheLaterQueries) {
   EXPECT_EQ(online.accepted_loops().size(), static_cast<size_t>(accepted));
 }
 
+// Online revisit queries (tracker_loop_closer.h): Probe answers as AddKeyframe would for the
+// same image and inserts nothing.
+TEST(LoopDetector, ProbeAnswersAsAddKeyframeAndInsertsNothing) {
+  const Rigid3d drift(So3Exp(Eigen::Vector3d(0, 0.05, 0)), Eigen::Vector3d(0.4, 0.0, -0.3));
+  const testing::LoopScene scene = testing::MakeLoopScene(45, drift, 1);
+  const VocabularyTree tree = TrainOnMap(scene.map);
+  LoopDetector detector(&tree, LoopDetectorOptions());
+  int accepted = 0;
+  for (const auto& [id, kf] : scene.map.keyframes()) {
+    const frontend::ImageFeatures& left = kf.features[0];
+    const LoopQueryResult probe =
+        detector.Probe(scene.map, MakeQueryImage(tree, left.keypoints, left.descriptors), kf.frame_index,
+                       kf.world_from_left);
+    EXPECT_FALSE(detector.database().Has(id.value));
+    const int size = detector.database().size();
+    const LoopQueryResult added = detector.AddKeyframe(scene.map, id);
+    EXPECT_EQ(detector.database().size(), size + 1);
+    EXPECT_EQ(probe.verdict, added.verdict) << "keyframe " << id.value;
+    ASSERT_EQ(probe.candidates.size(), added.candidates.size());
+    for (size_t i = 0; i < probe.candidates.size(); ++i) {
+      EXPECT_EQ(probe.candidates[i].keyframe, added.candidates[i].keyframe);
+      EXPECT_EQ(probe.candidates[i].verification.inliers, added.candidates[i].verification.inliers);
+    }
+    EXPECT_EQ(probe.accepted, added.accepted);
+    if (added.accepted) {
+      EXPECT_EQ(probe.loop.match, added.loop.match);
+      EXPECT_FALSE(probe.loop.query.valid());  // a probe is no keyframe
+      EXPECT_EQ(added.loop.query, id);
+    }
+    accepted += added.accepted;
+  }
+  EXPECT_GE(accepted, 1);
+}
+
+// Map reuse makes few keyframes, so the loop separation can count metres and the recent/old
+// split frames too (the scene: one frame per keyframe, 30 a lap, keyframes 0.63 m apart).
+TEST(LoopDetector, SeparationInMetresAndRecencyInFrames) {
+  const Rigid3d drift(So3Exp(Eigen::Vector3d(0, 0.05, 0)), Eigen::Vector3d(0.4, 0.0, -0.3));
+  const testing::LoopScene scene = testing::MakeLoopScene(45, drift, 1);
+  const VocabularyTree tree = TrainOnMap(scene.map);
+  auto accepted_queries = [&](const LoopDetectorOptions& options) {
+    std::vector<frontend::KeyframeId> queries;
+    for (const LoopQueryResult& r : RunDetector(scene.map, tree, options)) {
+      if (r.accepted) queries.push_back(r.query);
+    }
+    return queries;
+  };
+  // Separation: 100 keyframes holds every later loop of lap 2 back ...
+  LoopDetectorOptions options;
+  options.min_loop_separation = 100;
+  EXPECT_EQ(accepted_queries(options).size(), 1u);
+  // ... unless the camera is 2 m from the last loop's query (the chord of 4 keyframe steps).
+  options.min_loop_separation_m = 2.0;
+  const std::vector<frontend::KeyframeId> spaced = accepted_queries(options);
+  EXPECT_GE(spaced.size(), 3u);  // 15 lap-2 keyframes
+  for (size_t i = 1; i < spaced.size(); ++i) {
+    EXPECT_GE((scene.map.keyframe(spaced[i]).world_from_left.translation -
+               scene.map.keyframe(spaced[i - 1]).world_from_left.translation)
+                  .norm(),
+              2.0);
+  }
+
+  // Recency: with 100 recent keyframes every candidate is recent, no loop ...
+  LoopDetectorOptions recent;
+  recent.recent_keyframes = 100;
+  EXPECT_TRUE(accepted_queries(recent).empty());
+  // ... unless it is also 20 frames back or more (lap 1 seen from lap 2: 30 frames back).
+  recent.recent_frames = 20;
+  for (const LoopQueryResult& r : RunDetector(scene.map, tree, recent)) {
+    for (const LoopCandidate& c : r.candidates) {
+      const int back = scene.map.keyframe(r.query).frame_index - scene.map.keyframe(c.keyframe).frame_index;
+      EXPECT_EQ(c.recent, back < 20) << r.query.value << " -> " << c.keyframe.value;
+    }
+  }
+  EXPECT_FALSE(accepted_queries(recent).empty());
+}
+
 TEST(LoopDetectorOptions, UnknownKeysAndBadValuesAreErrors) {
   EXPECT_THROW(LoopDetectorOptions::FromJson(JsonFields(Json{{"neighbors", 3}}, "v.json")), InputError);
   EXPECT_THROW(LoopDetectorOptions::FromJson(JsonFields(Json{{"neighbours", 0}}, "v.json")), InputError);
@@ -187,6 +264,9 @@ TEST(LoopDetectorOptions, UnknownKeysAndBadValuesAreErrors) {
       JsonFields(Json{{"neighbours", 5}, {"verification", {{"min_inliers", 30}}}}, "v.json"));
   EXPECT_EQ(o.neighbours, 5);
   EXPECT_EQ(o.verification.min_inliers, 30);
+  EXPECT_THROW(LoopDetectorOptions::FromJson(JsonFields(Json{{"recent_frames", -1}}, "v.json")), InputError);
+  EXPECT_THROW(LoopDetectorOptions::FromJson(JsonFields(Json{{"min_loop_separation_m", -1.0}}, "v.json")),
+               InputError);
 }
 
 }  // namespace
