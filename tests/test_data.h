@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <system_error>
+#include <vector>
 
 #include <unistd.h>
 
@@ -24,8 +26,31 @@ inline bool RealDataRequired() {
   return env && std::string(env) == "1";
 }
 
+// The scratch folders of this process, removed at its exit when every test passed (kept for a
+// look when one failed): left behind, a day of suite runs filled the disk (22 GB in /tmp).
+class ScratchRegistry {
+ public:
+  static ScratchRegistry& Get() {
+    static ScratchRegistry registry;
+    return registry;
+  }
+  void Add(const std::filesystem::path& dir) { dirs_.push_back(dir); }
+  ~ScratchRegistry() {
+    const ::testing::UnitTest* unit = ::testing::UnitTest::GetInstance();
+    if (unit && unit->Failed()) return;
+    for (const std::filesystem::path& dir : dirs_) {
+      std::error_code ignored;
+      std::filesystem::remove_all(dir, ignored);
+    }
+  }
+
+ private:
+  ScratchRegistry() = default;
+  std::vector<std::filesystem::path> dirs_;
+};
+
 // A fresh, empty scratch folder, private to the running test (ctest runs tests in parallel)
-// and to this process.
+// and to this process; removed when the process ends with every test passed.
 inline std::string ScratchDir(const std::string& name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
   const std::string test = info ? std::string(info->test_suite_name()) + "." + info->name() : "global";
@@ -33,6 +58,7 @@ inline std::string ScratchDir(const std::string& name) {
                                   ("vismap_test_" + test + "_" + std::to_string(::getpid()) + "_" + name);
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
+  ScratchRegistry::Get().Add(p);
   return p.string();
 }
 
