@@ -14,6 +14,7 @@
 #include "evaluation/trajectory_io.h"
 #include "pipeline/core/artifact.h"
 #include "pipeline/core/errors.h"
+#include "pipeline/core/text_table.h"
 #include "pipeline/frontend/tracker.h"
 #include "pipeline/fusion/fusion_run.h"
 #include "pipeline/stages/track_stage.h"
@@ -144,11 +145,6 @@ TEST(FusionTiny, FortyBlackFramesCrossedOnOdometry) {
   EXPECT_LT(vertical_error, vertical_bound);
 }
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
 // A copy of the tiny descriptor with its odometry replaced (`odometry` object) beside it.
 std::string DescriptorWithOdometry(const std::string& descriptor, const Json& odometry,
                                    const std::string& name) {
@@ -173,8 +169,8 @@ TEST(FusionTiny, WithoutOdometryTheFusionVariantIsVisionOnly) {
     in.run_dir = testing::ScratchDir("fusion_no_odometry_" + name);
     in.max_frames = 25;
     RunTrackStage(in);
-    trajectory[name] = ReadText(in.run_dir + "/local_ba/trajectory_frames.tum");
-    map_ply[name] = ReadText(in.run_dir + "/local_ba/map.ply");
+    trajectory[name] = ReadTextFile(in.run_dir + "/local_ba/trajectory_frames.tum");
+    map_ply[name] = ReadTextFile(in.run_dir + "/local_ba/map.ply");
     const Manifest m = ReadManifest(in.run_dir + "/local_ba", "local_ba", kLocalBaFormatVersion);
     EXPECT_EQ(m.extra["fusion"]["mode"].get<std::string>(),
               name == "surf_ptam" ? "vision only (the variant does not enable fusion)"

@@ -9,12 +9,12 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 
 #include "datasets/dataset.h"
 #include "datasets/synth/synth.h"
 #include "evaluation/trajectory_io.h"
 #include "pipeline/core/artifact.h"
+#include "pipeline/core/text_table.h"
 #include "pipeline/stages/loops_stage.h"
 #include "pipeline/stages/track_outputs.h"
 #include "pipeline/stages/track_stage.h"
@@ -32,11 +32,6 @@ const synth::SynthSummary& TwoLaps() {
     return synth::WriteSynthDataset(config, testing::ScratchDir("tiny_two_laps"));
   }();
   return data;
-}
-
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 struct LapRun {
@@ -62,7 +57,8 @@ int Duplicates(const frontend::Map& map, int first_lap2_frame) {
     for (const frontend::MapPoint* a : lap1) {
       if ((a->position_in_world - b->position_in_world).norm() > 0.10) continue;
       double d2 = 0.0;
-      for (size_t i = 0; i < a->descriptor.size(); ++i) d2 += std::pow(a->descriptor[i] - b->descriptor[i], 2);
+      for (size_t i = 0; i < a->descriptor.size(); ++i)
+        d2 += std::pow(a->descriptor[i] - b->descriptor[i], 2);
       if (std::sqrt(d2) < 0.35) {
         ++duplicates;
         break;
@@ -106,8 +102,9 @@ LapRun Track(bool online, const std::string& name) {
   for (const auto& [id, p] : map.points())
     out.lap2_points += map.keyframe(p.source_keyframe).frame_index >= first_lap2_frame;
   out.lap2_duplicates = Duplicates(map, first_lap2_frame);
-  std::printf("%s: lap 2 from frame %d; %d points, %d made in lap 2, %d of them duplicates; counts %s\n", name.c_str(), first_lap2_frame, out.points,
-              out.lap2_points, out.lap2_duplicates, out.counts.dump().c_str());
+  std::printf("%s: lap 2 from frame %d; %d points, %d made in lap 2, %d of them duplicates; counts %s\n",
+              name.c_str(), first_lap2_frame, out.points, out.lap2_points, out.lap2_duplicates,
+              out.counts.dump().c_str());
   return out;
 }
 
@@ -133,22 +130,24 @@ TEST(MapReuseTiny, SecondLapReusesTheFirstLapsPoints) {
   EXPECT_EQ(candidates["counts"]["accepted_loops"].get<int>(), on.counts["loops_closed"].get<int>());
   EXPECT_EQ(candidates["counts"]["false_accepted"].get<int>(), 0);
   EXPECT_EQ(candidates["extra"]["source"].get<std::string>(), "online, in the track stage (loops.online)");
-  for (const char* file : {"candidates.csv", "loops.json", "nn_matrix.png", "ground_truth.json", "vocabulary.bin"})
+  for (const char* file :
+       {"candidates.csv", "loops.json", "nn_matrix.png", "ground_truth.json", "vocabulary.bin"})
     EXPECT_TRUE(std::filesystem::exists(on.dir + "/loop_candidates/" + file)) << file;
 
   // Deterministic: the same bytes again.
   const LapRun again = Track(true, "online_again");
-  EXPECT_EQ(ReadText(again.dir + "/local_ba/map.bin"), ReadText(on.dir + "/local_ba/map.bin"));
-  EXPECT_EQ(ReadText(again.dir + "/local_ba/trajectory_frames.tum"),
-            ReadText(on.dir + "/local_ba/trajectory_frames.tum"));
-  EXPECT_EQ(ReadText(again.dir + "/loop_candidates/candidates.csv"),
-            ReadText(on.dir + "/loop_candidates/candidates.csv"));
+  EXPECT_EQ(ReadTextFile(again.dir + "/local_ba/map.bin"), ReadTextFile(on.dir + "/local_ba/map.bin"));
+  EXPECT_EQ(ReadTextFile(again.dir + "/local_ba/trajectory_frames.tum"),
+            ReadTextFile(on.dir + "/local_ba/trajectory_frames.tum"));
+  EXPECT_EQ(ReadTextFile(again.dir + "/loop_candidates/candidates.csv"),
+            ReadTextFile(on.dir + "/loop_candidates/candidates.csv"));
 
   // The offline loops stage reruns on the result (its configuration differs from the online
   // record's, so it is not skipped; it replaces loop_candidates/) and finds the loop again.
   LoopsStageInputs loops;
   loops.run_dir = on.dir;
-  loops.options = LoadVariant(std::string(VISMAP_SOURCE_DIR) + "/pipeline/variants/surf_ptam_loops.json").loops;
+  loops.options =
+      LoadVariant(std::string(VISMAP_SOURCE_DIR) + "/pipeline/variants/surf_ptam_loops.json").loops;
   const LoopsStageResult offline = RunLoopsStage(loops);
   EXPECT_FALSE(offline.skipped);
   EXPECT_GE(offline.counts["accepted_loops"].get<int>(), 1);

@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
@@ -20,6 +19,7 @@
 #include "evaluation/alignment.h"
 #include "evaluation/trajectory_io.h"
 #include "pipeline/core/artifact.h"
+#include "pipeline/core/text_table.h"
 #include "pipeline/stages/track_stage.h"
 #include "pipeline/stages/variant.h"
 #include "tests/test_data.h"
@@ -64,11 +64,6 @@ const synth::SynthSummary& BlackedOutTiny() {
   return data;
 }
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
 struct GapRun {
   Json counts;
   int frames_after = 0;              // frames after the gap with a pose
@@ -90,8 +85,8 @@ GapRun TrackThroughTheGap(const std::string& variant, const std::string& run_nam
   in.run_dir = testing::ScratchDir(run_name);
   GapRun out;
   out.counts = RunTrackStage(in).counts;
-  out.trajectory = ReadText(in.run_dir + "/local_ba/trajectory_frames.tum");
-  out.map_ply = ReadText(in.run_dir + "/local_ba/map.ply");
+  out.trajectory = ReadTextFile(in.run_dir + "/local_ba/trajectory_frames.tum");
+  out.map_ply = ReadTextFile(in.run_dir + "/local_ba/map.ply");
 
   const std::unique_ptr<StereoDataset> dataset = OpenDataset(data.descriptor_path);
   TrajectoryReadOptions tum;

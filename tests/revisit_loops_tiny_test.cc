@@ -8,14 +8,13 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <fstream>
-#include <iterator>
 #include <vector>
 
 #include "datasets/dataset.h"
 #include "datasets/synth/synth.h"
 #include "evaluation/trajectory_io.h"
 #include "pipeline/core/artifact.h"
+#include "pipeline/core/text_table.h"
 #include "pipeline/loop/loop_types.h"
 #include "pipeline/stages/track_outputs.h"
 #include "pipeline/stages/track_stage.h"
@@ -60,11 +59,6 @@ std::vector<int> LapStarts(const StereoDataset& dataset) {
   return starts;
 }
 
-std::string ReadText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
 struct LapsRun {
   std::string dir;
   Json counts;
@@ -98,10 +92,11 @@ LapsRun Track(double revisit_query_distance_m, const std::string& name) {
   const Json truth = ReadJsonFile(in.run_dir + "/loop_candidates/ground_truth.json");
   out.true_accepted = truth["true_accepted"].get<int>();
   out.false_accepted = truth["false_accepted"].get<int>();
-  std::printf("%s: laps from frames %d, %d; %d points; loops by lap %d / %d / %d (%d true, %d false); counts %s\n",
-              name.c_str(), starts.size() > 0 ? starts[0] : -1, starts.size() > 1 ? starts[1] : -1, out.points,
-              out.loops_by_lap[0], out.loops_by_lap[1], out.loops_by_lap[2], out.true_accepted,
-              out.false_accepted, out.counts.dump().c_str());
+  std::printf(
+      "%s: laps from frames %d, %d; %d points; loops by lap %d / %d / %d (%d true, %d false); counts %s\n",
+      name.c_str(), starts.size() > 0 ? starts[0] : -1, starts.size() > 1 ? starts[1] : -1, out.points,
+      out.loops_by_lap[0], out.loops_by_lap[1], out.loops_by_lap[2], out.true_accepted, out.false_accepted,
+      out.counts.dump().c_str());
   return out;
 }
 
@@ -133,8 +128,9 @@ TEST(RevisitLoopsTiny, ALoopOnEveryLapWithMapReuse) {
 
   // Deterministic, the revisit path included: the same bytes again.
   const LapsRun again = Track(2.0, "revisit_again");
-  for (const char* file : {"/local_ba/map.bin", "/local_ba/trajectory_frames.tum", "/loop_candidates/candidates.csv"})
-    EXPECT_EQ(ReadText(again.dir + file), ReadText(on.dir + file)) << file;
+  for (const char* file :
+       {"/local_ba/map.bin", "/local_ba/trajectory_frames.tum", "/loop_candidates/candidates.csv"})
+    EXPECT_EQ(ReadTextFile(again.dir + file), ReadTextFile(on.dir + file)) << file;
 }
 
 }  // namespace
