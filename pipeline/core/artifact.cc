@@ -164,6 +164,18 @@ void StagingDir::Commit() {
 void ByteWriter::PutString(const std::string& s) {
   Put<uint64_t>(s.size());
   bytes_ += s;
+  if (sink_ && bytes_.size() >= flush_threshold_) Flush();
+}
+
+void ByteWriter::SetSink(std::function<void(const std::string&)> sink, size_t flush_threshold) {
+  sink_ = std::move(sink);
+  flush_threshold_ = flush_threshold;
+}
+
+void ByteWriter::Flush() {
+  if (!sink_ || bytes_.empty()) return;
+  sink_(bytes_);
+  bytes_.clear();
 }
 
 std::string ByteReader::GetString() {
@@ -177,32 +189,107 @@ std::string ByteReader::GetString() {
 void ByteReader::Truncated() const { ThrowInputError(source_, 0, "truncated binary artifact"); }
 
 std::string ReadFileBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) ThrowInputError(path, 0, "cannot open file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
+  // Sized once from the file's length: no stream buffer and no copy of it (a whole-path
+  // map.bin is hundreds of MB).
+  const std::streamoff size = in.tellg();
+  if (size < 0) ThrowInputError(path, 0, "cannot read file");
+  std::string bytes(static_cast<size_t>(size), '\0');
+  in.seekg(0);
+  if (size > 0 && !in.read(bytes.data(), size)) ThrowInputError(path, 0, "cannot read file");
+  return bytes;
 }
 
 void WriteBinaryArtifact(const std::string& path, const std::string& magic, uint32_t version,
                          const std::string& payload) {
   VISMAP_CHECK(magic.size() == 8, "magic must be 8 bytes");
-  ByteWriter w;
-  std::string header = magic;
-  Fnv1a64 h;
-  h.Update(payload);
-  w.Put<uint32_t>(version);
-  w.Put<uint64_t>(payload.size());
-  AtomicWriteFile(path, header + w.bytes() + payload + [&] {
-    ByteWriter tail;
-    tail.Put<uint64_t>(h.Digest());
-    return tail.bytes();
-  }());
+  BinaryArtifactWriter out(path, magic, version);
+  out.Append(payload.data(), payload.size());
+  out.Commit();
+}
+
+BinaryArtifactWriter::BinaryArtifactWriter(std::string path, const std::string& magic, uint32_t version,
+                                           size_t flush_bytes)
+    : path_(std::move(path)), temp_(path_ + ".tmp." + std::to_string(::getpid())) {
+  VISMAP_CHECK(magic.size() == 8, "magic must be 8 bytes");
+  fd_ = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) ThrowInputError(path_, 0, std::string("cannot write file (") + std::strerror(errno) + ")");
+  ByteWriter header;
+  header.Put<uint32_t>(version);
+  header.Put<uint64_t>(0);  // the payload size, written by Commit()
+  WriteAll(magic.data(), magic.size());
+  WriteAll(header.bytes().data(), header.bytes().size());
+  payload_.SetSink([this](const std::string& bytes) { WritePayload(bytes.data(), bytes.size()); }, flush_bytes);
+}
+
+BinaryArtifactWriter::~BinaryArtifactWriter() {
+  if (committed_) return;
+  if (fd_ >= 0) ::close(fd_);
+  ::unlink(temp_.c_str());
+}
+
+void BinaryArtifactWriter::Append(const char* data, size_t size) {
+  payload_.Flush();
+  WritePayload(data, size);
+}
+
+void BinaryArtifactWriter::WritePayload(const char* data, size_t size) {
+  checksum_.Update(data, size);
+  payload_size_ += size;
+  WriteAll(data, size);
+}
+
+void BinaryArtifactWriter::WriteAll(const char* data, size_t size) {
+  // POSIX calls, so that a full disk (ENOSPC at write or close) is seen and named.
+  size_t written = 0;
+  while (written < size) {
+    const ssize_t n = ::write(fd_, data + written, size - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) Fail(n < 0 ? errno : ENOSPC);
+    written += static_cast<size_t>(n);
+  }
+}
+
+void BinaryArtifactWriter::Fail(int error) {
+  ::close(fd_);
+  fd_ = -1;
+  ::unlink(temp_.c_str());
+  committed_ = true;  // nothing left for the destructor
+  ThrowInputError(path_, 0, std::string("write failed (") + std::strerror(error) + ")");
+}
+
+void BinaryArtifactWriter::Commit() {
+  VISMAP_CHECK(!committed_, "binary artifact committed twice");
+  payload_.Flush();
+  ByteWriter tail;
+  tail.Put<uint64_t>(checksum_.Digest());
+  WriteAll(tail.bytes().data(), tail.bytes().size());
+  ByteWriter size;
+  size.Put<uint64_t>(payload_size_);
+  if (::pwrite(fd_, size.bytes().data(), size.bytes().size(), 12) != static_cast<ssize_t>(size.bytes().size()))
+    Fail(errno != 0 ? errno : EIO);
+  if (::close(fd_) != 0) {
+    fd_ = -1;
+    const int error = errno;
+    ::unlink(temp_.c_str());
+    committed_ = true;
+    ThrowInputError(path_, 0, std::string("write failed (") + std::strerror(error) + ")");
+  }
+  fd_ = -1;
+  if (std::rename(temp_.c_str(), path_.c_str()) != 0) {
+    const int error = errno;
+    ::unlink(temp_.c_str());
+    committed_ = true;
+    ThrowInputError(path_, 0,
+                    std::string("cannot rename temporary file into place (") + std::strerror(error) + ")");
+  }
+  committed_ = true;
 }
 
 std::string ReadBinaryArtifact(const std::string& path, const std::string& magic,
                                uint32_t expected_version) {
-  const std::string bytes = ReadFileBytes(path);
+  std::string bytes = ReadFileBytes(path);
   if (bytes.size() < 8 + 4 + 8 + 8) ThrowInputError(path, 0, "too short for a vismap binary artifact");
   if (bytes.compare(0, 8, magic) != 0) ThrowInputError(path, 0, "wrong magic (expected '" + magic + "')");
   uint32_t version;
@@ -212,13 +299,15 @@ std::string ReadBinaryArtifact(const std::string& path, const std::string& magic
   if (version != expected_version)
     ThrowInputError(path, 0, "format version " + std::to_string(version) + ", expected " + std::to_string(expected_version));
   if (size != bytes.size() - 28) ThrowInputError(path, 0, "truncated binary artifact");
-  std::string payload = bytes.substr(20, size);
   uint64_t checksum;
   std::memcpy(&checksum, &bytes[20 + size], 8);
   Fnv1a64 h;
-  h.Update(payload);
+  h.Update(bytes.data() + 20, size);
   if (h.Digest() != checksum) ThrowInputError(path, 0, "checksum mismatch (corrupt file)");
-  return payload;
+  // The payload in place (no second copy of a large file).
+  bytes.resize(20 + size);
+  bytes.erase(0, 20);
+  return bytes;
 }
 
 }  // namespace vismap

@@ -10,12 +10,14 @@
 
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <map>
 #include <string>
 #include <type_traits>
 #include <vector>
 
 #include "pipeline/core/config.h"
+#include "pipeline/core/hash.h"
 
 namespace vismap {
 
@@ -64,7 +66,9 @@ class StagingDir {
   bool committed_ = false;
 };
 
-// Little-endian byte buffer for binary artifacts.
+// Little-endian byte buffer for binary artifacts. With a sink (BinaryArtifactWriter), the
+// bytes are handed to it and dropped whenever they pass the threshold: a streamed artifact
+// never holds its whole payload in memory.
 class ByteWriter {
  public:
   template <typename T>
@@ -73,6 +77,7 @@ class ByteWriter {
     const size_t at = bytes_.size();
     bytes_.resize(at + sizeof(T));
     std::memcpy(&bytes_[at], &value, sizeof(T));
+    if (sink_ && bytes_.size() >= flush_threshold_) Flush();
   }
   template <typename T>
   void PutVector(const std::vector<T>& values) {
@@ -81,12 +86,19 @@ class ByteWriter {
     const size_t at = bytes_.size();
     bytes_.resize(at + values.size() * sizeof(T));
     if (!values.empty()) std::memcpy(&bytes_[at], values.data(), values.size() * sizeof(T));
+    if (sink_ && bytes_.size() >= flush_threshold_) Flush();
   }
   void PutString(const std::string& s);
+  // The bytes not yet handed to the sink (all of them without one).
   const std::string& bytes() const { return bytes_; }
+
+  void SetSink(std::function<void(const std::string&)> sink, size_t flush_threshold);
+  void Flush();  // hands the pending bytes to the sink (if any) and clears them
 
  private:
   std::string bytes_;
+  std::function<void(const std::string&)> sink_;
+  size_t flush_threshold_ = 0;
 };
 
 class ByteReader {
@@ -126,6 +138,41 @@ class ByteReader {
 // Writes the container (atomically). `magic` must be exactly 8 characters.
 void WriteBinaryArtifact(const std::string& path, const std::string& magic, uint32_t version,
                          const std::string& payload);
+
+// The same container, streamed: the payload is written to PATH.tmp.PID as it is produced
+// (through payload(), flushed every `flush_bytes`), the checksum is updated on the way, and
+// Commit() writes the size and checksum and renames the file into place. The bytes equal
+// WriteBinaryArtifact's for the same payload; the memory is the flush buffer, not the payload
+// (a whole-path map.bin is hundreds of MB, issue 12). Destroyed uncommitted, it removes the
+// temporary file.
+//   BinaryArtifactWriter out(path, "VMMAP001", 2);
+//   out.payload().Put<uint64_t>(n); ...
+//   out.Commit();
+class BinaryArtifactWriter {
+ public:
+  BinaryArtifactWriter(std::string path, const std::string& magic, uint32_t version,
+                       size_t flush_bytes = size_t{4} << 20);
+  ~BinaryArtifactWriter();
+  BinaryArtifactWriter(const BinaryArtifactWriter&) = delete;
+  BinaryArtifactWriter& operator=(const BinaryArtifactWriter&) = delete;
+
+  ByteWriter& payload() { return payload_; }
+  // Appends bytes to the payload after what payload() holds, without copying them.
+  void Append(const char* data, size_t size);
+  void Commit();
+
+ private:
+  void WritePayload(const char* data, size_t size);
+  void WriteAll(const char* data, size_t size);  // InputError naming the file on failure
+  [[noreturn]] void Fail(int error);              // closes, removes the temporary file, throws
+
+  std::string path_, temp_;
+  int fd_ = -1;
+  uint64_t payload_size_ = 0;
+  Fnv1a64 checksum_;
+  ByteWriter payload_;
+  bool committed_ = false;
+};
 // Reads and checks magic, version and checksum; returns the payload.
 std::string ReadBinaryArtifact(const std::string& path, const std::string& magic,
                                uint32_t expected_version);

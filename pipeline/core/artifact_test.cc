@@ -1,7 +1,9 @@
 #include "pipeline/core/artifact.h"
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 
@@ -43,6 +45,74 @@ TEST(Artifact, BinaryRoundTripAndCorruptionDetected) {
   // Truncate.
   std::ofstream(path, std::ios::binary) << bytes.substr(0, bytes.size() - 3);
   EXPECT_THROW(ReadBinaryArtifact(path, "VMTEST01", 3), InputError);
+}
+
+// FNV-1a 64 written out here, so that the container's bytes are checked against the format
+// (artifact.h) and not against the code that writes them.
+uint64_t ReferenceFnv1a64(const std::string& bytes) {
+  uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+template <typename T>
+std::string LittleEndian(T value) {
+  std::string s(sizeof(T), '\0');
+  std::memcpy(s.data(), &value, sizeof(T));
+  return s;
+}
+
+TEST(Artifact, StreamedWriterFlushesAndWritesTheContainersBytes) {
+  const std::string dir = TempDir("streamed");
+  std::string payload;
+  for (int i = 0; i < 1000; ++i) payload += LittleEndian<int32_t>(i * 7919);
+  payload += LittleEndian<uint64_t>(3) + std::string("abc");
+  const std::string expected = std::string("VMTEST02") + LittleEndian<uint32_t>(5) +
+                               LittleEndian<uint64_t>(payload.size()) + payload +
+                               LittleEndian<uint64_t>(ReferenceFnv1a64(payload));
+  const std::string path = dir + "/streamed.bin";
+  {
+    // A 64-byte flush threshold: the payload reaches the file in ~60 pieces.
+    BinaryArtifactWriter out(path, "VMTEST02", 5, 64);
+    for (int i = 0; i < 1000; ++i) {
+      out.payload().Put<int32_t>(i * 7919);
+      if (i == 500) {
+        EXPECT_LT(out.payload().bytes().size(), 64u + 4u);  // flushed, not accumulated
+      }
+    }
+    out.payload().PutString("abc");
+    EXPECT_FALSE(fs::exists(path));  // nothing in place before Commit()
+    out.Commit();
+  }
+  EXPECT_EQ(ReadFileBytes(path), expected);
+  EXPECT_EQ(ReadBinaryArtifact(path, "VMTEST02", 5), payload);
+  // The one-shot writer writes the same bytes.
+  WriteBinaryArtifact(dir + "/one_shot.bin", "VMTEST02", 5, payload);
+  EXPECT_EQ(ReadFileBytes(dir + "/one_shot.bin"), expected);
+  // Only the two artifacts: no temporary file left.
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator{}), 2);
+}
+
+TEST(Artifact, StreamedWriterLeavesNothingWhenNotCommitted) {
+  const std::string dir = TempDir("streamed_abandoned");
+  const std::string path = dir + "/abandoned.bin";
+  try {
+    BinaryArtifactWriter out(path, "VMTEST02", 1, 16);
+    for (int i = 0; i < 100; ++i) out.payload().Put<double>(i);  // some of it already on disk
+    throw std::runtime_error("the producer failed");
+  } catch (const std::runtime_error&) {
+  }
+  EXPECT_TRUE(fs::is_empty(dir));
+  // An unwritable place: one InputError naming the file.
+  try {
+    BinaryArtifactWriter out(dir + "/no/such/dir/x.bin", "VMTEST02", 1);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no/such/dir/x.bin"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Artifact, ManifestRoundTripAndVersionCheck) {

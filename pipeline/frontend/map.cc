@@ -19,10 +19,37 @@ bool ObservationLess(const Observation& a, const Observation& b) {
 
 Map::Map(StereoRig rig) : rig_(std::move(rig)) {}
 
+Map::Map(const Map& other)
+    : rig_(other.rig_),
+      keyframes_(other.keyframes_),
+      points_(other.points_),
+      points_by_keyframe_(other.points_by_keyframe_),
+      next_keyframe_(other.next_keyframe_),
+      next_point_(other.next_point_),
+      num_observations_(other.num_observations_) {
+  RebuildIndex();
+}
+
+Map& Map::operator=(const Map& other) {
+  if (this == &other) return *this;
+  Map copy(other);
+  *this = std::move(copy);
+  return *this;
+}
+
+void Map::RebuildIndex() {
+  keyframe_index_.assign(static_cast<size_t>(next_keyframe_), nullptr);
+  point_index_.assign(static_cast<size_t>(next_point_), nullptr);
+  for (auto& [id, kf] : keyframes_) keyframe_index_[static_cast<size_t>(id.value)] = &kf;
+  for (auto& [id, p] : points_) point_index_[static_cast<size_t>(id.value)] = &p;
+}
+
 KeyframeId Map::AddKeyframe(Keyframe keyframe) {
   const KeyframeId id(next_keyframe_++);
   keyframe.id = id;
-  keyframes_.emplace(id, std::move(keyframe));
+  Keyframe& stored = keyframes_.emplace(id, std::move(keyframe)).first->second;
+  keyframe_index_.resize(static_cast<size_t>(next_keyframe_), nullptr);
+  keyframe_index_[static_cast<size_t>(id.value)] = &stored;
   points_by_keyframe_[id];
   return id;
 }
@@ -32,7 +59,9 @@ MapPointId Map::AddPoint(MapPoint point) {
   std::vector<Observation> observations = std::move(point.observations);
   point.observations.clear();
   point.id = id;
-  points_.emplace(id, std::move(point));
+  MapPoint& stored = points_.emplace(id, std::move(point)).first->second;
+  point_index_.resize(static_cast<size_t>(next_point_), nullptr);
+  point_index_[static_cast<size_t>(id.value)] = &stored;
   for (const Observation& o : observations) {
     VISMAP_CHECK(AddObservation(id, o), "duplicate observation of a new map point in keyframe "
                                             << o.keyframe.value << " " << CameraSideName(o.camera));
@@ -72,37 +101,40 @@ void Map::RemovePoint(MapPointId point_id) {
   const MapPoint& p = point(point_id);
   for (const Observation& o : p.observations) points_by_keyframe_[o.keyframe].erase(point_id);
   num_observations_ -= static_cast<int64_t>(p.observations.size());
+  point_index_[static_cast<size_t>(point_id.value)] = nullptr;
   points_.erase(point_id);
 }
 
 void Map::RemoveKeyframe(KeyframeId id) {
   VISMAP_CHECK(PointsObservedBy(id).empty(), "keyframe " << id.value << " still has observations");
+  VISMAP_CHECK(HasKeyframe(id), "unknown keyframe " << id.value);
+  keyframe_index_[static_cast<size_t>(id.value)] = nullptr;
   keyframes_.erase(id);
   points_by_keyframe_.erase(id);
 }
 
 const Keyframe& Map::keyframe(KeyframeId id) const {
-  auto it = keyframes_.find(id);
-  VISMAP_CHECK(it != keyframes_.end(), "unknown keyframe " << id.value);
-  return it->second;
+  const Keyframe* kf = Find(keyframe_index_, id);
+  VISMAP_CHECK(kf != nullptr, "unknown keyframe " << id.value);
+  return *kf;
 }
 
 Keyframe& Map::mutable_keyframe(KeyframeId id) {
-  auto it = keyframes_.find(id);
-  VISMAP_CHECK(it != keyframes_.end(), "unknown keyframe " << id.value);
-  return it->second;
+  Keyframe* kf = Find(keyframe_index_, id);
+  VISMAP_CHECK(kf != nullptr, "unknown keyframe " << id.value);
+  return *kf;
 }
 
 const MapPoint& Map::point(MapPointId id) const {
-  auto it = points_.find(id);
-  VISMAP_CHECK(it != points_.end(), "unknown map point " << id.value);
-  return it->second;
+  const MapPoint* p = Find(point_index_, id);
+  VISMAP_CHECK(p != nullptr, "unknown map point " << id.value);
+  return *p;
 }
 
 MapPoint& Map::mutable_point(MapPointId id) {
-  auto it = points_.find(id);
-  VISMAP_CHECK(it != points_.end(), "unknown map point " << id.value);
-  return it->second;
+  MapPoint* p = Find(point_index_, id);
+  VISMAP_CHECK(p != nullptr, "unknown map point " << id.value);
+  return *p;
 }
 
 const std::set<MapPointId>& Map::PointsObservedBy(KeyframeId keyframe) const {

@@ -81,6 +81,12 @@ struct MapPoint {
 class Map {
  public:
   explicit Map(StereoRig rig);
+  // Copies rebuild the id index (it points into the containers); moves keep it (std::map's
+  // nodes move with the container).
+  Map(const Map& other);
+  Map& operator=(const Map& other);
+  Map(Map&&) = default;
+  Map& operator=(Map&&) = default;
 
   const StereoRig& rig() const { return rig_; }
 
@@ -97,8 +103,8 @@ class Map {
   // Removes a keyframe that no map point observes (VISMAP_CHECK otherwise).
   void RemoveKeyframe(KeyframeId keyframe);
 
-  bool HasKeyframe(KeyframeId id) const { return keyframes_.count(id) > 0; }
-  bool HasPoint(MapPointId id) const { return points_.count(id) > 0; }
+  bool HasKeyframe(KeyframeId id) const { return Find(keyframe_index_, id) != nullptr; }
+  bool HasPoint(MapPointId id) const { return Find(point_index_, id) != nullptr; }
   const Keyframe& keyframe(KeyframeId id) const;
   Keyframe& mutable_keyframe(KeyframeId id);
   const MapPoint& point(MapPointId id) const;
@@ -121,6 +127,17 @@ class Map {
   std::map<KeyframeId, Keyframe> keyframes_;
   std::map<MapPointId, MapPoint> points_;
   std::map<KeyframeId, std::set<MapPointId>> points_by_keyframe_;
+  // id.value -> its element in keyframes_ / points_ (null once removed): O(1) lookups on the
+  // tracker's hot path, where std::map::find was 4.5 % of a bicocca run (issue 12). The
+  // containers stay the order of iteration.
+  std::vector<Keyframe*> keyframe_index_;
+  std::vector<MapPoint*> point_index_;
+  template <typename T, typename Id>
+  static T* Find(const std::vector<T*>& index, Id id) {
+    return id.value >= 0 && id.value < static_cast<int64_t>(index.size()) ? index[static_cast<size_t>(id.value)]
+                                                                          : nullptr;
+  }
+  void RebuildIndex();
   int64_t next_keyframe_ = 0;
   int64_t next_point_ = 0;
   int64_t num_observations_ = 0;

@@ -66,6 +66,38 @@ TEST(Map, LastKeyframesOldestFirst) {
   EXPECT_EQ(map.LastKeyframes(10).size(), 5u);
 }
 
+// The id index points into the containers: a copy must look up its own elements, a moved-to
+// map the moved ones, and removed or never-made ids are unknown.
+TEST(Map, LookupsByIdSurviveCopiesMovesAndRemovals) {
+  Map map(testing::MakeRig());
+  const KeyframeId k0 = map.AddKeyframe(Keyframe());
+  MapPoint p;
+  p.position_in_world = Eigen::Vector3d(1, 2, 3);
+  p.observations = {{k0, CameraSide::kLeft, {3, 4}}};
+  const MapPointId a = map.AddPoint(p);
+  const MapPointId b = map.AddPoint(p);
+  Map copy = map;
+  map.mutable_point(a).position_in_world.x() = 10;
+  map.RemovePoint(b);
+  EXPECT_EQ(copy.point(a).position_in_world.x(), 1);  // its own element, not the original's
+  EXPECT_TRUE(copy.HasPoint(b));
+  EXPECT_FALSE(map.HasPoint(b));
+  EXPECT_THROW(map.point(b), std::logic_error);
+  EXPECT_FALSE(map.HasPoint(MapPointId(2)));   // never made
+  EXPECT_FALSE(map.HasPoint(MapPointId(-1)));  // invalid
+  EXPECT_FALSE(map.HasKeyframe(KeyframeId(5)));
+  Map assigned(testing::MakeRig());
+  assigned = copy;
+  copy.mutable_point(b).position_in_world.y() = 20;
+  EXPECT_EQ(assigned.point(b).position_in_world.y(), 2);
+  const Map moved = std::move(map);
+  EXPECT_EQ(moved.point(a).position_in_world.x(), 10);
+  EXPECT_EQ(&moved.keyframe(k0), &moved.keyframes().at(k0));
+  // Ids keep counting after a copy.
+  EXPECT_EQ(assigned.AddPoint(p).value, 2);
+  EXPECT_EQ(assigned.point(MapPointId(2)).observations.size(), 1u);
+}
+
 TEST(Map, ObservationOfUnknownKeyframeIsAnInvariantViolation) {
   Map map(testing::MakeRig());
   MapPoint p;

@@ -206,7 +206,8 @@ std::string MapPly(const frontend::Map& map) {
 }
 
 void WriteMapBinary(const std::string& path, const frontend::Map& map) {
-  ByteWriter w;
+  BinaryArtifactWriter out(path, "VMMAP001", kMapBinaryVersion);  // streamed: the map is not copied
+  ByteWriter& w = out.payload();
   PutCamera(&w, map.rig().left);
   PutCamera(&w, map.rig().right);
   PutPose(&w, map.rig().right_from_left);
@@ -238,7 +239,7 @@ void WriteMapBinary(const std::string& path, const frontend::Map& map) {
     }
     w.Put<uint8_t>(p.synthetic ? 1 : 0);
   }
-  WriteBinaryArtifact(path, "VMMAP001", kMapBinaryVersion, w.bytes());
+  out.Commit();
 }
 
 frontend::Map ReadMapBinary(const std::string& path) {
@@ -299,7 +300,8 @@ frontend::Map ReadMapBinary(const std::string& path) {
 }
 
 void WriteKeyframesBinary(const std::string& path, const frontend::Tracker& tracker) {
-  ByteWriter w;
+  BinaryArtifactWriter out(path, "VMKEYFR1", 1);  // streamed, as map.bin
+  ByteWriter& w = out.payload();
   const frontend::Map& map = tracker.map();
   std::map<int, Rigid3d> tracked;  // frame index -> keyframe pose as tracked
   for (const FrameResult& r : tracker.results()) {
@@ -315,7 +317,7 @@ void WriteKeyframesBinary(const std::string& path, const frontend::Tracker& trac
     w.Put<int32_t>(kf.features[0].descriptor_size);
     w.PutVector(kf.features[0].descriptors);
   }
-  WriteBinaryArtifact(path, "VMKEYFR1", 1, w.bytes());
+  out.Commit();
 }
 
 }  // namespace vismap
