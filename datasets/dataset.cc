@@ -56,6 +56,18 @@ void LoadedDataset::LoadFrame(int i, cv::Mat* left, cv::Mat* right) const {
   LoadStereoPair(frames_[i], calibration_.left.width, calibration_.left.height, left, right);
 }
 
+void LoadedDataset::LoadImage(int i, int side, cv::Mat* image) const {
+  VISMAP_CHECK(i >= 0 && i < static_cast<int>(frames_.size()), "frame " << i << " out of range");
+  VISMAP_CHECK(side == 0 || side == 1, "side " << side);
+  const std::string& path = side == 0 ? frames_[i].left_path : frames_[i].right_path;
+  *image = LoadGreyImage(path);
+  const int width = calibration_.left.width, height = calibration_.left.height;
+  if (width > 0 && (image->cols != width || image->rows != height))
+    ThrowInputError(path, 0,
+                    "size " + std::to_string(image->cols) + "x" + std::to_string(image->rows) +
+                        " differs from the calibrated " + std::to_string(width) + "x" + std::to_string(height));
+}
+
 void VerifyImages(const CommonOptions& options, LoadedDataset* dataset) {
   if (!options.verify_images) return;
   std::vector<StereoFrameInfo> kept;

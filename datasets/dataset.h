@@ -55,6 +55,13 @@ class StereoDataset {
   // Loads frame i as 8-bit greyscale; InputError naming the file when unreadable, truncated,
   // or when left and right differ in size.
   virtual void LoadFrame(int i, cv::Mat* left, cv::Mat* right) const = 0;
+  // One image of frame i (0 left, 1 right), with the same checks against the calibrated size;
+  // the base version loads the pair. The tracker needs the right image at keyframes only.
+  virtual void LoadImage(int i, int side, cv::Mat* image) const {
+    cv::Mat pair[2];
+    LoadFrame(i, &pair[0], &pair[1]);
+    *image = pair[side];
+  }
   // Empty when the dataset has no odometry.
   virtual const std::vector<OdometrySample>& odometry() const = 0;
   // Ground truth file and its evaluator format ("rawseeds", "tum", "kitti", ...); empty if none.

@@ -19,6 +19,7 @@ class LoadedDataset : public StereoDataset {
   const StereoCalibration& calibration() const override { return calibration_; }
   const std::vector<StereoFrameInfo>& frames() const override { return frames_; }
   void LoadFrame(int i, cv::Mat* left, cv::Mat* right) const override;
+  void LoadImage(int i, int side, cv::Mat* image) const override;
   const std::vector<OdometrySample>& odometry() const override { return odometry_; }
   std::string ground_truth_path() const override { return ground_truth_path_; }
   std::string ground_truth_format() const override { return ground_truth_format_; }

@@ -3,6 +3,7 @@
 // the features stage computed them (§5.3: Harris keypoints described by SURF).
 #pragma once
 
+#include <functional>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -19,6 +20,18 @@ struct StereoFrame {
   // at scale corner_surf_scale x 2^level.
   cv::Mat corner_descriptors[2];
   double corner_surf_scale = 0.0;
+  // When image[1] is empty: loads the right image. The tracker reads it at keyframes only, so
+  // a track stage reading cached features decodes one PNG a frame instead of two (issue 12).
+  std::function<cv::Mat()> load_right_image;
 };
+
+// `frame` itself when its right image is there (or cannot be loaded); otherwise a copy in
+// `storage` (image headers shared) with the right image loaded.
+inline const StereoFrame& WithRightImage(const StereoFrame& frame, StereoFrame* storage) {
+  if (!frame.image[1].empty() || !frame.load_right_image) return frame;
+  *storage = frame;
+  storage->image[1] = frame.load_right_image();
+  return *storage;
+}
 
 }  // namespace vismap::frontend

@@ -89,8 +89,10 @@ void Tracker::StoreKeyframeFeatures(KeyframeId id, const KeyframeFeatures& featu
   if (relocalization_) relocalization_->OnKeyframe(map_, id);
 }
 
-bool Tracker::StartMap(const StereoFrame& frame, const Rigid3d& world_from_left, FrameResult* result) {
+bool Tracker::StartMap(const StereoFrame& given, const Rigid3d& world_from_left, FrameResult* result) {
   const Stopwatch watch;
+  StereoFrame storage;
+  const StereoFrame& frame = WithRightImage(given, &storage);
   Keyframe kf;
   kf.frame_index = frame.index;
   kf.timestamp = frame.timestamp;
@@ -257,9 +259,11 @@ void Tracker::Track(const StereoFrame& frame, const Rigid3d& world_from_predicte
   result->world_from_left = refined ? cam_from_world.Inverse() : world_from_predicted;
 }
 
-void Tracker::AddKeyframe(const StereoFrame& frame, const std::vector<Association>& inliers,
+void Tracker::AddKeyframe(const StereoFrame& given, const std::vector<Association>& inliers,
                           FrameResult* result, bool make_points) {
   Stopwatch watch;
+  StereoFrame storage;
+  const StereoFrame& frame = WithRightImage(given, &storage);
   Keyframe kf;
   kf.frame_index = frame.index;
   kf.timestamp = frame.timestamp;

@@ -194,11 +194,22 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
       frame.image[0] = item.image[0];
       frame.image[1] = item.image[1];
       f = std::move(item.features);
+    } else if (have_features) {
+      // The right image only when a keyframe needs it: half the PNG decoding (issue 12).
+      dataset->LoadImage(i, 0, &frame.image[0]);
+      const StereoDataset* images = dataset.get();
+      frame.load_right_image = [images, i] {
+        cv::Mat right;
+        images->LoadImage(i, 1, &right);
+        return right;
+      };
+      totals.load_images += watch.Seconds();
+      watch.Restart();
+      f = stages::ReadFeaturesFrame(features_dir, i);
     } else {
       dataset->LoadFrame(i, &frame.image[0], &frame.image[1]);
       totals.load_images += watch.Seconds();
       watch.Restart();
-      if (have_features) f = stages::ReadFeaturesFrame(features_dir, i);
     }
     if (have_features) {
       frame.corners[0] = std::move(f.left.corners);
