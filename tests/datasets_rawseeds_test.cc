@@ -209,6 +209,24 @@ TEST(RawseedsReader, BadInputNamesFileAndLine) {
                 std::string::npos)
           << e.what();
     }
+    // One image alone (the tracker's right image at keyframes): the same checks, the same
+    // message; the other image of the frame is not read.
+    try {
+      dataset->LoadImage(1, 1, &right);
+      ADD_FAILURE() << "size mismatch accepted by LoadImage";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(dataset->frames()[1].right_path + ": size 32x20 differs"),
+                std::string::npos)
+          << e.what();
+    }
+    EXPECT_THROW(dataset->LoadImage(2, 0, &left), InputError);  // the truncated left
+    dataset->LoadImage(2, 1, &right);                            // its right image is fine
+    cv::Mat pair_left, pair_right;
+    dataset->LoadFrame(3, &pair_left, &pair_right);
+    dataset->LoadImage(3, 0, &left);
+    dataset->LoadImage(3, 1, &right);
+    EXPECT_EQ(cv::norm(left, pair_left, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(right, pair_right, cv::NORM_INF), 0.0);
   }
 }
 
