@@ -252,7 +252,9 @@ cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& 
     k.size = k.scale * 9.f / 1.2f;
     keypoints.push_back(k);
   }
-  return DescribeSurf(grey, &keypoints, SurfOptions());
+  thread_local IntegralImage ii;  // reused, as DetectAndDescribeSurf: a fresh 1.2 MB table an image costs page faults
+  ii.Reset(grey);
+  return DescribeSurf(ii, &keypoints, SurfOptions());
 }
 
 std::string SerializeFrameFeatures(const FrameFeatures& frame) {

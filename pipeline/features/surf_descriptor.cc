@@ -192,8 +192,12 @@ cv::Mat DescribeSurf(const cv::Mat& grey, std::vector<SurfKeypoint>* keypoints, 
 cv::Mat DescribeSurf(const IntegralImage& ii, std::vector<SurfKeypoint>* keypoints, const SurfOptions& options) {
   VISMAP_CHECK(keypoints != nullptr, "keypoints must not be null");
   const int dims = options.descriptor_size();
-  cv::Mat descriptors(static_cast<int>(keypoints->size()), dims, CV_32F, cv::Scalar(0));
-  if (ii.empty()) return descriptors;
+  // Every row is written below (ComputeDescriptor sets all dims): no zero fill but for an empty image.
+  cv::Mat descriptors(static_cast<int>(keypoints->size()), dims, CV_32F);
+  if (ii.empty()) {
+    descriptors.setTo(cv::Scalar(0));
+    return descriptors;
+  }
   for (size_t i = 0; i < keypoints->size(); ++i) {
     SurfKeypoint& kp = (*keypoints)[i];
     VISMAP_CHECK(std::isfinite(kp.x) && std::isfinite(kp.y) && kp.scale > 0.f && std::isfinite(kp.scale),

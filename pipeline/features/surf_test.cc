@@ -36,6 +36,27 @@ TEST(IntegralImage, LargeImageSumsStayExact) {
   EXPECT_EQ(ii.BoxSum(4900, 3990, 100, 10), 255.f * 1000);
 }
 
+// A reused table (Reset without a fill) equals a fresh one, whatever it held before: larger,
+// smaller or the same size, bright or dark.
+TEST(IntegralImage, ResetReusesTheTableAndEqualsAFreshOne) {
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> grey(0, 255);
+  IntegralImage reused;
+  for (const cv::Size size : {cv::Size(40, 30), cv::Size(64, 48), cv::Size(17, 9), cv::Size(64, 48)}) {
+    cv::Mat image(size, CV_8U);
+    for (int y = 0; y < image.rows; ++y)
+      for (int x = 0; x < image.cols; ++x) image.at<uint8_t>(y, x) = static_cast<uint8_t>(grey(rng));
+    reused.Reset(cv::Mat(64, 48, CV_8U, cv::Scalar(255)));  // stale contents of another size
+    reused.Reset(image);
+    const IntegralImage fresh(image);
+    ASSERT_EQ(reused.stride(), fresh.stride());
+    ASSERT_EQ(reused.height(), fresh.height());
+    for (size_t i = 0; i < static_cast<size_t>(fresh.stride()) * (fresh.height() + 1); ++i)
+      ASSERT_EQ(reused.data()[i], fresh.data()[i]) << size << " element " << i;
+    EXPECT_EQ(reused.BoxSum(0, 0, size.width, 1), cv::sum(image.row(0))[0]);
+  }
+}
+
 TEST(IntegralImage, RejectsWrongType) {
   cv::Mat colour(10, 10, CV_8UC3, cv::Scalar(1, 2, 3));
   EXPECT_THROW(IntegralImage{colour}, InputError);
