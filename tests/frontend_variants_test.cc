@@ -72,6 +72,18 @@ TEST(Variants, FusionVariantsNameEveryFusionParameter) {
   EXPECT_FALSE(base.fusion.enabled);  // no fusion object: vision only
 }
 
+// surf_ptam_upright is SURF PTAM with upright corner SURF and nothing else changed.
+TEST(Variants, UprightVariantDiffersFromSurfPtamOnlyInTheOrientation) {
+  const Variant base = LoadVariant(VariantPath("surf_ptam.json"));
+  const Variant upright = LoadVariant(VariantPath("surf_ptam_upright.json"));
+  EXPECT_EQ(upright.TrackJson(), base.TrackJson());
+  EXPECT_FALSE(base.features.corner_surf_upright);
+  EXPECT_TRUE(upright.features.corner_surf_upright);
+  Json features = upright.FeaturesJson();
+  features.erase("corner_surf_upright");
+  EXPECT_EQ(features, base.FeaturesJson());
+}
+
 TEST(Variants, BadKeysAreNamed) {
   const std::string dir = testing::ScratchDir("frontend_variants");
   auto write = [&](const std::string& text) {

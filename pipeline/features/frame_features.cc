@@ -164,6 +164,7 @@ FeatureOptions FeatureOptions::FromJson(const Json& json, const std::string& sou
   std::string cameras = o.corner_surf_both_cameras ? "both" : "left";
   fields.ReadChoice("corner_surf_cameras", {"left", "both"}, &cameras);
   o.corner_surf_both_cameras = cameras == "both";
+  fields.Read("corner_surf_upright", &o.corner_surf_upright);
   fields.Finish();
   std::string error;
   if (!o.Check(&error)) ThrowInputError(source, 0, error);
@@ -186,6 +187,7 @@ Json FeatureOptions::ToJson() const {
             {"surf_keypoints", surf_keypoints},
             {"corner_surf_scale", corner_surf_scale}};
   if (corner_surf_scale > 0) j["corner_surf_cameras"] = corner_surf_both_cameras ? "both" : "left";
+  if (corner_surf_upright) j["corner_surf_upright"] = true;  // absent when off: hashes as before
   if (surf_keypoints)
     j["surf"] = {{"hessian_threshold", surf.hessian_threshold},
                  {"octaves", surf.octaves},
@@ -235,12 +237,14 @@ CameraFeatures ComputeCameraFeatures(const cv::Mat& grey, const FeatureOptions& 
     }
   }
   if (options.corner_surf_scale > 0 && (!right_camera || options.corner_surf_both_cameras)) {
-    c.corner_descriptors = DescribeCornersWithSurf(grey, c.corners, options.corner_surf_scale);
+    c.corner_descriptors =
+        DescribeCornersWithSurf(grey, c.corners, options.corner_surf_scale, options.corner_surf_upright);
   }
   return c;
 }
 
-cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& corners, double surf_scale) {
+cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& corners, double surf_scale,
+                                bool upright) {
   if (corners.empty()) return cv::Mat();
   std::vector<SurfKeypoint> keypoints;
   keypoints.reserve(corners.size());
@@ -254,7 +258,9 @@ cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& 
   }
   thread_local IntegralImage ii;  // reused, as DetectAndDescribeSurf: a fresh 1.2 MB table an image costs page faults
   ii.Reset(grey);
-  return DescribeSurf(ii, &keypoints, SurfOptions());
+  SurfOptions surf;
+  surf.upright = upright;
+  return DescribeSurf(ii, &keypoints, surf);
 }
 
 std::string SerializeFrameFeatures(const FrameFeatures& frame) {

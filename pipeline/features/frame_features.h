@@ -57,6 +57,10 @@ struct FeatureOptions {
   // instead of computing them per frame. 0: not computed.
   double corner_surf_scale = 0.0;
   bool corner_surf_both_cameras = false;  // "corner_surf_cameras": "left" (default) | "both"
+  // Upright SURF (U-SURF, Bay et al. 2008 §4.1) at the corners: no orientation assignment, the
+  // window axis-aligned. A wheeled robot's camera does not roll, and the orientation pass is
+  // about half of the descriptor's time (issue 12). Off by default (the thesis's oriented SURF).
+  bool corner_surf_upright = false;
 
   // Reads the keys it knows ("surf": {...}, "corners": {...}, "patch_size", ...); unknown
   // keys are errors naming them (JsonFields::Finish).
@@ -86,9 +90,10 @@ struct FrameFeatures {
 // `right_camera`: the right image of a pair (corner descriptors only with "both").
 CameraFeatures ComputeCameraFeatures(const cv::Mat& grey, const FeatureOptions& options, bool right_camera = false);
 
-// 64-d SURF descriptors (oriented) at corners, one scale per pyramid level:
+// 64-d SURF descriptors (oriented, or upright) at corners, one scale per pyramid level:
 // surf_scale x 2^level. Empty for no corners.
-cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& corners, double surf_scale);
+cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& corners, double surf_scale,
+                                bool upright = false);
 
 std::string SerializeFrameFeatures(const FrameFeatures& frame);
 FrameFeatures ParseFrameFeatures(const std::string& payload, const std::string& source);

@@ -87,6 +87,40 @@ TEST(FrameFeatures, ComputesOnlyWhatTheOptionsAskFor) {
   EXPECT_EQ(FeatureOptions::FromJson(both.ToJson(), "cfg").ToJson(), both.ToJson());
 }
 
+// Upright corner SURF: the window is not turned (every corner's angle 0), so the rows differ
+// from the oriented ones but equal DescribeSurf's upright rows; the option is in the
+// configuration only when on (the oriented variants' hashes do not move).
+TEST(FrameFeatures, UprightCornerSurfSkipsTheOrientation) {
+  const cv::Mat image = TexturedTestImage(200, 150, 3);
+  FeatureOptions options;
+  options.corner_surf_scale = 2.0;
+  const CameraFeatures oriented = ComputeCameraFeatures(image, options, false);
+  options.corner_surf_upright = true;
+  const CameraFeatures upright = ComputeCameraFeatures(image, options, false);
+  ASSERT_EQ(upright.corners.size(), oriented.corners.size());
+  ASSERT_EQ(upright.corner_descriptors.rows, oriented.corner_descriptors.rows);
+  EXPECT_GT(cv::norm(upright.corner_descriptors, oriented.corner_descriptors, cv::NORM_INF), 0.05);
+  std::vector<SurfKeypoint> keypoints;
+  for (const Corner& c : upright.corners) {
+    SurfKeypoint k;
+    k.x = c.x;
+    k.y = c.y;
+    k.scale = static_cast<float>(2.0 * (1 << c.level));
+    k.size = k.scale * 9.f / 1.2f;
+    keypoints.push_back(k);
+  }
+  SurfOptions surf;
+  surf.upright = true;
+  const cv::Mat expected = DescribeSurf(image, &keypoints, surf);
+  EXPECT_EQ(cv::norm(upright.corner_descriptors, expected, cv::NORM_INF), 0.0);
+  for (const SurfKeypoint& k : keypoints) ASSERT_EQ(k.angle, 0.f);
+  FeatureOptions plain;
+  plain.corner_surf_scale = 2.0;
+  EXPECT_FALSE(plain.ToJson().contains("corner_surf_upright"));
+  EXPECT_NE(plain.ToJson(), options.ToJson());
+  EXPECT_TRUE(FeatureOptions::FromJson(options.ToJson(), "cfg").corner_surf_upright);
+}
+
 TEST(FrameFeatures, EmptyImageGivesEmptyFeatures) {
   const CameraFeatures c = ComputeCameraFeatures(cv::Mat(), FeatureOptions());
   EXPECT_TRUE(c.surf.empty());

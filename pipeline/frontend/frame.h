@@ -20,6 +20,7 @@ struct StereoFrame {
   // at scale corner_surf_scale x 2^level.
   cv::Mat corner_descriptors[2];
   double corner_surf_scale = 0.0;
+  bool corner_surf_upright = false;  // the features' "corner_surf_upright": how missing ones are made
   // When image[1] is empty: loads the right image. The tracker reads it at keyframes only, so
   // a track stage reading cached features decodes one PNG a frame instead of two (issue 12).
   std::function<cv::Mat()> load_right_image;

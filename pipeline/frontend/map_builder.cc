@@ -18,7 +18,8 @@ cv::Mat DescribeCorners(const StereoFrame& frame, int side, double surf_scale) {
       frame.corner_descriptors[side].rows == static_cast<int>(frame.corners[side].size())) {
     return frame.corner_descriptors[side];
   }
-  return features::DescribeCornersWithSurf(frame.image[side], frame.corners[side], surf_scale);
+  return features::DescribeCornersWithSurf(frame.image[side], frame.corners[side], surf_scale,
+                                           frame.corner_surf_upright);
 }
 
 KeyframeFeatures DescribeKeyframe(const StereoFrame& frame, bool with_descriptors, double surf_scale) {
