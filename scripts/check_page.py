@@ -16,6 +16,7 @@ import json
 import os
 import select
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -39,6 +40,7 @@ class DevToolsPipe:
         self.from_chrome, from_chrome_w = os.pipe()
 
         def child_fds():  # the child's fd 3 reads our commands, fd 4 writes its messages
+            os.setsid()  # its own process group: close() ends chromium's helper processes too
             r, w = os.dup(to_chrome_r), os.dup(from_chrome_w)
             os.dup2(r, 3)
             os.dup2(w, 4)
@@ -70,6 +72,13 @@ class DevToolsPipe:
             except subprocess.TimeoutExpired:
                 self.proc.kill()
                 self.proc.wait()
+        # Chromium's helpers (zygote, utility, crashpad) can outlive the browser process for a
+        # moment and still write into the profile; once the suite's report_browser failed when
+        # removing the profile raced with them ("Directory not empty: 'Default'").
+        try:
+            os.killpg(self.proc.pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
 
     def _read_message(self, deadline):
         while b"\0" not in self.buffer:
@@ -144,6 +153,25 @@ def problems_of_events(events):
     return out
 
 
+class Profile:
+    """A temporary chromium profile folder, removed at exit; the removal is retried for a second
+    (a helper process killed a moment ago may have been writing into it) and a folder that still
+    cannot go is left in /tmp rather than failing the check of a clean page."""
+
+    def __enter__(self):
+        self.path = tempfile.mkdtemp(prefix="check_page_")
+        return self.path
+
+    def __exit__(self, *exc):
+        for _ in range(10):
+            shutil.rmtree(self.path, ignore_errors=True)
+            if not os.path.exists(self.path):
+                return False
+            time.sleep(0.1)
+        print(f"check_page: could not remove the profile {self.path}", file=sys.stderr)
+        return False
+
+
 class BrowserGone(PageError):
     """Chromium exited or broke the pipe before the check was done: the browser's failure, not the page's."""
 
@@ -168,7 +196,7 @@ def check_once(page, screenshot, width, height, exe):
     if not os.path.isfile(page):
         raise PageError(f"{page}: missing")
     url = "file://" + urllib.request.pathname2url(os.path.abspath(page))
-    with tempfile.TemporaryDirectory(prefix="check_page_") as profile:
+    with Profile() as profile:
         pipe = DevToolsPipe(exe, width, height, profile)
         try:
             deadline = time.monotonic() + TIMEOUT_S
