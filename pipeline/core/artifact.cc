@@ -63,33 +63,41 @@ Manifest Manifest::FromJson(const Json& j, const std::string& source) {
   return m;
 }
 
-void AtomicWriteFile(const std::string& path, const std::string& bytes) {
-  const std::string temp = path + ".tmp." + std::to_string(::getpid());
-  // POSIX calls, so that a full disk (ENOSPC at write or close) is seen and named.
-  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) ThrowInputError(path, 0, std::string("cannot write file (") + std::strerror(errno) + ")");
+// write(2) until all is written; 0, or the errno (ENOSPC for a write that wrote nothing).
+// POSIX calls, so that a full disk (ENOSPC at write or close) is seen and named.
+static int WriteFully(int fd, const char* data, size_t size) {
   size_t written = 0;
-  int error = 0;
-  while (written < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
+  while (written < size) {
+    const ssize_t n = ::write(fd, data + written, size - written);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      error = n < 0 ? errno : ENOSPC;
-      break;
-    }
+    if (n <= 0) return n < 0 ? errno : ENOSPC;
     written += static_cast<size_t>(n);
   }
+  return 0;
+}
+
+// rename(2) of a finished temporary file over `path`; on failure the temporary goes and the
+// error names `path`.
+static void RenameIntoPlace(const std::string& temp, const std::string& path) {
+  if (std::rename(temp.c_str(), path.c_str()) != 0) {
+    const int error = errno;
+    ::unlink(temp.c_str());
+    ThrowInputError(path, 0,
+                    std::string("cannot rename temporary file into place (") + std::strerror(error) + ")");
+  }
+}
+
+void AtomicWriteFile(const std::string& path, const std::string& bytes) {
+  const std::string temp = path + ".tmp." + std::to_string(::getpid());
+  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) ThrowInputError(path, 0, std::string("cannot write file (") + std::strerror(errno) + ")");
+  int error = WriteFully(fd, bytes.data(), bytes.size());
   if (::close(fd) != 0 && error == 0) error = errno;
   if (error != 0) {
     ::unlink(temp.c_str());
     ThrowInputError(path, 0, std::string("write failed (") + std::strerror(error) + ")");
   }
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    error = errno;
-    ::unlink(temp.c_str());
-    ThrowInputError(path, 0,
-                    std::string("cannot rename temporary file into place (") + std::strerror(error) + ")");
-  }
+  RenameIntoPlace(temp, path);
 }
 
 void WriteJsonFile(const std::string& path, const Json& json) {
@@ -241,14 +249,7 @@ void BinaryArtifactWriter::WritePayload(const char* data, size_t size) {
 }
 
 void BinaryArtifactWriter::WriteAll(const char* data, size_t size) {
-  // POSIX calls, so that a full disk (ENOSPC at write or close) is seen and named.
-  size_t written = 0;
-  while (written < size) {
-    const ssize_t n = ::write(fd_, data + written, size - written);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) Fail(n < 0 ? errno : ENOSPC);
-    written += static_cast<size_t>(n);
-  }
+  if (const int error = WriteFully(fd_, data, size)) Fail(error);
 }
 
 void BinaryArtifactWriter::Fail(int error) {
@@ -277,14 +278,8 @@ void BinaryArtifactWriter::Commit() {
     ThrowInputError(path_, 0, std::string("write failed (") + std::strerror(error) + ")");
   }
   fd_ = -1;
-  if (std::rename(temp_.c_str(), path_.c_str()) != 0) {
-    const int error = errno;
-    ::unlink(temp_.c_str());
-    committed_ = true;
-    ThrowInputError(path_, 0,
-                    std::string("cannot rename temporary file into place (") + std::strerror(error) + ")");
-  }
-  committed_ = true;
+  committed_ = true;  // renamed, or removed by RenameIntoPlace: nothing left for the destructor
+  RenameIntoPlace(temp_, path_);
 }
 
 std::string ReadBinaryArtifact(const std::string& path, const std::string& magic,
