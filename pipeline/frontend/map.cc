@@ -107,7 +107,6 @@ void Map::RemovePoint(MapPointId point_id) {
 
 void Map::RemoveKeyframe(KeyframeId id) {
   VISMAP_CHECK(PointsObservedBy(id).empty(), "keyframe " << id.value << " still has observations");
-  VISMAP_CHECK(HasKeyframe(id), "unknown keyframe " << id.value);
   keyframe_index_[static_cast<size_t>(id.value)] = nullptr;
   keyframes_.erase(id);
   points_by_keyframe_.erase(id);

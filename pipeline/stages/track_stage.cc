@@ -217,13 +217,12 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
       frame.corner_descriptors[0] = f.left.corner_descriptors;
       frame.corner_descriptors[1] = f.right.corner_descriptors;
       frame.corner_surf_scale = in.variant.features.corner_surf_scale;
-      frame.corner_surf_upright = in.variant.features.corner_surf_upright;
     } else {
       for (int side = 0; side < 2; ++side) {
         frame.corners[side] = features::DetectCorners(frame.image[side], in.variant.features.corners);
       }
-      frame.corner_surf_upright = in.variant.features.corner_surf_upright;
     }
+    frame.corner_surf_upright = in.variant.features.corner_surf_upright;  // how missing descriptors are made
     totals.corners += watch.Seconds();
     const frontend::FrameResult& r = tracker.ProcessFrame(frame);
     totals.predict += r.time.predict;
