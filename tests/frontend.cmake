@@ -5,6 +5,11 @@ vismap_add_test(frontend_integration_test
           ${CMAKE_CURRENT_LIST_DIR}/frontend_synth_test.cc
   DEPS vismap_stages TIMEOUT 300)
 
+# Corners described by the tracker (same bytes as stored descriptors) and surf_ptam_fast (issue 12).
+vismap_add_test(frontend_fast_test
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/frontend_fast_test.cc
+  DEPS vismap_stages TIMEOUT 300)
+
 vismap_add_benchmark(frontend_benchmark
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/frontend_benchmark.cc
   DEPS vismap_stages)

@@ -84,6 +84,22 @@ TEST(Variants, UprightVariantDiffersFromSurfPtamOnlyInTheOrientation) {
   EXPECT_EQ(features, base.FeaturesJson());
 }
 
+// surf_ptam_fast is SURF PTAM with the coarse pass only where the fine pass fails, its corners
+// described by the tracker, and nothing else changed.
+TEST(Variants, FastVariantDiffersFromSurfPtamOnlyInTheCoarsePolicy) {
+  const Variant base = LoadVariant(VariantPath("surf_ptam.json"));
+  const Variant fast = LoadVariant(VariantPath("surf_ptam_fast.json"));
+  EXPECT_EQ(base.track.patches.coarse_when, "always");
+  EXPECT_EQ(fast.track.patches.coarse_when, "fine_fails");
+  Json track = fast.TrackJson();
+  track["patch_tracking"]["coarse_when"] = "always";
+  EXPECT_EQ(track, base.TrackJson());
+  EXPECT_EQ(fast.features.corner_surf_scale, 0.0);
+  features::FeatureOptions options = fast.features;
+  options.corner_surf_scale = base.features.corner_surf_scale;
+  EXPECT_EQ(options.ToJson(), base.FeaturesJson());
+}
+
 TEST(Variants, BadKeysAreNamed) {
   const std::string dir = testing::ScratchDir("frontend_variants");
   auto write = [&](const std::string& text) {
@@ -115,6 +131,18 @@ TEST(Variants, BadKeysAreNamed) {
     EXPECT_NE(std::string(e.what()).find("max_pionts"), std::string::npos) << e.what();
   }
   EXPECT_THROW(LoadVariant(write(R"({"fusion": {"prediction": "magic"}})")), InputError);
+  try {
+    LoadVariant(write(R"({"track": {"patch_tracking": {"coarse_when": "sometimes"}}})"));
+    FAIL() << "bad coarse_when accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("coarse_when"), std::string::npos) << e.what();
+  }
+  try {  // the fine-first policy needs a coarse pass that is not the fine one
+    LoadVariant(write(R"({"track": {"patch_tracking": {"coarse": "patch", "coarse_when": "fine_fails"}}})"));
+    FAIL() << "fine_fails with coarse patch accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("coarse_when"), std::string::npos) << e.what();
+  }
   EXPECT_THROW(LoadVariant(write(R"({"trak": {}})")), InputError);
   EXPECT_THROW(LoadVariant(write(R"({"track": [1, 2]})")), InputError);
 }

@@ -13,6 +13,7 @@ struct TrackArgs {
   std::string dataset, segment, variant, out;
   bool force = false, overwrite = false;
   int max_frames = 0;
+  int threads = 0;
 };
 
 void Register(CLI::App& app) {
@@ -33,6 +34,9 @@ void Register(CLI::App& app) {
   sub->add_option("--variant", args->variant, "Variant file (pipeline/variants/*.json)")->required();
   sub->add_option("--out", args->out, "Run folder")->required();
   sub->add_option("--max-frames", args->max_frames, "Only the first N frames")->check(CLI::Range(1, 1 << 30));
+  sub->add_option("--threads", args->threads,
+                  "Threads for describing corners where the features stage did not (0: all cores; same bytes)")
+      ->check(CLI::Range(0, 256));
   sub->add_flag("--force", args->force, "Recompute even when the manifests match");
   sub->add_flag("--overwrite", args->overwrite, "Write into --out even when it is not a vismap run folder");
   sub->callback([args] {
@@ -44,6 +48,7 @@ void Register(CLI::App& app) {
     in.run_dir = args->out;
     in.force = args->force;
     in.max_frames = args->max_frames;
+    in.threads = args->threads;
     const TrackStageResult r = RunTrackStage(in);
     std::printf("%s %s\n", r.skipped ? "up to date:" : "wrote", r.local_ba_dir.c_str());
   });

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
+#include <thread>
 
 #include "pipeline/core/artifact.h"
 #include "pipeline/core/errors.h"
@@ -244,7 +246,7 @@ CameraFeatures ComputeCameraFeatures(const cv::Mat& grey, const FeatureOptions& 
 }
 
 cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& corners, double surf_scale,
-                                bool upright) {
+                                bool upright, int threads) {
   if (corners.empty()) return cv::Mat();
   std::vector<SurfKeypoint> keypoints;
   keypoints.reserve(corners.size());
@@ -260,7 +262,38 @@ cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& 
   ii.Reset(grey);
   SurfOptions surf;
   surf.upright = upright;
-  return DescribeSurf(ii, &keypoints, surf);
+  threads = std::clamp(threads, 1, 8);
+  if (threads == 1 || keypoints.size() < 64) return DescribeSurf(ii, &keypoints, surf);
+  // Each descriptor depends on its keypoint and the integral image only: contiguous slices on
+  // `threads` threads give the rows of the serial call, whatever the thread count.
+  std::vector<std::vector<SurfKeypoint>> slices(threads);
+  std::vector<cv::Mat> rows(threads);
+  std::vector<std::exception_ptr> failures(threads);
+  const size_t per = (keypoints.size() + threads - 1) / threads;
+  for (int t = 0; t < threads; ++t) {
+    const size_t begin = std::min(keypoints.size(), t * per), end = std::min(keypoints.size(), begin + per);
+    slices[t].assign(keypoints.begin() + begin, keypoints.begin() + end);
+  }
+  const IntegralImage& table = ii;  // this thread's: a worker naming `ii` would get its own, empty one
+  auto describe = [&](int t) {
+    try {
+      rows[t] = DescribeSurf(table, &slices[t], surf);
+    } catch (...) {
+      failures[t] = std::current_exception();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(describe, t);
+  describe(0);
+  for (std::thread& worker : pool) worker.join();
+  for (const std::exception_ptr& failure : failures)
+    if (failure) std::rethrow_exception(failure);
+  cv::Mat out;
+  std::vector<cv::Mat> nonempty;
+  for (const cv::Mat& m : rows)
+    if (!m.empty()) nonempty.push_back(m);
+  cv::vconcat(nonempty, out);
+  return out;
 }
 
 std::string SerializeFrameFeatures(const FrameFeatures& frame) {

@@ -91,9 +91,10 @@ struct FrameFeatures {
 CameraFeatures ComputeCameraFeatures(const cv::Mat& grey, const FeatureOptions& options, bool right_camera = false);
 
 // 64-d SURF descriptors (oriented, or upright) at corners, one scale per pyramid level:
-// surf_scale x 2^level. Empty for no corners.
+// surf_scale x 2^level. Empty for no corners. `threads` > 1 describes slices of the corners on
+// that many threads (at most 8): the same bytes as one thread.
 cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& corners, double surf_scale,
-                                bool upright = false);
+                                bool upright = false, int threads = 1);
 
 std::string SerializeFrameFeatures(const FrameFeatures& frame);
 FrameFeatures ParseFrameFeatures(const std::string& payload, const std::string& source);

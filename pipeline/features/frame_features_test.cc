@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "pipeline/core/errors.h"
 #include "pipeline/features/test_images.h"
 
@@ -119,6 +121,27 @@ TEST(FrameFeatures, UprightCornerSurfSkipsTheOrientation) {
   EXPECT_FALSE(plain.ToJson().contains("corner_surf_upright"));
   EXPECT_NE(plain.ToJson(), options.ToJson());
   EXPECT_TRUE(FeatureOptions::FromJson(options.ToJson(), "cfg").corner_surf_upright);
+}
+
+// The tracker describes a keyframe's corners on several threads (issue 12): each slice's rows
+// must be the serial call's, byte for byte, whatever the thread count.
+TEST(FrameFeatures, CornerDescriptorsOnThreadsAreTheSerialBytes) {
+  const cv::Mat image = TexturedTestImage(320, 240, 5);
+  FeatureOptions options;
+  const CameraFeatures c = ComputeCameraFeatures(image, options, false);
+  ASSERT_GT(c.corners.size(), 200u);
+  const cv::Mat serial = DescribeCornersWithSurf(image, c.corners, 2.0, false, 1);
+  ASSERT_EQ(serial.rows, static_cast<int>(c.corners.size()));
+  for (int threads : {2, 3, 8}) {
+    const cv::Mat parallel = DescribeCornersWithSurf(image, c.corners, 2.0, false, threads);
+    ASSERT_EQ(parallel.rows, serial.rows) << threads;
+    ASSERT_EQ(parallel.cols, serial.cols) << threads;
+    ASSERT_TRUE(parallel.isContinuous() && serial.isContinuous());
+    EXPECT_EQ(std::memcmp(parallel.data, serial.data, serial.total() * serial.elemSize()), 0) << threads;
+  }
+  // Not all rows alike (a worker with an empty integral image would give zero rows).
+  EXPECT_GT(cv::norm(serial.row(serial.rows - 1)), 0.5);
+  EXPECT_GT(cv::norm(DescribeCornersWithSurf(image, c.corners, 2.0, false, 2).row(serial.rows - 1)), 0.5);
 }
 
 TEST(FrameFeatures, EmptyImageGivesEmptyFeatures) {

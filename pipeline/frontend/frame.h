@@ -17,10 +17,14 @@ struct StereoFrame {
   cv::Mat image[2];                          // [kLeft], [kRight]: CV_8UC1
   std::vector<features::Corner> corners[2];  // level-0 pixel coordinates
   // SURF descriptors at the corners when the features stage computed them (empty otherwise),
-  // at scale corner_surf_scale x 2^level.
-  cv::Mat corner_descriptors[2];
-  double corner_surf_scale = 0.0;
+  // at scale corner_surf_scale x 2^level. Mutable: DescribeCorners (map_builder.h) keeps what it
+  // computes here, so a frame's corners are described once (coarse pass, keyframe, loops).
+  mutable cv::Mat corner_descriptors[2];
+  mutable double corner_surf_scale = 0.0;
   bool corner_surf_upright = false;  // the features' "corner_surf_upright": how missing ones are made
+  // Threads the tracker may use to describe corners itself (features stage without corner
+  // descriptors): the same bytes for any count.
+  int describe_threads = 1;
   // When image[1] is empty: loads the right image. The tracker reads it at keyframes only, so
   // a track stage reading cached features decodes one PNG a frame instead of two (issue 12).
   std::function<cv::Mat()> load_right_image;

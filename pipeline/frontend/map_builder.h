@@ -27,7 +27,8 @@ struct KeyframeFeatures {
 };
 KeyframeFeatures DescribeKeyframe(const StereoFrame& frame, bool with_descriptors, double surf_scale);
 // SURF descriptors (unit rows) at one image's corners, scale surf_scale * 2^level, orientation
-// assigned: the features stage's when it computed them at this scale, computed here otherwise.
+// assigned: the features stage's when it computed them at this scale, computed here otherwise
+// (and kept in the frame's corner_descriptors, so the next call reads them).
 cv::Mat DescribeCorners(const StereoFrame& frame, int side, double surf_scale);
 
 struct NewPointsSummary {

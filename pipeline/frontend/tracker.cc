@@ -163,96 +163,124 @@ Tracker::CoarseHypothesis Tracker::CoarseBySurf(const std::vector<Eigen::Vector2
   return h;
 }
 
+bool Tracker::TrackPass(const StereoFrame& frame, int pass, const TrackPassFrame& f, Rigid3d* cam_from_world,
+                        FrameResult* result, std::vector<Association>* inliers) {
+  const PinholeCamera& camera = map_.rig().left;
+  const std::vector<Eigen::Vector2d>& corners = f.corners;
+  const PointGrid& grid = f.grid;
+  const double border = f.border;
+  Stopwatch watch;
+  std::vector<Association> matches;
+  Rigid3d candidate = *cam_from_world;
+  int projected_count = 0;
+  if (pass == 0 && options_.patches.coarse == "surf") {
+    const cv::Mat descriptors = DescribeCorners(frame, 0, options_.map_points.surf_scale);
+    CoarseHypothesis best =
+        CoarseBySurf(corners, descriptors, grid, *cam_from_world, options_.patches.coarse_radius_px, border);
+    const int enough = options_.quality.min_inliers_good;
+    if (static_cast<int>(best.matches.size()) < enough && options_.patches.coarse_fallback_radius_px > 0) {
+      // The decaying velocity lags behind sudden changes of motion (a tight turn starting or
+      // ending): try "the motion stopped" and a wider window around the prediction.
+      const CoarseHypothesis held = CoarseBySurf(corners, descriptors, grid, motion_.last_pose().Inverse(),
+                                                 options_.patches.coarse_radius_px, border);
+      const CoarseHypothesis wide = CoarseBySurf(corners, descriptors, grid, *cam_from_world,
+                                                 options_.patches.coarse_fallback_radius_px, border);
+      const int before = static_cast<int>(best.matches.size());
+      if (held.matches.size() > best.matches.size()) best = held;
+      if (wide.matches.size() > best.matches.size()) best = wide;
+      if (static_cast<int>(best.matches.size()) > before) {
+        result->note = "coarse fallback: " + std::to_string(before) + " -> " +
+                       std::to_string(best.matches.size()) + " inliers";
+      }
+    }
+    projected_count = best.projected;
+    matches = std::move(best.matches);
+    candidate = best.cam_from_world;
+  } else if (pass == 0 && options_.patches.coarse == "pyramid") {
+    const CoarsePatchResult coarse = coarse_patches_.SearchWithFallback(
+        map_, TrackingSet(), frame.image[0], frame.corners[0], *cam_from_world, motion_.last_pose().Inverse(),
+        border, options_.quality.min_inliers_good, options_.patches.coarse_fallback_radius_px);
+    if (coarse.inliers_before_fallback >= 0)
+      result->note = "coarse fallback: " + std::to_string(coarse.inliers_before_fallback) + " -> " +
+                     std::to_string(coarse.matches.size()) + " inliers";
+    LogVerbose("frame " + std::to_string(frame.index) + " coarse level " +
+               std::to_string(options_.patches.coarse_level) + ": " + std::to_string(coarse.matched) +
+               " patch matches, RANSAC " + (coarse.ok ? std::to_string(coarse.matches.size()) : "failed"));
+    projected_count = coarse.projected;
+    matches = coarse.matches;
+    candidate = coarse.cam_from_world;
+  } else {
+    const std::vector<ProjectedPoint> projected =
+        ProjectPoints(map_, TrackingSet(), *cam_from_world, camera, border);
+    projected_count = static_cast<int>(projected.size());
+    const double radius = pass == 0 ? options_.patches.coarse_radius_px : options_.patches.fine_radius_px;
+    matches = AssociateByPatches(map_, projected, frame.image[0], corners, grid, radius,
+                                 options_.patches.max_mean_zmssd);
+  }
+  result->time.associate += watch.Seconds();
+  watch.Restart();
+  std::vector<Correspondence2d3d> correspondences;
+  for (const Association& a : matches)
+    correspondences.push_back({map_.point(a.id).position_in_world, a.pixel});
+  const PoseRefinementSummary summary = RefinePose(camera, correspondences, options_.pose, &candidate);
+  result->time.refine += watch.Seconds();
+  LogVerbose("frame " + std::to_string(frame.index) + " pass " + std::to_string(pass) + ": " +
+             std::to_string(projected_count) + " projected, " + std::to_string(matches.size()) +
+             " matched, " + std::to_string(summary.num_inliers) + " inliers, sigma " +
+             std::to_string(summary.sigma_px) + (summary.success ? "" : " (failed)"));
+  // A failed pass keeps what an earlier pass found (the fine pass may fail on blur). A coarse
+  // RANSAC pose whose refinement was rejected (sigma too high, e.g. SURF on a blurred turn)
+  // still seeds the fine search, whose own refinement then decides.
+  if (!summary.success) {
+    if (pass == 0 && options_.patches.coarse != "patch" && !matches.empty()) *cam_from_world = candidate;
+    return false;
+  }
+  *cam_from_world = candidate;
+  result->attempted = projected_count;
+  result->found = static_cast<int>(matches.size());
+  result->inliers = summary.num_inliers;
+  result->sigma_px = summary.sigma_px;
+  inliers->clear();
+  for (size_t i = 0; i < matches.size(); ++i) {
+    if (summary.inlier[i]) inliers->push_back(matches[i]);
+  }
+  return true;
+}
+
 void Tracker::Track(const StereoFrame& frame, const Rigid3d& world_from_predicted, FrameResult* result,
                     std::vector<Association>* inliers) {
   const PinholeCamera& camera = map_.rig().left;
-  const std::vector<Eigen::Vector2d> corners = CornerPixels(frame.corners[0]);
-  const PointGrid grid(corners, camera.width, camera.height);
+  std::vector<Eigen::Vector2d> corners = CornerPixels(frame.corners[0]);
+  PointGrid grid(corners, camera.width, camera.height);
+  const TrackPassFrame f{std::move(corners), std::move(grid), 0.5 * options_.patches.patch_size + 1.0};
   Rigid3d cam_from_world = world_from_predicted.Inverse();
-  const double border = 0.5 * options_.patches.patch_size + 1.0;
   bool refined = false;
-  for (int pass = 0; pass < 2; ++pass) {
-    Stopwatch watch;
-    std::vector<Association> matches;
-    Rigid3d candidate = cam_from_world;
-    int projected_count = 0;
-    if (pass == 0 && options_.patches.coarse == "surf") {
-      const cv::Mat descriptors = DescribeCorners(frame, 0, options_.map_points.surf_scale);
-      CoarseHypothesis best =
-          CoarseBySurf(corners, descriptors, grid, cam_from_world, options_.patches.coarse_radius_px, border);
-      const int enough = options_.quality.min_inliers_good;
-      if (static_cast<int>(best.matches.size()) < enough && options_.patches.coarse_fallback_radius_px > 0) {
-        // The decaying velocity lags behind sudden changes of motion (a tight turn starting or
-        // ending): try "the motion stopped" and a wider window around the prediction.
-        const CoarseHypothesis held = CoarseBySurf(corners, descriptors, grid, motion_.last_pose().Inverse(),
-                                                   options_.patches.coarse_radius_px, border);
-        const CoarseHypothesis wide = CoarseBySurf(corners, descriptors, grid, cam_from_world,
-                                                   options_.patches.coarse_fallback_radius_px, border);
-        const int before = static_cast<int>(best.matches.size());
-        if (held.matches.size() > best.matches.size()) best = held;
-        if (wide.matches.size() > best.matches.size()) best = wide;
-        if (static_cast<int>(best.matches.size()) > before) {
-          result->note = "coarse fallback: " + std::to_string(before) + " -> " +
-                         std::to_string(best.matches.size()) + " inliers";
-        }
-      }
-      projected_count = best.projected;
-      matches = std::move(best.matches);
-      candidate = best.cam_from_world;
-    } else if (pass == 0 && options_.patches.coarse == "pyramid") {
-      const CoarsePatchResult coarse = coarse_patches_.SearchWithFallback(
-          map_, TrackingSet(), frame.image[0], frame.corners[0], cam_from_world,
-          motion_.last_pose().Inverse(), border, options_.quality.min_inliers_good,
-          options_.patches.coarse_fallback_radius_px);
-      if (coarse.inliers_before_fallback >= 0)
-        result->note = "coarse fallback: " + std::to_string(coarse.inliers_before_fallback) + " -> " +
-                       std::to_string(coarse.matches.size()) + " inliers";
-      LogVerbose("frame " + std::to_string(frame.index) + " coarse level " +
-                 std::to_string(options_.patches.coarse_level) + ": " + std::to_string(coarse.matched) +
-                 " patch matches, RANSAC " + (coarse.ok ? std::to_string(coarse.matches.size()) : "failed"));
-      projected_count = coarse.projected;
-      matches = coarse.matches;
-      candidate = coarse.cam_from_world;
+  result->coarse_skipped = false;
+  if (options_.patches.coarse_when == "fine_fails" && options_.patches.coarse != "patch") {
+    // PTAM runs its coarse stage only when the motion is large (Klein & Murray 2007, §5.1),
+    // the thesis tracks by the fine search from the motion model alone (§4.2.2): the fine pass
+    // from the prediction first, and the coarse pass only when that is not good tracking.
+    FrameResult fine = *result;
+    std::vector<Association> fine_inliers;
+    Rigid3d fine_pose = cam_from_world;
+    if (TrackPass(frame, 1, f, &fine_pose, &fine, &fine_inliers) &&
+        AssessTracking(fine.attempted, fine.inliers, options_.quality) == TrackingQuality::kGood) {
+      *result = std::move(fine);
+      *inliers = std::move(fine_inliers);
+      cam_from_world = fine_pose;
+      refined = true;
+      result->coarse_skipped = true;
     } else {
-      const std::vector<ProjectedPoint> projected =
-          ProjectPoints(map_, TrackingSet(), cam_from_world, camera, border);
-      projected_count = static_cast<int>(projected.size());
-      const double radius = pass == 0 ? options_.patches.coarse_radius_px : options_.patches.fine_radius_px;
-      matches = AssociateByPatches(map_, projected, frame.image[0], corners, grid, radius,
-                                   options_.patches.max_mean_zmssd);
-    }
-    result->time.associate += watch.Seconds();
-    watch.Restart();
-    std::vector<Correspondence2d3d> correspondences;
-    for (const Association& a : matches)
-      correspondences.push_back({map_.point(a.id).position_in_world, a.pixel});
-    const PoseRefinementSummary summary = RefinePose(camera, correspondences, options_.pose, &candidate);
-    result->time.refine += watch.Seconds();
-    LogVerbose("frame " + std::to_string(frame.index) + " pass " + std::to_string(pass) + ": " +
-               std::to_string(projected_count) + " projected, " + std::to_string(matches.size()) +
-               " matched, " + std::to_string(summary.num_inliers) + " inliers, sigma " +
-               std::to_string(summary.sigma_px) + (summary.success ? "" : " (failed)"));
-    // A failed pass keeps what an earlier pass found (the fine pass may fail on blur). A coarse
-    // RANSAC pose whose refinement was rejected (sigma too high, e.g. SURF on a blurred turn)
-    // still seeds the fine search, whose own refinement then decides.
-    if (!summary.success) {
-      if (pass == 0 && options_.patches.coarse != "patch" && !matches.empty()) cam_from_world = candidate;
-      continue;
-    }
-    refined = true;
-    cam_from_world = candidate;
-    result->attempted = projected_count;
-    result->found = static_cast<int>(matches.size());
-    result->inliers = summary.num_inliers;
-    result->sigma_px = summary.sigma_px;
-    inliers->clear();
-    for (size_t i = 0; i < matches.size(); ++i) {
-      if (summary.inlier[i]) inliers->push_back(matches[i]);
+      result->time = fine.time;  // the attempt's time counts
     }
   }
   if (!refined) {
+    // Coarse, then fine around the coarse pose; either pass's success tracks the frame.
+    for (int pass = 0; pass < 2; ++pass) refined = TrackPass(frame, pass, f, &cam_from_world, result, inliers) || refined;
+  }
+  if (!refined) {
     result->attempted =
-        static_cast<int>(ProjectPoints(map_, TrackingSet(), cam_from_world, camera, border).size());
+        static_cast<int>(ProjectPoints(map_, TrackingSet(), cam_from_world, camera, f.border).size());
   }
   result->quality =
       refined ? AssessTracking(result->attempted, result->inliers, options_.quality) : TrackingQuality::kLost;

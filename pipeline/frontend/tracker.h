@@ -76,6 +76,7 @@ struct FrameResult {
   int reobserved = 0;
   std::string note;
   FrameTimings time;
+  bool coarse_skipped = false;  // tracked by the fine pass alone (coarse_when "fine_fails")
   // The keyframe this frame was tracked against (the newest at the time) and the frame's pose
   // relative to it, so the per-frame trajectory can follow that keyframe's later BA updates.
   KeyframeId reference_keyframe;
@@ -129,6 +130,16 @@ class Tracker {
                                 double border);
   void Track(const StereoFrame& frame, const Rigid3d& world_from_predicted, FrameResult* result,
              std::vector<struct Association>* inliers);
+  // One pass of Track: 0 = coarse (patch, SURF or pyramid, per options), 1 = fine patches around
+  // *cam_from_world. On success the pose, result's counts and `inliers` are the pass's; true.
+  // On failure false, and a coarse pass's RANSAC pose still replaces *cam_from_world.
+  struct TrackPassFrame {
+    std::vector<Eigen::Vector2d> corners;  // the left corners' level-0 pixels
+    PointGrid grid;                        // over `corners`
+    double border;                         // px a patch needs around a projection
+  };
+  bool TrackPass(const StereoFrame& frame, int pass, const TrackPassFrame& f, Rigid3d* cam_from_world,
+                 FrameResult* result, std::vector<struct Association>* inliers);
   // make_points false: the keyframe only re-observes (a revisit keyframe, tracker_map_reuse.cc).
   void AddKeyframe(const StereoFrame& frame, const std::vector<struct Association>& inliers,
                    FrameResult* result, bool make_points = true);

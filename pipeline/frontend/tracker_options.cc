@@ -25,6 +25,7 @@ void Visit(V& v, TrackerOptions& o) {
   });
   v.Object("patch_tracking", [&](auto& m) {
     m.Choice("coarse", {"patch", "surf", "pyramid"}, &o.patches.coarse);
+    m.Choice("coarse_when", {"always", "fine_fails"}, &o.patches.coarse_when);
     m("coarse_level", &o.patches.coarse_level);
     m("patch_size", &o.patches.patch_size);
     m("coarse_radius_px", &o.patches.coarse_radius_px);
@@ -122,6 +123,10 @@ bool TrackerOptions::Check(std::string* error) const {
     return false;
   }
   if (patches.coarse == "pyramid" && !CoarsePatches().Check(error)) return false;
+  if (patches.coarse_when == "fine_fails" && patches.coarse == "patch") {
+    *error = "track.patch_tracking.coarse_when: \"fine_fails\" needs coarse \"surf\" or \"pyramid\"";
+    return false;
+  }
   if (map_points.suppression_px < 0 || map_points.max_new_points_per_keyframe < 1) {
     *error = "track.map_points: suppression_px >= 0, max_new_points_per_keyframe >= 1";
     return false;

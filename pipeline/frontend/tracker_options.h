@@ -25,6 +25,13 @@ struct PatchTrackingOptions {
   // PTAM's coarse stage, patches at pyramid level coarse_level within coarse_radius_px (level-0
   // pixels) and P3P-RANSAC (coarse_patch_search.h). The fine pass is always by patches.
   std::string coarse = "patch";
+  // "always": the coarse pass in every frame; "fine_fails": the fine pass from the prediction
+  // first, and the coarse pass (then fine again) only when that is not good tracking
+  // (tracking_quality's min_inliers_good and min_ratio_good) — PTAM's coarse stage is for large
+  // motion only. The SURF coarse pass is the only reader of a non-keyframe's descriptors, so
+  // with "fine_fails" the tracker describes corners itself where needed (features stage:
+  // corner_surf_scale 0, issue 12).
+  std::string coarse_when = "always";
   int coarse_level = 2;          // "pyramid": the pyramid level searched (features.corners has 3)
   int patch_size = 8;            // PTAM's 8x8 (§3.2.1)
   double coarse_radius_px = 20;  // first search around the motion-model prediction

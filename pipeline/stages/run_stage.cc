@@ -94,6 +94,7 @@ Json RunPipeline(const RunInputs& in) {
     track.run_dir = in.out_dir;
     track.force = in.force;
     track.max_frames = in.max_frames;
+    track.threads = in.threads;
     TrackStageResult tracked;
     if (in.threads == 1 || stages::FeaturesStageUpToDate(in.dataset_descriptor, in.out_dir, features)) {
       const stages::FeaturesStageSummary extracted = RunFeaturesStage(in.dataset_descriptor, in.out_dir, features);

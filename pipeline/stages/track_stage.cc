@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <map>
+#include <thread>
 
 #include "datasets/dataset.h"
 #include "pipeline/core/artifact.h"
@@ -167,6 +168,8 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
                               " was made with another configuration or input; recomputing");
   }
   frontend::Tracker tracker(RigOf(dataset->calibration()), in.variant.track);
+  const int describe_threads =
+      in.threads > 0 ? in.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const fusion::FusionRun fusion_run =
       fusion::PrepareFusion(in.variant.fusion, *dataset, n, in.dataset_descriptor);
   if (fusion_run.hook) tracker.SetHook(fusion_run.hook.get());
@@ -223,6 +226,7 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
       }
     }
     frame.corner_surf_upright = in.variant.features.corner_surf_upright;  // how missing descriptors are made
+    frame.describe_threads = describe_threads;
     totals.corners += watch.Seconds();
     const frontend::FrameResult& r = tracker.ProcessFrame(frame);
     totals.predict += r.time.predict;
@@ -253,6 +257,13 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     if (r.status == frontend::FrameStatus::kRelocalized) relocalized.push_back(r.index);
   }
   counts["lost_frames"] = static_cast<int64_t>(lost.size());
+  if (in.variant.track.patches.coarse_when == "fine_fails") {
+    // Frames tracked by the fine pass alone (the coarse pass skipped): only with that option,
+    // so the manifests of the other variants keep their bytes.
+    int64_t fine_only = 0;
+    for (const frontend::FrameResult& r : tracker.results()) fine_only += r.coarse_skipped;
+    counts["fine_only_frames"] = fine_only;
+  }
   counts["skipped_frames"] = static_cast<int64_t>(skipped.size());
   counts["reinitializations"] = static_cast<int64_t>(reinit.size());
   if (relocalizer) {

@@ -31,6 +31,9 @@ struct TrackStageInputs {
   std::string run_dir;
   bool force = false;
   int max_frames = 0;  // > 0: only the first N frames (tests, quick looks)
+  // Threads the tracker describes corners on when it must (features without corner
+  // descriptors: keyframes, SURF coarse passes); 0 = all cores. The bytes do not depend on it.
+  int threads = 0;
   // `vismap run`: the frames of the features stage running beside this one (instead of
   // RUN/features/), and the content hash of the manifest it will write.
   stages::FeaturesFeed* features_feed = nullptr;
