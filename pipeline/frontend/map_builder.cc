@@ -18,8 +18,8 @@ cv::Mat DescribeCorners(const StereoFrame& frame, int side, double surf_scale) {
       frame.corner_descriptors[side].rows == static_cast<int>(frame.corners[side].size())) {
     return frame.corner_descriptors[side];
   }
-  const cv::Mat described = features::DescribeCornersWithSurf(frame.image[side], frame.corners[side], surf_scale,
-                                                             frame.corner_surf_upright, frame.describe_threads);
+  const cv::Mat described = features::DescribeCornersWithSurf(
+      frame.image[side], frame.corners[side], surf_scale, frame.corner_surf_upright, frame.describe_threads);
   if (frame.corner_surf_scale == 0.0 || frame.corner_surf_scale == surf_scale) {
     frame.corner_descriptors[side] = described;  // kept for the frame's next reader
     frame.corner_surf_scale = surf_scale;

@@ -276,7 +276,8 @@ void Tracker::Track(const StereoFrame& frame, const Rigid3d& world_from_predicte
   }
   if (!refined) {
     // Coarse, then fine around the coarse pose; either pass's success tracks the frame.
-    for (int pass = 0; pass < 2; ++pass) refined = TrackPass(frame, pass, f, &cam_from_world, result, inliers) || refined;
+    for (int pass = 0; pass < 2; ++pass)
+      refined = TrackPass(frame, pass, f, &cam_from_world, result, inliers) || refined;
   }
   if (!refined) {
     result->attempted =
