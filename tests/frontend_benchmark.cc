@@ -83,7 +83,7 @@ BENCHMARK(BM_TrackFrame)->Unit(benchmark::kMillisecond)->Iterations(10)->UseManu
 
 // Local BA of the window with `solver` (LocalBaOptions::linear_solver): "schur_lm" (ours, the
 // default) and Ceres's "dense_schur" side by side, interleaved in one run.
-void BM_LocalBaWindow(benchmark::State& state, const std::string& solver) {
+void BM_LocalBaWindow(benchmark::State& state, const std::string& solver, int threads) {
   Prepared p;
   if (!Prepare(12, &p)) {
     state.SkipWithError("KITTI slice not found (set VISMAP_DATA)");
@@ -98,7 +98,7 @@ void BM_LocalBaWindow(benchmark::State& state, const std::string& solver) {
     state.PauseTiming();
     map = p.tracker->map();
     state.ResumeTiming();
-    s = frontend::RunLocalBundleAdjustment(config, options, &map);
+    s = frontend::RunLocalBundleAdjustment(config, options, &map, threads);
   }
   state.counters["observations"] = s.observations;
   state.counters["free_keyframes"] = static_cast<double>(config.free_keyframes.size());
@@ -106,10 +106,14 @@ void BM_LocalBaWindow(benchmark::State& state, const std::string& solver) {
   state.counters["final_rms_px"] = s.final_rms_px;
   state.counters["final_cost"] = s.final_cost;
 }
-BENCHMARK_CAPTURE(BM_LocalBaWindow, schur_lm, std::string("schur_lm"))
+BENCHMARK_CAPTURE(BM_LocalBaWindow, schur_lm, std::string("schur_lm"), 1)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(5);
-BENCHMARK_CAPTURE(BM_LocalBaWindow, ceres_dense_schur, std::string("dense_schur"))
+// The same with the per-term evaluations on two threads (same bytes; `vismap run` passes --threads).
+BENCHMARK_CAPTURE(BM_LocalBaWindow, schur_lm_2_threads, std::string("schur_lm"), 2)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
+BENCHMARK_CAPTURE(BM_LocalBaWindow, ceres_dense_schur, std::string("dense_schur"), 1)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(5);
 

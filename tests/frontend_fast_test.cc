@@ -11,6 +11,7 @@
 
 #include "datasets/synth/synth.h"
 #include "pipeline/core/artifact.h"
+#include "pipeline/stages/features_stage.h"
 #include "pipeline/stages/run_stage.h"
 #include "pipeline/stages/track_stage.h"
 #include "tests/test_data.h"
@@ -69,6 +70,49 @@ TEST(FrontendFast, CornersDescribedByTheTrackerGiveTheSameBytes) {
   EXPECT_EQ(ReadFileBytes(described + "/local_ba/map.bin"), ReadFileBytes(stored + "/local_ba/map.bin"));
   // Corners only on disk: measured 37 vs 537 KB a frame (bicocca); here under a fifth.
   EXPECT_LT(FolderBytes(described + "/features") * 5, FolderBytes(stored + "/features"));
+}
+
+TEST(FrontendFast, RightCornersDetectedAtKeyframesGiveTheSameBytes) {
+  const std::string descriptor = RenderTiny(40, "fast_right_data");
+  Json variant = Json::parse(std::ifstream(VariantPath("surf_ptam_fast.json")));
+  ASSERT_EQ(variant["features"]["right_camera"], "keyframes");
+  variant["features"].erase("right_camera");  // every frame's right corners from the features stage
+  const std::string every_path = testing::ScratchDir("fast_right_variant") + "/every_frame.json";
+  std::ofstream(every_path) << variant.dump(2);
+
+  RunInputs in;
+  in.dataset_descriptor = descriptor;
+  in.variant_path = every_path;
+  in.out_dir = testing::ScratchDir("fast_right_every");
+  RunPipeline(in);
+  const std::string every = in.out_dir;
+  in.variant_path = VariantPath("surf_ptam_fast.json");
+  in.out_dir = testing::ScratchDir("fast_right_keyframes");
+  const Json m = RunPipeline(in);  // features beside the tracker: the feed's path
+  const std::string keyframes = in.out_dir;
+  const char* files[] = {"local_ba/trajectory_frames.tum", "local_ba/map.bin", "keyframes/keyframes.bin"};
+  for (const char* file : files) {
+    EXPECT_EQ(ReadFileBytes(keyframes + "/" + file), ReadFileBytes(every + "/" + file)) << file;
+  }
+  // The tracker made keyframes, so it did detect right corners and triangulate from them.
+  const Manifest track = ReadManifest(keyframes + "/local_ba", "local_ba", kLocalBaFormatVersion);
+  EXPECT_GE(track.counts.at("keyframes"), 3);
+  EXPECT_GT(track.counts.at("map_points"), 1000);
+  // The features on disk hold no right camera: about half the bytes (measured 0.5x here).
+  EXPECT_TRUE(stages::ReadFeaturesFrame(keyframes + "/features", 0).right.corners.empty());
+  EXPECT_FALSE(stages::ReadFeaturesFrame(every + "/features", 0).right.corners.empty());
+  EXPECT_LT(FolderBytes(keyframes + "/features") * 10, FolderBytes(every + "/features") * 6);
+  // `vismap track` on those cached features (the reading path, 2 threads): the bytes again.
+  TrackStageInputs retrack;
+  retrack.dataset_descriptor = descriptor;
+  retrack.variant = LoadVariant(VariantPath("surf_ptam_fast.json"));
+  retrack.run_dir = keyframes;
+  retrack.force = true;
+  retrack.threads = 2;
+  RunTrackStage(retrack);
+  for (const char* file : files) {
+    EXPECT_EQ(ReadFileBytes(keyframes + "/" + file), ReadFileBytes(every + "/" + file)) << file;
+  }
 }
 
 TEST(FrontendFast, FineFirstSkipsTheCoarsePassOnMostFrames) {

@@ -95,8 +95,11 @@ TEST(Variants, FastVariantDiffersFromSurfPtamOnlyInTheCoarsePolicy) {
   track["patch_tracking"]["coarse_when"] = "always";
   EXPECT_EQ(track, base.TrackJson());
   EXPECT_EQ(fast.features.corner_surf_scale, 0.0);
+  EXPECT_TRUE(fast.features.right_camera_keyframes_only);
+  EXPECT_FALSE(base.features.right_camera_keyframes_only);
   features::FeatureOptions options = fast.features;
   options.corner_surf_scale = base.features.corner_surf_scale;
+  options.right_camera_keyframes_only = false;
   EXPECT_EQ(options.ToJson(), base.FeaturesJson());
 }
 

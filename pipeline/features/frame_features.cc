@@ -167,6 +167,9 @@ FeatureOptions FeatureOptions::FromJson(const Json& json, const std::string& sou
   fields.ReadChoice("corner_surf_cameras", {"left", "both"}, &cameras);
   o.corner_surf_both_cameras = cameras == "both";
   fields.Read("corner_surf_upright", &o.corner_surf_upright);
+  std::string right_camera = o.right_camera_keyframes_only ? "keyframes" : "every_frame";
+  fields.ReadChoice("right_camera", {"every_frame", "keyframes"}, &right_camera);
+  o.right_camera_keyframes_only = right_camera == "keyframes";
   fields.Finish();
   std::string error;
   if (!o.Check(&error)) ThrowInputError(source, 0, error);
@@ -190,6 +193,7 @@ Json FeatureOptions::ToJson() const {
             {"corner_surf_scale", corner_surf_scale}};
   if (corner_surf_scale > 0) j["corner_surf_cameras"] = corner_surf_both_cameras ? "both" : "left";
   if (corner_surf_upright) j["corner_surf_upright"] = true;  // absent when off: hashes as before
+  if (right_camera_keyframes_only) j["right_camera"] = "keyframes";  // likewise
   if (surf_keypoints)
     j["surf"] = {{"hessian_threshold", surf.hessian_threshold},
                  {"octaves", surf.octaves},

@@ -61,6 +61,10 @@ struct FeatureOptions {
   // window axis-aligned. A wheeled robot's camera does not roll, and the orientation pass is
   // about half of the descriptor's time (issue 12). Off by default (the thesis's oriented SURF).
   bool corner_surf_upright = false;
+  // "right_camera": "every_frame" (default) | "keyframes". With "keyframes" the features stage
+  // computes the left camera only and the tracker detects the right corners (and describes
+  // them) itself at the frames it makes keyframes, the only ones that read them (issue 12).
+  bool right_camera_keyframes_only = false;
 
   // Reads the keys it knows ("surf": {...}, "corners": {...}, "patch_size", ...); unknown
   // keys are errors naming them (JsonFields::Finish).

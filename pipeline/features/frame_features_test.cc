@@ -178,6 +178,13 @@ TEST(FeatureOptions, JsonRoundTripAndUnknownKeys) {
   EXPECT_NE(papers.ToJson(), opencv.ToJson());
   EXPECT_THROW(FeatureOptions::FromJson(Json{{"surf", {{"geometry", "wide"}}}}, "cfg"), InputError);
   EXPECT_THROW(FeatureOptions::FromJson(Json{{"corner_surf_cameras", "right"}}, "cfg"), InputError);
+  // right_camera: in the config hash only when "keyframes" (every existing hash unchanged).
+  const FeatureOptions left_only = FeatureOptions::FromJson(Json{{"right_camera", "keyframes"}}, "cfg");
+  EXPECT_TRUE(left_only.right_camera_keyframes_only);
+  EXPECT_EQ(left_only.ToJson()["right_camera"], "keyframes");
+  EXPECT_FALSE(FeatureOptions().ToJson().contains("right_camera"));
+  EXPECT_EQ(FeatureOptions::FromJson(Json{{"right_camera", "every_frame"}}, "cfg").ToJson(), FeatureOptions().ToJson());
+  EXPECT_THROW(FeatureOptions::FromJson(Json{{"right_camera", "never"}}, "cfg"), InputError);
 }
 
 }  // namespace

@@ -22,20 +22,27 @@ struct StereoFrame {
   mutable cv::Mat corner_descriptors[2];
   mutable double corner_surf_scale = 0.0;
   bool corner_surf_upright = false;  // the features' "corner_surf_upright": how missing ones are made
-  // Threads the tracker may use to describe corners itself (features stage without corner
-  // descriptors): the same bytes for any count.
-  int describe_threads = 1;
+  // Threads the tracker may use for this frame's work that splits exactly: describing corners
+  // itself (features stage without corner descriptors), local BA's per-term evaluations at a
+  // keyframe. The same bytes for any count.
+  int threads = 1;
   // When image[1] is empty: loads the right image. The tracker reads it at keyframes only, so
   // a track stage reading cached features decodes one PNG a frame instead of two (issue 12).
   std::function<cv::Mat()> load_right_image;
+  // When set and corners[1] is empty: detects the right corners in the right image, as the
+  // features stage would have (features "right_camera": "keyframes"): keyframes only again.
+  std::function<std::vector<features::Corner>(const cv::Mat& right)> detect_right_corners;
 };
 
-// `frame` itself when its right image is there (or cannot be loaded); otherwise a copy in
-// `storage` (image headers shared) with the right image loaded.
+// `frame` itself when its right image and corners are there (or cannot be made); otherwise a
+// copy in `storage` (image headers shared) with the right image loaded and its corners detected.
 inline const StereoFrame& WithRightImage(const StereoFrame& frame, StereoFrame* storage) {
-  if (!frame.image[1].empty() || !frame.load_right_image) return frame;
+  const bool load = frame.image[1].empty() && frame.load_right_image;
+  const bool detect = frame.corners[1].empty() && frame.detect_right_corners;
+  if (!load && !detect) return frame;
   *storage = frame;
-  storage->image[1] = frame.load_right_image();
+  if (load) storage->image[1] = frame.load_right_image();
+  if (detect && !storage->image[1].empty()) storage->corners[1] = frame.detect_right_corners(storage->image[1]);
   return *storage;
 }
 

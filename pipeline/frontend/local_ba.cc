@@ -12,6 +12,7 @@
 
 #include "pipeline/core/errors.h"
 #include "pipeline/core/log.h"
+#include "pipeline/core/parallel_slices.h"
 #include "pipeline/frontend/reprojection_cost.h"
 #include "pipeline/frontend/stereo_ba_solver.h"
 
@@ -75,7 +76,8 @@ struct Residual {
   MapPointId point_id;
   KeyframeId keyframe;
   CameraSide camera = CameraSide::kLeft;
-  Eigen::Vector2d observed_ideal;
+  Eigen::Vector2d pixel;           // as measured (distorted)
+  Eigen::Vector2d observed_ideal;  // undistorted, in the ideal pinhole's pixels
 };
 
 // The window's unknowns in flat arrays: Ceres keeps pointers into them, and the order of the
@@ -88,17 +90,22 @@ struct BaState {
 
 // Reprojection error norm of each residual in ideal pixels, or a negative value when the point
 // is not in front of the camera (cannot be linearized).
-std::vector<double> ResidualNorms(const BaState& s, const StereoRig& rig) {
+// Observations a thread at least when a loop over them is split (parallel_slices.h).
+constexpr size_t kMinObservationsPerThread = 1500;
+
+std::vector<double> ResidualNorms(const BaState& s, const StereoRig& rig, int threads) {
   std::vector<Rigid3d> left_from_world;
   left_from_world.reserve(s.poses.size());
   for (const PoseBlock& b : s.poses) left_from_world.push_back(b.ToRigid());
   std::vector<double> norms(s.residuals.size());
-  for (size_t i = 0; i < s.residuals.size(); ++i) {
-    const Residual& r = s.residuals[i];
-    Eigen::Vector3d p = left_from_world[r.pose] * s.points[r.point];
-    if (r.camera == CameraSide::kRight) p = rig.right_from_left * p;
-    norms[i] = p.z() > 1e-6 ? (rig.camera(r.camera).ProjectIdeal(p) - r.observed_ideal).norm() : -1.0;
-  }
+  ForSlices(s.residuals.size(), threads, kMinObservationsPerThread, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      const Residual& r = s.residuals[i];
+      Eigen::Vector3d p = left_from_world[r.pose] * s.points[r.point];
+      if (r.camera == CameraSide::kRight) p = rig.right_from_left * p;
+      norms[i] = p.z() > 1e-6 ? (rig.camera(r.camera).ProjectIdeal(p) - r.observed_ideal).norm() : -1.0;
+    }
+  });
   return norms;
 }
 
@@ -132,7 +139,7 @@ ceres::LinearSolverType LinearSolverType(const std::string& name) {
 }  // namespace
 
 LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const LocalBaOptions& options,
-                                        Map* map) {
+                                        Map* map, int threads) {
   const Stopwatch watch;
   LocalBaSummary summary;
   const StereoRig& rig = map->rig();
@@ -155,11 +162,17 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
     for (const Observation& o : p.observations) {
       const auto pose = pose_index.find(o.keyframe);
       if (pose == pose_index.end()) continue;
-      const PinholeCamera& cam = rig.camera(o.camera);
-      s.residuals.push_back({point, pose->second, id, o.keyframe, o.camera,
-                             cam.NormalizedToPixelIdeal(cam.PixelToNormalized(o.pixel))});
+      s.residuals.push_back({point, pose->second, id, o.keyframe, o.camera, o.pixel, Eigen::Vector2d::Zero()});
     }
   }
+  // Undistorting is iterative (camera.cc) and a function of the pixel alone: on the threads.
+  ForSlices(s.residuals.size(), threads, kMinObservationsPerThread, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      Residual& r = s.residuals[i];
+      const PinholeCamera& cam = rig.camera(r.camera);
+      r.observed_ideal = cam.NormalizedToPixelIdeal(cam.PixelToNormalized(r.pixel));
+    }
+  });
   // Relative-pose factors touching a free keyframe; their other keyframe enters fixed if it is
   // not in the window.
   std::vector<const RelativePoseFactor*> factors;
@@ -232,7 +245,7 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
 
   summary.success = true;
   for (int round = 0; round < options.robust_rounds; ++round) {
-    const std::vector<double> norms = ResidualNorms(s, rig);
+    const std::vector<double> norms = ResidualNorms(s, rig, threads);
     summary.sigma_px = RobustScale(norms, options.min_sigma_px);
     summary.tukey_k_px = options.tukey_c * summary.sigma_px;
     if (round == 0) summary.initial_rms_px = InlierRms(norms, summary.tukey_k_px);
@@ -255,6 +268,7 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
       StereoBaSolverOptions solver;
       solver.max_iterations = options.max_iterations;
       solver.function_tolerance = options.function_tolerance;
+      solver.threads = threads;
       const StereoBaSolverSummary solved = SolveStereoBa(ba, solver);
       summary.iterations += solved.iterations;
       summary.initial_cost = solved.initial_cost;
@@ -304,7 +318,7 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
     }
   }
   if (summary.success) {
-    const std::vector<double> norms = ResidualNorms(s, rig);
+    const std::vector<double> norms = ResidualNorms(s, rig, threads);
     summary.sigma_px = RobustScale(norms, options.min_sigma_px);
     summary.tukey_k_px = options.tukey_c * summary.sigma_px;
     summary.final_rms_px = InlierRms(norms, summary.tukey_k_px);

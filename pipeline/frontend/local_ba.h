@@ -105,6 +105,8 @@ struct LocalBaSummary {
   double final_cost = 0.0;
 };
 
-LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const LocalBaOptions& options, Map* map);
+// `threads`: for the solver's per-term evaluations (schur_lm); the same bytes for any count.
+LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const LocalBaOptions& options, Map* map,
+                                        int threads = 1);
 
 }  // namespace vismap::frontend

@@ -195,6 +195,31 @@ TEST(LocalBa, IsDeterministic) {
   ASSERT_EQ(a.map.points().size(), b.map.points().size());
 }
 
+// The solver's per-term evaluations on 2 or 3 threads: every sum still in term order, so the
+// single thread's result to the last bit.
+TEST(LocalBa, ThreadsGiveTheSameBytes) {
+  BaScene one;
+  MakeBaScene(&one, 4, 7);
+  const LocalBaSummary serial = RunLocalBundleAdjustment(SelectLocalWindow(one.map, 10), LocalBaOptions(), &one.map);
+  ASSERT_GE(serial.observations, 3 * 1500);  // enough terms that 3 threads each get a slice
+  for (int threads : {2, 3}) {
+    BaScene many;
+    MakeBaScene(&many, 4, 7);
+    const LocalBaSummary parallel =
+        RunLocalBundleAdjustment(SelectLocalWindow(many.map, 10), LocalBaOptions(), &many.map, threads);
+    EXPECT_EQ(parallel.final_cost, serial.final_cost) << threads;
+    EXPECT_EQ(parallel.iterations, serial.iterations) << threads;
+    EXPECT_EQ(parallel.observations_removed, serial.observations_removed) << threads;
+    for (const auto& [id, kf] : one.map.keyframes()) {
+      EXPECT_EQ(kf.world_from_left.translation, many.map.keyframe(id).world_from_left.translation);
+      EXPECT_EQ(kf.world_from_left.rotation.coeffs(), many.map.keyframe(id).world_from_left.rotation.coeffs());
+    }
+    ASSERT_EQ(many.map.points().size(), one.map.points().size());
+    for (const auto& [id, p] : one.map.points())
+      EXPECT_EQ(p.position_in_world, many.map.point(id).position_in_world) << threads;
+  }
+}
+
 // Our Levenberg-Marquardt (stereo_ba_solver.h) against Ceres's DENSE_SCHUR, which it
 // replicates: the same iterations, the same result up to rounding, with and without
 // relative-pose factors (here between consecutive keyframes, from the true poses).

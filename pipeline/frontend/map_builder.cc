@@ -19,7 +19,7 @@ cv::Mat DescribeCorners(const StereoFrame& frame, int side, double surf_scale) {
     return frame.corner_descriptors[side];
   }
   const cv::Mat described = features::DescribeCornersWithSurf(
-      frame.image[side], frame.corners[side], surf_scale, frame.corner_surf_upright, frame.describe_threads);
+      frame.image[side], frame.corners[side], surf_scale, frame.corner_surf_upright, frame.threads);
   if (frame.corner_surf_scale == 0.0 || frame.corner_surf_scale == surf_scale) {
     frame.corner_descriptors[side] = described;  // kept for the frame's next reader
     frame.corner_surf_scale = surf_scale;

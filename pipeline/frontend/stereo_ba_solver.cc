@@ -9,6 +9,8 @@
 #include <cmath>
 #include <limits>
 
+#include "pipeline/core/parallel_slices.h"
+
 namespace vismap::frontend {
 
 namespace {
@@ -72,6 +74,9 @@ Structure BuildStructure(const StereoBaProblem& p) {
   for (const StereoBaPoseFactor& f : p.factors) s.pose_active[f.a] = s.pose_active[f.b] = true;
   return s;
 }
+
+// Terms a thread at least (ForSlices): below, one thread is faster than starting another.
+constexpr size_t kMinTermsPerThread = 1500;
 
 // The state x: copies of the pose and point blocks.
 struct State {
@@ -151,17 +156,23 @@ class Solver {
   const PoseManifold manifold_;
   State x_;
   Linearization lin_;
+  mutable std::vector<double> term_scratch_;  // per-term values of one pass, summed in order
 };
 
 double Solver::Cost(const State& x) const {
+  std::vector<double>& term_cost = term_scratch_;
+  term_cost.resize(p_.terms.size());
+  ForSlices(p_.terms.size(), o_.threads, kMinTermsPerThread, [&](size_t begin, size_t end) {
+    Eigen::Vector2d r;
+    for (size_t k = begin; k < end; ++k) {
+      const StereoBaTerm& t = p_.terms[k];
+      t.cost->EvaluateTangent(x.poses[t.pose].data(), x.points[t.point].data(), r.data(), nullptr, nullptr);
+      double scale;
+      Loss(r, &term_cost[k], &scale);
+    }
+  });
   double cost = 0.0;
-  Eigen::Vector2d r;
-  for (const StereoBaTerm& t : p_.terms) {
-    t.cost->EvaluateTangent(x.poses[t.pose].data(), x.points[t.point].data(), r.data(), nullptr, nullptr);
-    double c, scale;
-    Loss(r, &c, &scale);
-    cost += c;
-  }
+  for (double c : term_cost) cost += c;  // in term order, as one thread would
   Vector6d fr;
   for (const StereoBaPoseFactor& f : p_.factors) {
     const double* params[2] = {x.poses[f.a].data(), x.poses[f.b].data()};
@@ -189,27 +200,39 @@ void Solver::Linearize() {
   l.v.assign(nq, Eigen::Matrix3d::Zero());
   l.g_point.assign(nq, Eigen::Vector3d::Zero());
   l.w.assign(s_.w_slot.size(), Matrix63d::Zero());
-  Eigen::Matrix<double, 2, 6, Eigen::RowMajor> pose_jacobian;
-  Eigen::Matrix<double, 2, 3, Eigen::RowMajor> point_jacobian;
+  std::vector<double>& term_cost = term_scratch_;
+  term_cost.resize(nt);
+  // Each term's loss-corrected residual and Jacobians, in parallel: a function of that term alone.
+  ForSlices(nt, o_.threads, kMinTermsPerThread, [&](size_t begin, size_t end) {
+    Eigen::Matrix<double, 2, 6, Eigen::RowMajor> pose_jacobian;
+    Eigen::Matrix<double, 2, 3, Eigen::RowMajor> point_jacobian;
+    for (size_t k = begin; k < end; ++k) {
+      const StereoBaTerm& t = p_.terms[k];
+      const int slot = s_.free_slot[t.pose];
+      Eigen::Vector2d r;
+      // The tangent Jacobians directly (what Ceres gets as ambient x PlusJacobian).
+      t.cost->EvaluateTangent(x_.poses[t.pose].data(), x_.points[t.point].data(), r.data(),
+                              slot >= 0 ? pose_jacobian.data() : nullptr, point_jacobian.data());
+      double scale;
+      Loss(r, &term_cost[k], &scale);
+      l.r[k] = scale * r;
+      l.j_point[k] = scale * point_jacobian;
+      if (slot >= 0) {
+        l.j_pose[k] = scale * pose_jacobian;
+      } else {
+        l.j_pose[k].setZero();
+      }
+    }
+  });
+  // The sums, serially in term order.
   for (size_t k = 0; k < nt; ++k) {
     const StereoBaTerm& t = p_.terms[k];
     const int slot = s_.free_slot[t.pose];
-    Eigen::Vector2d r;
-    // The tangent Jacobians directly (what Ceres gets as ambient x PlusJacobian).
-    t.cost->EvaluateTangent(x_.poses[t.pose].data(), x_.points[t.point].data(), r.data(),
-                            slot >= 0 ? pose_jacobian.data() : nullptr, point_jacobian.data());
-    double c, scale;
-    Loss(r, &c, &scale);
-    l.cost += c;
-    l.r[k] = scale * r;
-    l.j_point[k] = scale * point_jacobian;
+    l.cost += term_cost[k];
     if (slot >= 0) {
-      l.j_pose[k] = scale * pose_jacobian;
       l.u[slot] += l.j_pose[k].transpose() * l.j_pose[k];
       l.g_pose[slot] += l.j_pose[k].transpose() * l.r[k];
       l.w[s_.term_w[k]] += l.j_pose[k].transpose() * l.j_point[k];
-    } else {
-      l.j_pose[k].setZero();
     }
     l.v[t.point] += l.j_point[k].transpose() * l.j_point[k];
     l.g_point[t.point] += l.j_point[k].transpose() * l.r[k];
@@ -312,14 +335,19 @@ bool Solver::Step(double radius, std::vector<Vector6d>* d_pose, std::vector<Eige
 double Solver::ModelCostChange(const std::vector<Vector6d>& d_pose,
                                const std::vector<Eigen::Vector3d>& d_point) const {
   // Ceres: -(J step)^T (r + J step / 2).
+  std::vector<double>& term_change = term_scratch_;
+  term_change.resize(p_.terms.size());
+  ForSlices(p_.terms.size(), o_.threads, kMinTermsPerThread, [&](size_t begin, size_t end) {
+    for (size_t k = begin; k < end; ++k) {
+      const StereoBaTerm& t = p_.terms[k];
+      const int slot = s_.free_slot[t.pose];
+      Eigen::Vector2d m = lin_.j_point[k] * d_point[t.point];
+      if (slot >= 0) m += lin_.j_pose[k] * d_pose[slot];
+      term_change[k] = m.dot(lin_.r[k] + 0.5 * m);
+    }
+  });
   double change = 0.0;
-  for (size_t k = 0; k < p_.terms.size(); ++k) {
-    const StereoBaTerm& t = p_.terms[k];
-    const int slot = s_.free_slot[t.pose];
-    Eigen::Vector2d m = lin_.j_point[k] * d_point[t.point];
-    if (slot >= 0) m += lin_.j_pose[k] * d_pose[slot];
-    change -= m.dot(lin_.r[k] + 0.5 * m);
-  }
+  for (double c : term_change) change -= c;  // in term order
   for (size_t k = 0; k < p_.factors.size(); ++k) {
     const int sa = s_.free_slot[p_.factors[k].a], sb = s_.free_slot[p_.factors[k].b];
     Vector6d m = Vector6d::Zero();

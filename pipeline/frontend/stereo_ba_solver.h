@@ -17,7 +17,9 @@
 // per-evaluation validity checks): per iteration one pass over the observations for the
 // Jacobians, one for the Schur complement and one for the candidate's cost.
 //
-// Single-threaded and deterministic: every sum runs in a fixed order.
+// Deterministic for any thread count: with `threads` > 1 the terms' residuals, Jacobians,
+// costs and model changes are evaluated in parallel (each a function of its own term only)
+// and every sum still runs serially in term order, so the bytes are the single thread's.
 #pragma once
 
 #include <ceres/cost_function.h>
@@ -59,6 +61,7 @@ struct StereoBaSolverOptions {
   double parameter_tolerance = 1e-8;
   double gradient_tolerance = 1e-10;
   double initial_trust_region_radius = 1e4;
+  int threads = 1;  // for the per-term evaluations; the result does not depend on it
 };
 
 struct StereoBaSolverSummary {

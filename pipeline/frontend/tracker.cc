@@ -349,7 +349,7 @@ void Tracker::AddKeyframe(const StereoFrame& given, const std::vector<Associatio
   const LocalBaOptions ba = result->status == FrameStatus::kRelocalized
                                 ? RelocalizedKeyframeBa(options_.local_ba, result->sigma_px)
                                 : options_.local_ba;
-  ba_summaries_.push_back(RunLocalBundleAdjustment(config, ba, &map_));
+  ba_summaries_.push_back(RunLocalBundleAdjustment(config, ba, &map_, frame.threads));
   result->world_from_left = map_.keyframe(id).world_from_left;
   motion_.ReplaceLastPose(result->world_from_left);
   tracking_set_valid_ = false;

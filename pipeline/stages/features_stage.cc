@@ -162,6 +162,16 @@ FeaturesStageSummary RunFeaturesStage(const std::string& descriptor, const std::
   std::vector<int64_t> surf_count(n, 0), corner_count(n, 0);
   // Beside the track stage (a feed) the tracker's progress line is the one drawn.
   Progress progress("features", static_cast<int64_t>(todo.size()), "frames", feed ? nullptr : stderr);
+  // right_camera "keyframes": the right image is neither decoded nor featured here; the
+  // tracker does both at its keyframes (frame.h, WithRightImage).
+  const bool left_only = options.features.right_camera_keyframes_only;
+  auto load_images = [&](int i, FeedFrame* item) {
+    if (left_only) {
+      dataset->LoadImage(i, 0, &item->image[0]);
+    } else {
+      dataset->LoadFrame(i, &item->image[0], &item->image[1]);
+    }
+  };
   auto worker = [&] {
     while (!stop) {
       const int k = next.fetch_add(1);
@@ -184,11 +194,11 @@ FeaturesStageSummary RunFeaturesStage(const std::string& descriptor, const std::
         if (reused[i]) {
           frame = ReadFeaturesFrame(partial, i);
         } else {
-          dataset->LoadFrame(i, &item.image[0], &item.image[1]);
+          load_images(i, &item);
           frame.frame_index = i;
           frame.timestamp = dataset->frames()[i].timestamp;
           frame.left = features::ComputeCameraFeatures(item.image[0], options.features, false);
-          frame.right = features::ComputeCameraFeatures(item.image[1], options.features, true);
+          if (!left_only) frame.right = features::ComputeCameraFeatures(item.image[1], options.features, true);
           WriteBinaryArtifact(path, features::kFrameFeaturesMagic, features::kFrameFeaturesVersion,
                               features::SerializeFrameFeatures(frame));
         }
@@ -196,7 +206,7 @@ FeaturesStageSummary RunFeaturesStage(const std::string& descriptor, const std::
         surf_count[i] = static_cast<int64_t>(frame.left.surf.size() + frame.right.surf.size());
         corner_count[i] = static_cast<int64_t>(frame.left.corners.size() + frame.right.corners.size());
         if (to_feed) {
-          if (reused[i]) dataset->LoadFrame(i, &item.image[0], &item.image[1]);
+          if (reused[i]) load_images(i, &item);
           feed->Put(i, std::move(item));
         }
         if (reused[i]) continue;

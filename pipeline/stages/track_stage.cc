@@ -168,7 +168,7 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
                               " was made with another configuration or input; recomputing");
   }
   frontend::Tracker tracker(RigOf(dataset->calibration()), in.variant.track);
-  const int describe_threads =
+  const int tracker_threads =
       in.threads > 0 ? in.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const fusion::FusionRun fusion_run =
       fusion::PrepareFusion(in.variant.fusion, *dataset, n, in.dataset_descriptor);
@@ -185,6 +185,13 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   }
   LogInfo("track: " + fusion_run.mode);
   StageTotals totals;
+  // The right corners the features stage skips with right_camera "keyframes": the same
+  // detector and patch filter, without what the tracker makes itself (descriptors) or never
+  // reads (blobs, patches).
+  features::FeatureOptions right_corner_options = in.variant.features;
+  right_corner_options.surf_keypoints = false;
+  right_corner_options.patches = false;
+  right_corner_options.corner_surf_scale = 0.0;
   Progress progress("track", n);
   for (int i = 0; i < n; ++i) {
     Stopwatch watch;
@@ -195,17 +202,11 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     if (in.features_feed) {
       stages::FeedFrame item = in.features_feed->Take(i);  // decoded by the features stage
       frame.image[0] = item.image[0];
-      frame.image[1] = item.image[1];
+      frame.image[1] = item.image[1];  // empty with right_camera "keyframes"
       f = std::move(item.features);
     } else if (have_features) {
       // The right image only when a keyframe needs it: half the PNG decoding (issue 12).
       dataset->LoadImage(i, 0, &frame.image[0]);
-      const StereoDataset* images = dataset.get();
-      frame.load_right_image = [images, i] {
-        cv::Mat right;
-        images->LoadImage(i, 1, &right);
-        return right;
-      };
       totals.load_images += watch.Seconds();
       watch.Restart();
       f = stages::ReadFeaturesFrame(features_dir, i);
@@ -213,6 +214,19 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
       dataset->LoadFrame(i, &frame.image[0], &frame.image[1]);
       totals.load_images += watch.Seconds();
       watch.Restart();
+    }
+    if (frame.image[1].empty()) {
+      const StereoDataset* images = dataset.get();
+      frame.load_right_image = [images, i] {
+        cv::Mat right;
+        images->LoadImage(i, 1, &right);
+        return right;
+      };
+    }
+    if (in.variant.features.right_camera_keyframes_only && (in.features_feed || have_features)) {
+      frame.detect_right_corners = [&right_corner_options](const cv::Mat& right) {
+        return features::ComputeCameraFeatures(right, right_corner_options, true).corners;
+      };
     }
     if (have_features) {
       frame.corners[0] = std::move(f.left.corners);
@@ -226,7 +240,7 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
       }
     }
     frame.corner_surf_upright = in.variant.features.corner_surf_upright;  // how missing descriptors are made
-    frame.describe_threads = describe_threads;
+    frame.threads = tracker_threads;
     totals.corners += watch.Seconds();
     const frontend::FrameResult& r = tracker.ProcessFrame(frame);
     totals.predict += r.time.predict;
