@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "pipeline/core/parallel_slices.h"
 
@@ -37,6 +38,9 @@ struct Structure {
   std::vector<int> w_slot;       // per W entry: the free slot
   std::vector<int> term_w;       // per term: its W entry, or -1 for a fixed pose
   std::vector<bool> point_active, pose_active;  // in some term (or factor): in Ceres's program
+  // The terms of each point and of each free slot, ascending: [begin[j], begin[j + 1]).
+  std::vector<int> point_terms, point_terms_begin;
+  std::vector<int> slot_terms, slot_terms_begin;
 };
 
 Structure BuildStructure(const StereoBaProblem& p) {
@@ -71,12 +75,25 @@ Structure BuildStructure(const StereoBaProblem& p) {
     }
   }
   s.point_begin[p.points.size()] = static_cast<int>(s.w_slot.size());
+  s.point_terms = std::move(by_point);
+  s.point_terms_begin = std::move(count);
+  s.slot_terms_begin.assign(s.num_free + 1, 0);
+  for (const StereoBaTerm& t : p.terms) {
+    if (s.free_slot[t.pose] >= 0) ++s.slot_terms_begin[s.free_slot[t.pose] + 1];
+  }
+  for (int i = 0; i < s.num_free; ++i) s.slot_terms_begin[i + 1] += s.slot_terms_begin[i];
+  s.slot_terms.resize(s.slot_terms_begin[s.num_free]);
+  std::vector<int> slot_fill(s.slot_terms_begin.begin(), s.slot_terms_begin.end() - 1);
+  for (size_t t = 0; t < p.terms.size(); ++t) {
+    const int slot = s.free_slot[p.terms[t].pose];
+    if (slot >= 0) s.slot_terms[slot_fill[slot]++] = static_cast<int>(t);
+  }
   for (const StereoBaPoseFactor& f : p.factors) s.pose_active[f.a] = s.pose_active[f.b] = true;
   return s;
 }
 
-// Terms a thread at least (ForSlices): below, one thread is faster than starting another.
-constexpr size_t kMinTermsPerThread = 1500;
+// Terms (or points) a thread at least: below, one thread is faster than waking another.
+constexpr size_t kMinTermsPerThread = 1000;
 
 // The state x: copies of the pose and point blocks.
 struct State {
@@ -106,6 +123,8 @@ class Solver {
  public:
   Solver(const StereoBaProblem& problem, const StereoBaSolverOptions& options)
       : p_(problem), o_(options), s_(BuildStructure(problem)) {
+    if (o_.threads > 1 && p_.terms.size() >= 2 * kMinTermsPerThread)
+      workers_ = std::make_unique<SliceWorkers>(o_.threads);
     x_.poses.resize(p_.poses.size());
     for (size_t i = 0; i < p_.poses.size(); ++i) std::copy(p_.poses[i], p_.poses[i] + 7, x_.poses[i].begin());
     x_.points.resize(p_.points.size());
@@ -157,12 +176,23 @@ class Solver {
   State x_;
   Linearization lin_;
   mutable std::vector<double> term_scratch_;  // per-term values of one pass, summed in order
+  std::unique_ptr<SliceWorkers> workers_;      // with threads > 1 and enough terms
+
+  // body(begin, end) over [0, n) on the workers, or serially.
+  template <typename Body>
+  void Slices(size_t n, const Body& body) const {
+    if (workers_) {
+      workers_->Run(n, kMinTermsPerThread, body);
+    } else {
+      body(size_t{0}, n);
+    }
+  }
 };
 
 double Solver::Cost(const State& x) const {
   std::vector<double>& term_cost = term_scratch_;
   term_cost.resize(p_.terms.size());
-  ForSlices(p_.terms.size(), o_.threads, kMinTermsPerThread, [&](size_t begin, size_t end) {
+  Slices(p_.terms.size(), [&](size_t begin, size_t end) {
     Eigen::Vector2d r;
     for (size_t k = begin; k < end; ++k) {
       const StereoBaTerm& t = p_.terms[k];
@@ -203,7 +233,7 @@ void Solver::Linearize() {
   std::vector<double>& term_cost = term_scratch_;
   term_cost.resize(nt);
   // Each term's loss-corrected residual and Jacobians, in parallel: a function of that term alone.
-  ForSlices(nt, o_.threads, kMinTermsPerThread, [&](size_t begin, size_t end) {
+  Slices(nt, [&](size_t begin, size_t end) {
     Eigen::Matrix<double, 2, 6, Eigen::RowMajor> pose_jacobian;
     Eigen::Matrix<double, 2, 3, Eigen::RowMajor> point_jacobian;
     for (size_t k = begin; k < end; ++k) {
@@ -224,18 +254,25 @@ void Solver::Linearize() {
       }
     }
   });
-  // The sums, serially in term order.
-  for (size_t k = 0; k < nt; ++k) {
-    const StereoBaTerm& t = p_.terms[k];
-    const int slot = s_.free_slot[t.pose];
-    l.cost += term_cost[k];
-    if (slot >= 0) {
+  // The sums: each block over its own terms in ascending term order, as one pass in term order
+  // adds them; the points' blocks (V, g, W) on the threads, then the free poses' (U, g).
+  for (size_t k = 0; k < nt; ++k) l.cost += term_cost[k];
+  Slices(nq, [&](size_t begin, size_t end) {
+    for (size_t j = begin; j < end; ++j) {
+      for (int i = s_.point_terms_begin[j]; i < s_.point_terms_begin[j + 1]; ++i) {
+        const int k = s_.point_terms[i];
+        if (s_.term_w[k] >= 0) l.w[s_.term_w[k]] += l.j_pose[k].transpose() * l.j_point[k];
+        l.v[j] += l.j_point[k].transpose() * l.j_point[k];
+        l.g_point[j] += l.j_point[k].transpose() * l.r[k];
+      }
+    }
+  });
+  for (int slot = 0; slot < nf; ++slot) {
+    for (int i = s_.slot_terms_begin[slot]; i < s_.slot_terms_begin[slot + 1]; ++i) {
+      const int k = s_.slot_terms[i];
       l.u[slot] += l.j_pose[k].transpose() * l.j_pose[k];
       l.g_pose[slot] += l.j_pose[k].transpose() * l.r[k];
-      l.w[s_.term_w[k]] += l.j_pose[k].transpose() * l.j_point[k];
     }
-    l.v[t.point] += l.j_point[k].transpose() * l.j_point[k];
-    l.g_point[t.point] += l.j_point[k].transpose() * l.r[k];
   }
   const size_t nfac = p_.factors.size();
   l.factor_r.resize(nfac);
@@ -285,26 +322,30 @@ bool Solver::Step(double radius, std::vector<Vector6d>* d_pose, std::vector<Eige
     reduced.block<6, 6>(6 * sa, 6 * sb) += ab;
     reduced.block<6, 6>(6 * sb, 6 * sa) += ab.transpose();
   }
-  // Eliminate each point: S -= W V^-1 W^T, rhs -= W V^-1 (-g_point) (Eq. 3.21).
+  // Eliminate each point: S -= W V^-1 W^T, rhs -= W V^-1 (-g_point) (Eq. 3.21). Each point's
+  // V^-1 and W V^-1 first (a function of that point alone, on the threads), then the sums
+  // into the reduced system serially in point order.
   std::vector<Eigen::Matrix3d> v_inverse(nq);
-  std::vector<Matrix63d> wv;
+  std::vector<Matrix63d> wv(s_.w_slot.size());
+  Slices(nq, [&](size_t begin, size_t end) {
+    for (size_t j = begin; j < end; ++j) {
+      if (!s_.point_active[j]) continue;
+      Eigen::Matrix3d damped = l.v[j];
+      damped.diagonal() += l.d_point[j] / radius;
+      v_inverse[j] = damped.inverse();
+      for (int a = s_.point_begin[j]; a < s_.point_begin[j + 1]; ++a) wv[a] = l.w[a] * v_inverse[j];
+    }
+  });
   for (size_t j = 0; j < nq; ++j) {
     if (!s_.point_active[j]) continue;
-    Eigen::Matrix3d damped = l.v[j];
-    damped.diagonal() += l.d_point[j] / radius;
-    v_inverse[j] = damped.inverse();
     const int begin = s_.point_begin[j], end = s_.point_begin[j + 1];
-    wv.resize(end - begin);
-    for (int a = begin; a < end; ++a) {
-      wv[a - begin] = l.w[a] * v_inverse[j];
-      rhs.segment<6>(6 * s_.w_slot[a]) += wv[a - begin] * l.g_point[j];
-    }
+    for (int a = begin; a < end; ++a) rhs.segment<6>(6 * s_.w_slot[a]) += wv[a] * l.g_point[j];
     for (int a = begin; a < end; ++a) {
       const int sa = s_.w_slot[a];
-      reduced.block<6, 6>(6 * sa, 6 * sa) -= wv[a - begin] * l.w[a].transpose();
+      reduced.block<6, 6>(6 * sa, 6 * sa) -= wv[a] * l.w[a].transpose();
       for (int b = a + 1; b < end; ++b) {
         const int sb = s_.w_slot[b];
-        const Matrix6d m = wv[a - begin] * l.w[b].transpose();
+        const Matrix6d m = wv[a] * l.w[b].transpose();
         reduced.block<6, 6>(6 * sa, 6 * sb) -= m;
         reduced.block<6, 6>(6 * sb, 6 * sa) -= m.transpose();
       }
@@ -321,15 +362,18 @@ bool Solver::Step(double radius, std::vector<Vector6d>* d_pose, std::vector<Eige
   for (int i = 0; i < nf; ++i) (*d_pose)[i] = pose_step.segment<6>(6 * i);
   // Back-substitution: delta_point = V^-1 (-g_point - W^T delta_pose).
   d_point->assign(nq, Eigen::Vector3d::Zero());
-  for (size_t j = 0; j < nq; ++j) {
-    if (!s_.point_active[j]) continue;
-    Eigen::Vector3d b = -l.g_point[j];
-    for (int a = s_.point_begin[j]; a < s_.point_begin[j + 1]; ++a)
-      b -= l.w[a].transpose() * (*d_pose)[s_.w_slot[a]];
-    (*d_point)[j] = v_inverse[j] * b;
-    if (!(*d_point)[j].allFinite()) return false;
-  }
-  return true;
+  std::vector<char> finite(nq, 1);
+  Slices(nq, [&](size_t begin, size_t end) {
+    for (size_t j = begin; j < end; ++j) {
+      if (!s_.point_active[j]) continue;
+      Eigen::Vector3d b = -l.g_point[j];
+      for (int a = s_.point_begin[j]; a < s_.point_begin[j + 1]; ++a)
+        b -= l.w[a].transpose() * (*d_pose)[s_.w_slot[a]];
+      (*d_point)[j] = v_inverse[j] * b;
+      finite[j] = (*d_point)[j].allFinite();
+    }
+  });
+  return std::all_of(finite.begin(), finite.end(), [](char f) { return f != 0; });
 }
 
 double Solver::ModelCostChange(const std::vector<Vector6d>& d_pose,
@@ -337,7 +381,7 @@ double Solver::ModelCostChange(const std::vector<Vector6d>& d_pose,
   // Ceres: -(J step)^T (r + J step / 2).
   std::vector<double>& term_change = term_scratch_;
   term_change.resize(p_.terms.size());
-  ForSlices(p_.terms.size(), o_.threads, kMinTermsPerThread, [&](size_t begin, size_t end) {
+  Slices(p_.terms.size(), [&](size_t begin, size_t end) {
     for (size_t k = begin; k < end; ++k) {
       const StereoBaTerm& t = p_.terms[k];
       const int slot = s_.free_slot[t.pose];
