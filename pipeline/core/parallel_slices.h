@@ -31,7 +31,8 @@ void ForSlices(size_t n, int threads, size_t min_per_thread, const Body& body) {
   }
   std::vector<std::thread> pool;
   pool.reserve(count - 1);
-  for (size_t t = 1; t < count; ++t) pool.emplace_back([&body, n, count, t] { body(n * t / count, n * (t + 1) / count); });
+  for (size_t t = 1; t < count; ++t)
+    pool.emplace_back([&body, n, count, t] { body(n * t / count, n * (t + 1) / count); });
   body(size_t{0}, n / count);
   for (std::thread& worker : pool) worker.join();
 }

@@ -183,7 +183,8 @@ TEST(FeatureOptions, JsonRoundTripAndUnknownKeys) {
   EXPECT_TRUE(left_only.right_camera_keyframes_only);
   EXPECT_EQ(left_only.ToJson()["right_camera"], "keyframes");
   EXPECT_FALSE(FeatureOptions().ToJson().contains("right_camera"));
-  EXPECT_EQ(FeatureOptions::FromJson(Json{{"right_camera", "every_frame"}}, "cfg").ToJson(), FeatureOptions().ToJson());
+  EXPECT_EQ(FeatureOptions::FromJson(Json{{"right_camera", "every_frame"}}, "cfg").ToJson(),
+            FeatureOptions().ToJson());
   EXPECT_THROW(FeatureOptions::FromJson(Json{{"right_camera", "never"}}, "cfg"), InputError);
 }
 

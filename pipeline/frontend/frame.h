@@ -42,7 +42,8 @@ inline const StereoFrame& WithRightImage(const StereoFrame& frame, StereoFrame* 
   if (!load && !detect) return frame;
   *storage = frame;
   if (load) storage->image[1] = frame.load_right_image();
-  if (detect && !storage->image[1].empty()) storage->corners[1] = frame.detect_right_corners(storage->image[1]);
+  if (detect && !storage->image[1].empty())
+    storage->corners[1] = frame.detect_right_corners(storage->image[1]);
   return *storage;
 }
 

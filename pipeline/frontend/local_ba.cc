@@ -138,8 +138,8 @@ ceres::LinearSolverType LinearSolverType(const std::string& name) {
 
 }  // namespace
 
-LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const LocalBaOptions& options,
-                                        Map* map, int threads) {
+LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const LocalBaOptions& options, Map* map,
+                                        int threads) {
   const Stopwatch watch;
   LocalBaSummary summary;
   const StereoRig& rig = map->rig();
@@ -162,7 +162,8 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
     for (const Observation& o : p.observations) {
       const auto pose = pose_index.find(o.keyframe);
       if (pose == pose_index.end()) continue;
-      s.residuals.push_back({point, pose->second, id, o.keyframe, o.camera, o.pixel, Eigen::Vector2d::Zero()});
+      s.residuals.push_back(
+          {point, pose->second, id, o.keyframe, o.camera, o.pixel, Eigen::Vector2d::Zero()});
     }
   }
   // Undistorting is iterative (camera.cc) and a function of the pixel alone: on the threads.

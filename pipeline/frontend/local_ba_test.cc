@@ -200,7 +200,8 @@ TEST(LocalBa, IsDeterministic) {
 TEST(LocalBa, ThreadsGiveTheSameBytes) {
   BaScene one;
   MakeBaScene(&one, 4, 7);
-  const LocalBaSummary serial = RunLocalBundleAdjustment(SelectLocalWindow(one.map, 10), LocalBaOptions(), &one.map);
+  const LocalBaSummary serial =
+      RunLocalBundleAdjustment(SelectLocalWindow(one.map, 10), LocalBaOptions(), &one.map);
   ASSERT_GE(serial.observations, 3 * 1500);  // enough terms that 3 threads each get a slice
   for (int threads : {2, 3}) {
     BaScene many;
@@ -212,7 +213,8 @@ TEST(LocalBa, ThreadsGiveTheSameBytes) {
     EXPECT_EQ(parallel.observations_removed, serial.observations_removed) << threads;
     for (const auto& [id, kf] : one.map.keyframes()) {
       EXPECT_EQ(kf.world_from_left.translation, many.map.keyframe(id).world_from_left.translation);
-      EXPECT_EQ(kf.world_from_left.rotation.coeffs(), many.map.keyframe(id).world_from_left.rotation.coeffs());
+      EXPECT_EQ(kf.world_from_left.rotation.coeffs(),
+                many.map.keyframe(id).world_from_left.rotation.coeffs());
     }
     ASSERT_EQ(many.map.points().size(), one.map.points().size());
     for (const auto& [id, p] : one.map.points())

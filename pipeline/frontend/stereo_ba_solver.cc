@@ -176,7 +176,7 @@ class Solver {
   State x_;
   Linearization lin_;
   mutable std::vector<double> term_scratch_;  // per-term values of one pass, summed in order
-  std::unique_ptr<SliceWorkers> workers_;      // with threads > 1 and enough terms
+  std::unique_ptr<SliceWorkers> workers_;     // with threads > 1 and enough terms
 
   // body(begin, end) over [0, n) on the workers, or serially.
   template <typename Body>

@@ -12,10 +12,10 @@
 // |delta cost| <= function_tolerance * cost, |step| <= parameter_tolerance (|x| +
 // parameter_tolerance), a gradient max-norm <= gradient_tolerance or 5 invalid steps in a row.
 // Jacobians: the reprojection terms' in the tangent space directly (EvaluateTangent), the
-// factors' ambient ones times the pose manifold's PlusJacobian, as Ceres chains them. So the iterates agree with Ceres's up to rounding (local_ba_test.cc compares them);
-// what is saved is Ceres's general machinery (program evaluation, block-sparse matrices, its
-// per-evaluation validity checks): per iteration one pass over the observations for the
-// Jacobians, one for the Schur complement and one for the candidate's cost.
+// factors' ambient ones times the pose manifold's PlusJacobian, as Ceres chains them. So the iterates agree
+// with Ceres's up to rounding (local_ba_test.cc compares them); what is saved is Ceres's general machinery
+// (program evaluation, block-sparse matrices, its per-evaluation validity checks): per iteration one pass
+// over the observations for the Jacobians, one for the Schur complement and one for the candidate's cost.
 //
 // Deterministic for any thread count: with `threads` > 1 the terms' residuals, Jacobians,
 // costs and model changes are evaluated in parallel (each a function of its own term only)

@@ -198,7 +198,8 @@ FeaturesStageSummary RunFeaturesStage(const std::string& descriptor, const std::
           frame.frame_index = i;
           frame.timestamp = dataset->frames()[i].timestamp;
           frame.left = features::ComputeCameraFeatures(item.image[0], options.features, false);
-          if (!left_only) frame.right = features::ComputeCameraFeatures(item.image[1], options.features, true);
+          if (!left_only)
+            frame.right = features::ComputeCameraFeatures(item.image[1], options.features, true);
           WriteBinaryArtifact(path, features::kFrameFeaturesMagic, features::kFrameFeaturesVersion,
                               features::SerializeFrameFeatures(frame));
         }
