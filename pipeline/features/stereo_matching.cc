@@ -25,6 +25,37 @@ float DescriptorDistance(const cv::Mat& a, int i, const cv::Mat& b, int j) {
   return std::sqrt(sum);
 }
 
+// Narrows [*begin, *end) of `by_y` (right points by y) to the rows an epipolar line can pass
+// within the band over |disparity| <= max_disparity: A x + B y + C = 0 at distance <= band is
+// linear in x, so its y range over the disparity range is spanned by the four corner values.
+// A superset (a 1e-3 px margin for rounding): every point in it still gets the exact tests, in
+// the same order, so the matches are those of the whole scan. A line too steep for rows (a
+// vertical baseline) or not finite keeps the whole scan.
+void EpipolarRows(const StereoGeometry::Line& line, const cv::Point2f& pl, const StereoMatchOptions& options,
+                  const StereoSide& right, const std::vector<int>& by_y, size_t* begin, size_t* end) {
+  const Eigen::Vector3d& c = line.coefficients;
+  if (!(line.norm > 0.0) || !(std::abs(c.y()) > 1e-3 * line.norm)) return;
+  const double reach = options.epipolar_band * line.norm;
+  const double x_margin = 1e-3 + 1e-9 * options.max_disparity;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const double x : {pl.x - options.max_disparity - x_margin, pl.x + options.max_disparity + x_margin}) {
+    for (const double side : {-reach, reach}) {
+      const double y = (side - c.x() * x - c.z()) / c.y();
+      lo = std::min(lo, y);
+      hi = std::max(hi, y);
+    }
+  }
+  if (!std::isfinite(lo) || !std::isfinite(hi)) return;
+  lo -= 1e-3;
+  hi += 1e-3;
+  *begin =
+      std::lower_bound(by_y.begin(), by_y.end(), lo, [&](int i, double v) { return right.points[i].y < v; }) -
+      by_y.begin();
+  *end =
+      std::upper_bound(by_y.begin(), by_y.end(), hi, [&](double v, int i) { return v < right.points[i].y; }) -
+      by_y.begin();
+}
+
 void CheckSide(const StereoSide& side, StereoCost cost, const char* which) {
   const int n = static_cast<int>(side.points.size());
   if (cost == StereoCost::kDescriptor) {
@@ -118,6 +149,7 @@ std::vector<StereoMatch> MatchStereo(const StereoSide& left, const StereoSide& r
     int best = -1;
     float best_line = 0.f;
     const StereoGeometry::Line epipolar = geometry.EpipolarLine(pl);  // once per left point
+    if (!geometry.rectified) EpipolarRows(epipolar, pl, options, right, by_y, &begin, &end);
     for (size_t k = begin; k < end; ++k) {
       const int ri = by_y[k];
       const cv::Point2f& pr = right.points[ri];

@@ -1,8 +1,10 @@
 #include "pipeline/features/stereo_matching.h"
 
-#include <random>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
 
 #include "pipeline/core/errors.h"
 #include "pipeline/features/surf.h"
@@ -29,6 +31,88 @@ TEST(StereoGeometry, FundamentalFromCalibrationPutsProjectionsOnTheLine) {
     EXPECT_LT(g.EpipolarDistance(cv::Point2f(l.x(), l.y()), cv::Point2f(r.x(), r.y())), 1e-3);
     // A point 5 px off the projection, perpendicular-ish, is off the line.
     EXPECT_GT(g.EpipolarDistance(cv::Point2f(l.x(), l.y()), cv::Point2f(r.x(), r.y() + 5)), 3.0);
+  }
+}
+
+// A calibrated (not rectified) rig: MatchStereo scans only the rows the epipolar line can reach
+// (EpipolarRows); the matches must be those of the whole scan, written out here by brute force.
+TEST(MatchStereo, CalibratedRigMatchesAreThoseOfTheWholeScan) {
+  PinholeCamera cam;
+  cam.width = 1241;
+  cam.height = 376;
+  cam.fx = cam.fy = 718;
+  cam.cx = 620;
+  cam.cy = 188;
+  const Rigid3d right_from_left(
+      Eigen::Matrix3d(Eigen::AngleAxisd(0.01, Eigen::Vector3d(0.3, 1, 0.2).normalized())),
+      Eigen::Vector3d(-0.54, 0.004, 0.003));
+  const StereoGeometry g = StereoGeometry::FromCalibration(cam, cam, right_from_left);
+  ASSERT_FALSE(g.rectified);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> ux(0, 1241), uy(0, 376), depth(2, 40);
+  std::normal_distribution<float> noise(0.f, 0.05f), descriptor(0.f, 0.2f);
+  StereoSide left, right;
+  const int dims = 64, n = 700;
+  left.descriptors.create(n, dims, CV_32F);
+  right.descriptors.create(2 * n, dims, CV_32F);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d p_left =
+        depth(rng) * Eigen::Vector3d((ux(rng) - cam.cx) / cam.fx, (uy(rng) - cam.cy) / cam.fy, 1.0);
+    const Eigen::Vector2d l = cam.ProjectIdeal(p_left), r = cam.ProjectIdeal(right_from_left * p_left);
+    left.points.emplace_back(l.x(), l.y());
+    right.points.emplace_back(r.x() + noise(rng), r.y() + noise(rng));  // its match, within the band
+    right.points.emplace_back(ux(rng), uy(rng));                        // a distractor anywhere
+    for (int k = 0; k < dims; ++k) {
+      left.descriptors.at<float>(i, k) = descriptor(rng);
+      right.descriptors.at<float>(2 * i, k) = left.descriptors.at<float>(i, k) + 0.3f * descriptor(rng);
+      right.descriptors.at<float>(2 * i + 1, k) = descriptor(rng);
+    }
+  }
+  StereoMatchOptions options;
+  options.laplacian = false;
+  options.max_descriptor_distance = 1.5;  // random descriptors: let most best matches through
+  const std::vector<StereoMatch> matches = MatchStereo(left, right, g, options);
+
+  // Brute force: every right point for every left point, the same tests.
+  std::vector<StereoMatch> expected_best;
+  for (int li = 0; li < n; ++li) {
+    float c1 = std::numeric_limits<float>::infinity(), c2 = c1;
+    int best = -1;
+    for (int ri = 0; ri < 2 * n; ++ri) {
+      const double disparity = static_cast<double>(left.points[li].x) - right.points[ri].x;
+      if (std::abs(disparity) > options.max_disparity) continue;
+      if (!(g.EpipolarDistance(left.points[li], right.points[ri]) <= options.epipolar_band)) continue;
+      float sum = 0.f;
+      for (int k = 0; k < dims; ++k) {
+        const float d = left.descriptors.at<float>(li, k) - right.descriptors.at<float>(ri, k);
+        sum += d * d;
+      }
+      const float cost = std::sqrt(sum);
+      if (cost < c1) {
+        c2 = c1;
+        c1 = cost;
+        best = ri;
+      } else if (cost < c2) {
+        c2 = cost;
+      }
+    }
+    if (best < 0 || c1 > options.max_descriptor_distance) continue;
+    if (std::isfinite(c2) && !(c1 < options.ratio * c2)) continue;
+    expected_best.push_back({li, best, c1, 0.f, 0.f});
+  }
+  std::vector<StereoMatch> expected;
+  for (const StereoMatch& m : expected_best) {
+    bool owner = true;
+    for (const StereoMatch& o : expected_best)
+      owner &= !(o.right == m.right && (o.cost < m.cost || (o.cost == m.cost && o.left < m.left)));
+    if (owner) expected.push_back(m);
+  }
+  ASSERT_GT(expected.size(), 300u);  // most true pairs found: the test has something to lose
+  ASSERT_EQ(matches.size(), expected.size());
+  for (size_t k = 0; k < matches.size(); ++k) {
+    EXPECT_EQ(matches[k].left, expected[k].left);
+    EXPECT_EQ(matches[k].right, expected[k].right);
+    EXPECT_EQ(matches[k].cost, expected[k].cost);
   }
 }
 
