@@ -13,13 +13,19 @@
 namespace vismap::features {
 namespace {
 
-TEST(StereoGeometry, FundamentalFromCalibrationPutsProjectionsOnTheLine) {
+// A pinhole camera without distortion, principal point at the image centre.
+PinholeCamera Pinhole(int width, int height, double focal_px) {
   PinholeCamera cam;
-  cam.width = 640;
-  cam.height = 480;
-  cam.fx = cam.fy = 500;
-  cam.cx = 320;
-  cam.cy = 240;
+  cam.width = width;
+  cam.height = height;
+  cam.fx = cam.fy = focal_px;
+  cam.cx = width / 2.0;
+  cam.cy = height / 2.0;
+  return cam;
+}
+
+TEST(StereoGeometry, FundamentalFromCalibrationPutsProjectionsOnTheLine) {
+  const PinholeCamera cam = Pinhole(640, 480, 500);
   const Rigid3d right_from_left(Eigen::Matrix3d(Eigen::AngleAxisd(0.05, Eigen::Vector3d(0.2, 1, 0.1).normalized())),
                                 Eigen::Vector3d(-0.18, 0.01, 0.02));
   const StereoGeometry g = StereoGeometry::FromCalibration(cam, cam, right_from_left);
@@ -37,12 +43,8 @@ TEST(StereoGeometry, FundamentalFromCalibrationPutsProjectionsOnTheLine) {
 // A calibrated (not rectified) rig: MatchStereo scans only the rows the epipolar line can reach
 // (EpipolarRows); the matches must be those of the whole scan, written out here by brute force.
 TEST(MatchStereo, CalibratedRigMatchesAreThoseOfTheWholeScan) {
-  PinholeCamera cam;
-  cam.width = 1241;
-  cam.height = 376;
-  cam.fx = cam.fy = 718;
-  cam.cx = 620;
-  cam.cy = 188;
+  PinholeCamera cam = Pinhole(1241, 376, 718);
+  cam.cx = 620;  // KITTI's
   const Rigid3d right_from_left(
       Eigen::Matrix3d(Eigen::AngleAxisd(0.01, Eigen::Vector3d(0.3, 1, 0.2).normalized())),
       Eigen::Vector3d(-0.54, 0.004, 0.003));
@@ -157,12 +159,7 @@ TEST(MatchStereo, RectifiedDescriptorAndPatchMatchesHaveTheTrueDisparity) {
 }
 
 TEST(UndistortPixels, RecoversTheIdealProjection) {
-  PinholeCamera cam;
-  cam.width = 640;
-  cam.height = 480;
-  cam.fx = cam.fy = 400;
-  cam.cx = 320;
-  cam.cy = 240;
+  PinholeCamera cam = Pinhole(640, 480, 400);
   cam.kc = {-0.3, 0.1, 0.001, -0.002, 0.0};
   std::vector<cv::Point2f> distorted;
   std::vector<Eigen::Vector2d> ideal;

@@ -223,7 +223,7 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
         return right;
       };
     }
-    if (in.variant.features.right_camera_keyframes_only && (in.features_feed || have_features)) {
+    if (in.variant.features.right_camera_keyframes_only && have_features) {  // a feed is features too
       frame.detect_right_corners = [&right_corner_options](const cv::Mat& right) {
         return features::ComputeCameraFeatures(right, right_corner_options, true).corners;
       };
