@@ -64,6 +64,28 @@ void BM_SurfUprightDetectDescribe(benchmark::State& state) {
 }
 BENCHMARK(BM_SurfUprightDetectDescribe)->Unit(benchmark::kMillisecond);
 
+// SURF descriptors of FAST corners at scale 2 x 2^level, as the tracker describes a keyframe's
+// corners (features.corner_surf_scale / map_points.surf_scale 2.0), one thread.
+void BM_CornerSurfDescribe(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const std::vector<vf::Corner> corners = vf::DetectCorners(Image(), vf::CornerOptions());
+  vf::IntegralImage ii(Image());
+  for (auto _ : state) {
+    std::vector<vf::SurfKeypoint> keypoints;
+    keypoints.reserve(corners.size());
+    for (const vf::Corner& c : corners) {
+      vf::SurfKeypoint k;
+      k.x = c.x;
+      k.y = c.y;
+      k.scale = static_cast<float>(2.0 * (1 << c.level));
+      keypoints.push_back(k);
+    }
+    benchmark::DoNotOptimize(vf::DescribeSurf(ii, &keypoints, vf::SurfOptions()).data);
+  }
+  state.counters["corners"] = static_cast<double>(corners.size());
+}
+BENCHMARK(BM_CornerSurfDescribe)->Unit(benchmark::kMillisecond);
+
 void HarrisOrFastWithPatches(benchmark::State& state, vf::CornerDetector detector) {
   cv::setNumThreads(1);
   vf::CornerOptions opt;

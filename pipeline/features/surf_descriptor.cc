@@ -12,13 +12,13 @@
 
 #include "pipeline/core/errors.h"
 #include "pipeline/features/surf.h"
+#include "pipeline/features/surf_orientation_bin.h"
 
 namespace vismap::features {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kOrientationRadius = 6;  // in units of s
-constexpr int kOrientationBins = 72;   // 5-degree steps of the sliding window
 constexpr int kWindowBins = 12;        // pi/3
 
 struct OrientationSample {
@@ -80,37 +80,85 @@ inline void HaarUnchecked(const IntegralImage& ii, int x, int y, int size, float
   *dy = bottom - top;
 }
 
+// The same responses as HaarUnchecked from one integer sum per axis: while each half box sums
+// to < 2^24 (half side h < 181: 2 h^2 pixels of <= 255) both halves and their difference are
+// exact in float, so one conversion of the integer difference gives HaarUnchecked's bits.
+constexpr int kExactHaarHalf = 181;
+inline void HaarSmall(const IntegralImage& ii, int x, int y, int size, float* dx, float* dy) {
+  const int h = size / 2;
+  const size_t stride = ii.stride();
+  const uint32_t* r0 = ii.data() + static_cast<size_t>(y - h) * stride;
+  const uint32_t* r1 = r0 + static_cast<size_t>(h) * stride;
+  const uint32_t* r2 = r1 + static_cast<size_t>(h) * stride;
+  const int x0 = x - h, x1 = x, x2 = x + h;
+  // right - left and bottom - top, in modular arithmetic: exact once cast to a signed value.
+  const uint32_t gx = (r2[x2] - r0[x2]) - 2u * (r2[x1] - r0[x1]) + (r2[x0] - r0[x0]);
+  const uint32_t gy = (r2[x2] - r2[x0]) - 2u * (r1[x2] - r1[x0]) + (r0[x2] - r0[x0]);
+  *dx = static_cast<float>(static_cast<int32_t>(gx));
+  *dy = static_cast<float>(static_cast<int32_t>(gy));
+}
+
+// HaarSmall where it is exact (`small`: h < kExactHaarHalf), HaarUnchecked otherwise; the box
+// must be inside.
+inline void HaarInside(const IntegralImage& ii, int x, int y, int size, bool small, float* dx, float* dy) {
+  if (small) {
+    HaarSmall(ii, x, y, size, dx, dy);
+  } else {
+    HaarUnchecked(ii, x, y, size, dx, dy);
+  }
+}
+
 float AssignOrientation(const IntegralImage& ii, const SurfKeypoint& kp) {
   const double s = kp.scale;
   const int haar = EvenHaarSize(s, 4.0);
-  std::array<float, kOrientationBins> bin_x{}, bin_y{};
+  // Samples lie on the integer offsets -5..5 (times s) on each axis: the 11 box centres of
+  // each axis once per keypoint, not once per sample.
+  std::array<int, 2 * kOrientationRadius - 1> column{}, row{};
+  for (int k = 0; k < 2 * kOrientationRadius - 1; ++k) {
+    const int offset = k - (kOrientationRadius - 1);
+    column[k] = HaarCentre(kp.x + offset * s);
+    row[k] = HaarCentre(kp.y + offset * s);
+  }
+  const int h = haar / 2;
+  const bool small = h < kExactHaarHalf;
+  const bool inside = column.front() - h >= 0 && row.front() - h >= 0 && column.back() + h <= ii.width() &&
+                      row.back() + h <= ii.height();
+  // Bins kWindowBins - 1 beyond the last repeat the first ones: every window reads a run.
+  std::array<float, kOrientationBins + kWindowBins - 1> bin_x{}, bin_y{};
   for (const OrientationSample& sample : OrientationSamples()) {
-    const int x = HaarCentre(kp.x + sample.dx * s);
-    const int y = HaarCentre(kp.y + sample.dy * s);
+    const int x = column[sample.dx + kOrientationRadius - 1];
+    const int y = row[sample.dy + kOrientationRadius - 1];
     float dx, dy;
-    if (!HaarResponse(ii, x, y, haar, &dx, &dy)) continue;
+    if (inside) {
+      HaarInside(ii, x, y, haar, small, &dx, &dy);
+    } else if (!HaarResponse(ii, x, y, haar, &dx, &dy)) {
+      continue;
+    }
     dx *= sample.weight;
     dy *= sample.weight;
     if (dx == 0.f && dy == 0.f) continue;
-    const double angle = std::atan2(dy, dx) + kPi;  // [0, 2 pi]
-    int bin = static_cast<int>(angle * kOrientationBins / (2 * kPi));
-    if (bin >= kOrientationBins) bin -= kOrientationBins;
+    const int bin = OrientationBin(dx, dy);
     bin_x[bin] += dx;
     bin_y[bin] += dy;
   }
+  for (int k = 0; k < kWindowBins - 1; ++k) {
+    bin_x[kOrientationBins + k] = bin_x[k];
+    bin_y[kOrientationBins + k] = bin_y[k];
+  }
+  // Every window's sum in the order of its bins, all windows side by side (vectorizable).
+  std::array<double, kOrientationBins> sum_x{}, sum_y{};
+  for (int k = 0; k < kWindowBins; ++k)
+    for (int start = 0; start < kOrientationBins; ++start) {
+      sum_x[start] += bin_x[start + k];
+      sum_y[start] += bin_y[start + k];
+    }
   double best_norm = -1.0, best_x = 0.0, best_y = 0.0;
   for (int start = 0; start < kOrientationBins; ++start) {
-    double sx = 0.0, sy = 0.0;
-    for (int k = 0; k < kWindowBins; ++k) {
-      const int b = (start + k) % kOrientationBins;
-      sx += bin_x[b];
-      sy += bin_y[b];
-    }
-    const double norm = sx * sx + sy * sy;
+    const double norm = sum_x[start] * sum_x[start] + sum_y[start] * sum_y[start];
     if (norm > best_norm) {
       best_norm = norm;
-      best_x = sx;
-      best_y = sy;
+      best_x = sum_x[start];
+      best_y = sum_y[start];
     }
   }
   if (best_norm <= 0.0) return 0.f;
@@ -120,57 +168,80 @@ float AssignOrientation(const IntegralImage& ii, const SurfKeypoint& kp) {
   return static_cast<float>(degrees);
 }
 
-void ComputeDescriptor(const IntegralImage& ii, const SurfKeypoint& kp, bool extended, float* out) {
+// One sample's response rotated into the keypoint frame and added to its sub-region's sums.
+template <bool kExtended>
+inline void Accumulate(float w, double co, double si, float gx, float gy, float* a) {
+  // Along the orientation (rx) and across it (ry).
+  const float rx = w * static_cast<float>(co * gx + si * gy);
+  const float ry = w * static_cast<float>(-si * gx + co * gy);
+  if (!kExtended) {
+    a[0] += rx;
+    a[1] += std::abs(rx);
+    a[2] += ry;
+    a[3] += std::abs(ry);
+  } else {
+    const int ox = ry >= 0.f ? 0 : 2;  // dx sums split by the sign of dy
+    a[ox] += rx;
+    a[ox + 1] += std::abs(rx);
+    const int oy = rx >= 0.f ? 4 : 6;  // dy sums split by the sign of dx
+    a[oy] += ry;
+    a[oy + 1] += std::abs(ry);
+  }
+}
+
+template <bool kExtended>
+void ComputeDescriptor(const IntegralImage& ii, const SurfKeypoint& kp, float* out) {
   const double s = kp.scale;
   const int haar = EvenHaarSize(s, 2.0);
   const double theta = kp.angle * kPi / 180.0;
   const double co = std::cos(theta), si = std::sin(theta);
   const std::array<float, 400>& weights = DescriptorWeights();
-  const int dims = extended ? 8 : 4;
+  constexpr int kDims = kExtended ? 8 : 4;
   float acc[16][8] = {};
+  // The grid rotated by theta about the keypoint: sample (u, v) at (x + co du - si dv,
+  // y + si du + co dv), du = (u - 9.5) s, dv = (v - 9.5) s; the products once per keypoint.
+  std::array<double, 20> co_d, si_d;
+  for (int k = 0; k < 20; ++k) {
+    const double d = (k - 9.5) * s;
+    co_d[k] = co * d;
+    si_d[k] = si * d;
+  }
+  const double x0 = kp.x, y0 = kp.y;
   // Every sample lies within 9.5 * sqrt(2) s of the centre; inside that margin no check is needed.
   const double reach = 9.5 * std::sqrt(2.0) * s + haar / 2 + 2;
+  const bool small = haar / 2 < kExactHaarHalf;
   const bool inside = kp.x - reach >= 0 && kp.y - reach >= 0 && kp.x + reach < ii.width() &&
                       kp.y + reach < ii.height();
   for (int v = 0; v < 20; ++v) {
-    const double dv = (v - 9.5) * s;
-    for (int u = 0; u < 20; ++u) {
-      const double du = (u - 9.5) * s;
-      // Sample position: the grid rotated by theta about the keypoint.
-      const int x = HaarCentre(kp.x + co * du - si * dv);
-      const int y = HaarCentre(kp.y + si * du + co * dv);
-      float gx, gy;
-      if (inside) {
-        HaarUnchecked(ii, x, y, haar, &gx, &gy);
-      } else if (!HaarResponse(ii, x, y, haar, &gx, &gy)) {
-        continue;  // outside the image: contributes zero
+    const float* w_row = &weights[v * 20];
+    // Each sub-region's five samples of this row summed in a local copy (registers, not a
+    // store-load chain through `acc`), in the same order.
+    for (int cell = 0; cell < 4; ++cell) {
+      float* sums = acc[(v / 5) * 4 + cell];
+      float a[kDims];
+      for (int k = 0; k < kDims; ++k) a[k] = sums[k];
+      for (int u = 5 * cell; u < 5 * cell + 5; ++u) {
+        float gx, gy;
+        if (inside) {
+          // Positions are > 0 here, so truncation is the floor of HaarCentre.
+          const int x = static_cast<int>(x0 + co_d[u] - si_d[v]) + 1;
+          const int y = static_cast<int>(y0 + si_d[u] + co_d[v]) + 1;
+          HaarInside(ii, x, y, haar, small, &gx, &gy);
+        } else if (!HaarResponse(ii, HaarCentre(x0 + co_d[u] - si_d[v]), HaarCentre(y0 + si_d[u] + co_d[v]),
+                                 haar, &gx, &gy)) {
+          continue;  // outside the image: contributes zero
+        }
+        Accumulate<kExtended>(w_row[u], co, si, gx, gy, a);
       }
-      const float w = weights[v * 20 + u];
-      // Response in the keypoint frame: along the orientation (rx) and across it (ry).
-      const float rx = w * static_cast<float>(co * gx + si * gy);
-      const float ry = w * static_cast<float>(-si * gx + co * gy);
-      float* a = acc[(v / 5) * 4 + (u / 5)];
-      if (!extended) {
-        a[0] += rx;
-        a[1] += std::abs(rx);
-        a[2] += ry;
-        a[3] += std::abs(ry);
-      } else {
-        const int ox = ry >= 0.f ? 0 : 2;  // dx sums split by the sign of dy
-        a[ox] += rx;
-        a[ox + 1] += std::abs(rx);
-        const int oy = rx >= 0.f ? 4 : 6;  // dy sums split by the sign of dx
-        a[oy] += ry;
-        a[oy + 1] += std::abs(ry);
-      }
+      for (int k = 0; k < kDims; ++k) sums[k] = a[k];
     }
   }
   double norm2 = 0.0;
   for (int r = 0; r < 16; ++r)
-    for (int k = 0; k < dims; ++k) norm2 += static_cast<double>(acc[r][k]) * acc[r][k];
+    for (int k = 0; k < kDims; ++k) norm2 += static_cast<double>(acc[r][k]) * acc[r][k];
   const float inv = norm2 > 0.0 ? static_cast<float>(1.0 / std::sqrt(norm2)) : 0.f;
   for (int r = 0; r < 16; ++r)
-    for (int k = 0; k < dims; ++k) out[r * dims + k] = acc[r][k] * inv;
+    for (int k = 0; k < kDims; ++k) out[r * kDims + k] = acc[r][k] * inv;
 }
 
 }  // namespace
@@ -203,7 +274,12 @@ cv::Mat DescribeSurf(const IntegralImage& ii, std::vector<SurfKeypoint>* keypoin
     VISMAP_CHECK(std::isfinite(kp.x) && std::isfinite(kp.y) && kp.scale > 0.f && std::isfinite(kp.scale),
                  "keypoint " << i << " has no finite position and positive scale");
     kp.angle = options.upright ? 0.f : AssignOrientation(ii, kp);
-    ComputeDescriptor(ii, kp, options.extended, descriptors.ptr<float>(static_cast<int>(i)));
+    float* row = descriptors.ptr<float>(static_cast<int>(i));
+    if (options.extended) {
+      ComputeDescriptor<true>(ii, kp, row);
+    } else {
+      ComputeDescriptor<false>(ii, kp, row);
+    }
   }
   return descriptors;
 }
