@@ -45,6 +45,9 @@ vismap_require(nlohmann_json_FOUND "nlohmann-json" "nlohmann-json3-dev")
 find_package(CLI11 QUIET)
 vismap_require(CLI11_FOUND "CLI11" "libcli11-dev")
 
+pkg_check_modules(DEFLATE QUIET IMPORTED_TARGET libdeflate)
+vismap_require(DEFLATE_FOUND "libdeflate" "libdeflate-dev")
+
 find_package(BZip2 QUIET)
 vismap_require(BZIP2_FOUND "libbz2" "libbz2-dev")
 

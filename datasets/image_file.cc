@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "datasets/grey_png.h"
 #include "pipeline/core/artifact.h"
 #include "pipeline/core/errors.h"
 
@@ -45,7 +46,11 @@ cv::Mat DecodePng(const std::string& path, const std::string& bytes) {
 cv::Mat ReadGreyImageFile(const std::string& path) {
   const std::string bytes = ReadFileBytes(path);
   static const unsigned char kPngSignature[8] = {137, 80, 78, 71, 13, 10, 26, 10};
-  if (bytes.size() >= 8 && std::memcmp(bytes.data(), kPngSignature, 8) == 0) return DecodePng(path, bytes);
+  if (bytes.size() >= 8 && std::memcmp(bytes.data(), kPngSignature, 8) == 0) {
+    cv::Mat grey;
+    if (DecodeSimpleGreyPng(bytes, &grey)) return grey;  // the datasets' layout, fast
+    return DecodePng(path, bytes);
+  }
   cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
   const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<char*>(bytes.data()));
   cv::Mat image;

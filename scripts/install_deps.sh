@@ -6,7 +6,7 @@ set -euo pipefail
 PACKAGES=(
   build-essential cmake pkg-config
   libeigen3-dev libopencv-dev libceres-dev libsuitesparse-dev libflann-dev
-  libgeographiclib-dev nlohmann-json3-dev libcli11-dev libbz2-dev libpng-dev
+  libgeographiclib-dev nlohmann-json3-dev libcli11-dev libbz2-dev libpng-dev libdeflate-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang-format clang-tidy
   python3-numpy python3-matplotlib python3-opencv
