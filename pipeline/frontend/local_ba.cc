@@ -162,18 +162,9 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
     for (const Observation& o : p.observations) {
       const auto pose = pose_index.find(o.keyframe);
       if (pose == pose_index.end()) continue;
-      s.residuals.push_back(
-          {point, pose->second, id, o.keyframe, o.camera, o.pixel, Eigen::Vector2d::Zero()});
+      s.residuals.push_back({point, pose->second, id, o.keyframe, o.camera, o.pixel, o.ideal_pixel});
     }
   }
-  // Undistorting is iterative (camera.cc) and a function of the pixel alone: on the threads.
-  ForSlices(s.residuals.size(), threads, kMinObservationsPerThread, [&](size_t begin, size_t end) {
-    for (size_t i = begin; i < end; ++i) {
-      Residual& r = s.residuals[i];
-      const PinholeCamera& cam = rig.camera(r.camera);
-      r.observed_ideal = cam.NormalizedToPixelIdeal(cam.PixelToNormalized(r.pixel));
-    }
-  });
   // Relative-pose factors touching a free keyframe; their other keyframe enters fixed if it is
   // not in the window.
   std::vector<const RelativePoseFactor*> factors;

@@ -78,7 +78,10 @@ bool Map::AddObservation(MapPointId point_id, const Observation& observation) {
       at->camera == observation.camera) {
     return false;
   }
-  p.observations.insert(at, observation);
+  Observation stored = observation;
+  const PinholeCamera& camera = rig_.camera(observation.camera);
+  stored.ideal_pixel = camera.NormalizedToPixelIdeal(camera.PixelToNormalized(observation.pixel));
+  p.observations.insert(at, stored);
   points_by_keyframe_[observation.keyframe].insert(point_id);
   ++num_observations_;
   return true;

@@ -48,6 +48,9 @@ struct Observation {
   KeyframeId keyframe;
   CameraSide camera = CameraSide::kLeft;
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  // measured pixel in that camera's image
+  // `pixel` undistorted onto that camera's ideal pinhole (what bundle adjustment compares with
+  // projections): set by Map::AddObservation, once, since undistorting is iterative (camera.cc).
+  Eigen::Vector2d ideal_pixel = Eigen::Vector2d::Zero();
 };
 
 // Keypoints and descriptors of one image of a keyframe (descriptor rows, `descriptor_size`

@@ -56,6 +56,26 @@ TEST(Map, ObservationsStaySortedUniqueAndIndexed) {
   EXPECT_TRUE(map.PointsObservedBy(k0).empty());
 }
 
+// Each stored observation carries its pixel undistorted onto the ideal pinhole of its own
+// camera (local BA reads it instead of undistorting every window again).
+TEST(Map, ObservationsCarryTheirUndistortedPixel) {
+  StereoRig rig = testing::MakeRig();
+  rig.left.kc = {-0.28, 0.09, 0.001, -0.0005, 0.0};
+  rig.right.kc = {0.12, -0.03, 0.0, 0.002, 0.0};
+  Map map(rig);
+  const KeyframeId k = map.AddKeyframe(Keyframe());
+  MapPoint p;
+  p.observations = {{k, CameraSide::kLeft, {40.5, 30.25}}, {k, CameraSide::kRight, {600.0, 410.0}}};
+  const MapPointId id = map.AddPoint(p);
+  for (const Observation& o : map.point(id).observations) {
+    const PinholeCamera& camera = rig.camera(o.camera);
+    const Eigen::Vector2d expected = camera.NormalizedToPixelIdeal(camera.PixelToNormalized(o.pixel));
+    EXPECT_EQ(o.ideal_pixel, expected) << CameraSideName(o.camera);  // the same computation, bit for bit
+    EXPECT_GT((o.ideal_pixel - o.pixel).norm(), 1.0);  // distortion moved it: not the raw pixel copied
+    EXPECT_LT((camera.Project(camera.PixelToNormalized(o.pixel).homogeneous()) - o.pixel).norm(), 1e-9);
+  }
+}
+
 TEST(Map, LastKeyframesOldestFirst) {
   Map map(testing::MakeRig());
   for (int i = 0; i < 5; ++i) map.AddKeyframe(Keyframe());
