@@ -71,10 +71,15 @@ bool StereoReprojectionCost::Evaluate(double const* const* parameters, double* r
 
 void StereoReprojectionCost::EvaluateTangent(const double* pose, const double* point, double* residual,
                                              double* pose_jacobian, double* point_jacobian) const {
-  const Eigen::Map<const Eigen::Quaterniond> rotation(pose);
+  EvaluateTangent(Eigen::Map<const Eigen::Quaterniond>(pose).toRotationMatrix(), pose, point, residual,
+                  pose_jacobian, point_jacobian);
+}
+
+void StereoReprojectionCost::EvaluateTangent(const Eigen::Matrix3d& r, const double* pose,
+                                             const double* point, double* residual, double* pose_jacobian,
+                                             double* point_jacobian) const {
   const Eigen::Map<const Eigen::Vector3d> translation(pose + 4);
   const Eigen::Map<const Eigen::Vector3d> point_in_world(point);
-  const Eigen::Matrix3d r = rotation.toRotationMatrix();
   const Eigen::Vector3d rotated = r * point_in_world;
   const Eigen::Vector3d point_in_left = rotated + translation;
   const Eigen::Vector3d p =

@@ -44,6 +44,10 @@ class StereoReprojectionCost final : public ceres::SizedCostFunction<2, 7, 3> {
   // d/d(delta_t) = P C (2x6, row-major), d/dv = P C R (2x3); either may be null.
   void EvaluateTangent(const double* pose, const double* point_in_world, double* residual,
                        double* pose_jacobian, double* point_jacobian) const;
+  // The same, given the pose quaternion's toRotationMatrix() (a solver computes it once per pose
+  // and pass, not once per term): the same bits.
+  void EvaluateTangent(const Eigen::Matrix3d& rotation, const double* pose, const double* point_in_world,
+                       double* residual, double* pose_jacobian, double* point_jacobian) const;
 
  private:
   Eigen::Vector2d observed_ideal_;

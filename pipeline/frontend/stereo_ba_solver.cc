@@ -176,6 +176,15 @@ class Solver {
   State x_;
   Linearization lin_;
   mutable std::vector<double> term_scratch_;  // per-term values of one pass, summed in order
+  mutable std::vector<Eigen::Matrix3d> rotation_scratch_;  // each pose's rotation matrix in one pass
+
+  // Each pose quaternion's toRotationMatrix(), once for all of its terms.
+  const std::vector<Eigen::Matrix3d>& Rotations(const State& x) const {
+    rotation_scratch_.resize(x.poses.size());
+    for (size_t i = 0; i < x.poses.size(); ++i)
+      rotation_scratch_[i] = Eigen::Map<const Eigen::Quaterniond>(x.poses[i].data()).toRotationMatrix();
+    return rotation_scratch_;
+  }
   std::unique_ptr<SliceWorkers> workers_;     // with threads > 1 and enough terms
 
   // body(begin, end) over [0, n) on the workers, or serially.
@@ -192,11 +201,13 @@ class Solver {
 double Solver::Cost(const State& x) const {
   std::vector<double>& term_cost = term_scratch_;
   term_cost.resize(p_.terms.size());
+  const std::vector<Eigen::Matrix3d>& rotations = Rotations(x);
   Slices(p_.terms.size(), [&](size_t begin, size_t end) {
     Eigen::Vector2d r;
     for (size_t k = begin; k < end; ++k) {
       const StereoBaTerm& t = p_.terms[k];
-      t.cost->EvaluateTangent(x.poses[t.pose].data(), x.points[t.point].data(), r.data(), nullptr, nullptr);
+      t.cost->EvaluateTangent(rotations[t.pose], x.poses[t.pose].data(), x.points[t.point].data(), r.data(),
+                              nullptr, nullptr);
       double scale;
       Loss(r, &term_cost[k], &scale);
     }
@@ -232,6 +243,7 @@ void Solver::Linearize() {
   l.w.assign(s_.w_slot.size(), Matrix63d::Zero());
   std::vector<double>& term_cost = term_scratch_;
   term_cost.resize(nt);
+  const std::vector<Eigen::Matrix3d>& rotations = Rotations(x_);
   // Each term's loss-corrected residual and Jacobians, in parallel: a function of that term alone.
   Slices(nt, [&](size_t begin, size_t end) {
     Eigen::Matrix<double, 2, 6, Eigen::RowMajor> pose_jacobian;
@@ -241,7 +253,7 @@ void Solver::Linearize() {
       const int slot = s_.free_slot[t.pose];
       Eigen::Vector2d r;
       // The tangent Jacobians directly (what Ceres gets as ambient x PlusJacobian).
-      t.cost->EvaluateTangent(x_.poses[t.pose].data(), x_.points[t.point].data(), r.data(),
+      t.cost->EvaluateTangent(rotations[t.pose], x_.poses[t.pose].data(), x_.points[t.point].data(), r.data(),
                               slot >= 0 ? pose_jacobian.data() : nullptr, point_jacobian.data());
       double scale;
       Loss(r, &term_cost[k], &scale);
