@@ -7,8 +7,9 @@
 // OrientationBin gives the same bin from a polynomial arctangent (Abramowitz & Stegun 4.4.49,
 // |error| <= 2e-8 rad on [0, 1]) wherever the angle is farther than kMargin bins (1e-4 bins,
 // 8.7e-6 rad: > 30 float ulps of pi, so also beyond atan2f's own error) from a bin boundary,
-// and falls back to the definition near one (2 in 10,000 responses): the bins, so the angles
-// and descriptors, are the definition's bit for bit, at a quarter of atan2f's cost.
+// and falls back to the definition near one (2 in 10,000 responses of uniform direction; every
+// response on an axis): the bins, so the angles and descriptors, are the definition's bit for
+// bit. atan2f was a quarter of the corner SURF benchmark's time (12.9 -> 10.2 ms without it).
 #pragma once
 
 #include <cmath>
