@@ -327,12 +327,20 @@ bool Solver::Step(double radius, std::vector<Vector6d>* d_pose, std::vector<Eige
     reduced.block<6, 6>(6 * i, 6 * i).diagonal() += l.d_pose[i] / radius;
     rhs.segment<6>(6 * i) = -l.g_pose[i];
   }
+  // Off the diagonal only the lower blocks are summed: each contribution to block (a, b) goes
+  // transposed to (b, a) in the same order, so the upper blocks are the lower ones' transposes
+  // to the last bit, copied once after the sums.
+  auto add_pair = [&reduced](int sa, int sb, const Matrix6d& m) {
+    if (sa > sb) {
+      reduced.block<6, 6>(6 * sa, 6 * sb) += m;
+    } else {
+      reduced.block<6, 6>(6 * sb, 6 * sa) += m.transpose();
+    }
+  };
   for (size_t k = 0; k < p_.factors.size(); ++k) {
     const int sa = s_.free_slot[p_.factors[k].a], sb = s_.free_slot[p_.factors[k].b];
     if (sa < 0 || sb < 0) continue;
-    const Matrix6d ab = l.factor_ja[k].transpose() * l.factor_jb[k];
-    reduced.block<6, 6>(6 * sa, 6 * sb) += ab;
-    reduced.block<6, 6>(6 * sb, 6 * sa) += ab.transpose();
+    add_pair(sa, sb, l.factor_ja[k].transpose() * l.factor_jb[k]);
   }
   // Eliminate each point: S -= W V^-1 W^T, rhs -= W V^-1 (-g_point) (Eq. 3.21). Each point's
   // V^-1 and W V^-1 first (a function of that point alone, on the threads), then the sums
@@ -355,14 +363,12 @@ bool Solver::Step(double radius, std::vector<Vector6d>* d_pose, std::vector<Eige
     for (int a = begin; a < end; ++a) {
       const int sa = s_.w_slot[a];
       reduced.block<6, 6>(6 * sa, 6 * sa) -= wv[a] * l.w[a].transpose();
-      for (int b = a + 1; b < end; ++b) {
-        const int sb = s_.w_slot[b];
-        const Matrix6d m = wv[a] * l.w[b].transpose();
-        reduced.block<6, 6>(6 * sa, 6 * sb) -= m;
-        reduced.block<6, 6>(6 * sb, 6 * sa) -= m.transpose();
-      }
+      for (int b = a + 1; b < end; ++b) add_pair(sa, s_.w_slot[b], -(wv[a] * l.w[b].transpose()));
     }
   }
+  for (int i = 0; i < nf; ++i)
+    for (int j = i + 1; j < nf; ++j)
+      reduced.block<6, 6>(6 * i, 6 * j) = reduced.block<6, 6>(6 * j, 6 * i).transpose();
   Eigen::VectorXd pose_step;
   if (nf > 0) {
     const Eigen::LLT<Eigen::MatrixXd> llt(reduced);
