@@ -76,8 +76,7 @@ struct Residual {
   MapPointId point_id;
   KeyframeId keyframe;
   CameraSide camera = CameraSide::kLeft;
-  Eigen::Vector2d pixel;           // as measured (distorted)
-  Eigen::Vector2d observed_ideal;  // undistorted, in the ideal pinhole's pixels
+  Eigen::Vector2d observed_ideal;  // the measured pixel undistorted onto the ideal pinhole (Observation)
 };
 
 // The window's unknowns in flat arrays: Ceres keeps pointers into them, and the order of the
@@ -162,7 +161,7 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
     for (const Observation& o : p.observations) {
       const auto pose = pose_index.find(o.keyframe);
       if (pose == pose_index.end()) continue;
-      s.residuals.push_back({point, pose->second, id, o.keyframe, o.camera, o.pixel, o.ideal_pixel});
+      s.residuals.push_back({point, pose->second, id, o.keyframe, o.camera, o.ideal_pixel});
     }
   }
   // Relative-pose factors touching a free keyframe; their other keyframe enters fixed if it is

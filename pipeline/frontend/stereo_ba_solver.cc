@@ -177,6 +177,7 @@ class Solver {
   Linearization lin_;
   mutable std::vector<double> term_scratch_;  // per-term values of one pass, summed in order
   mutable std::vector<Eigen::Matrix3d> rotation_scratch_;  // each pose's rotation matrix in one pass
+  std::unique_ptr<SliceWorkers> workers_;                  // with threads > 1 and enough terms
 
   // Each pose quaternion's toRotationMatrix(), once for all of its terms.
   const std::vector<Eigen::Matrix3d>& Rotations(const State& x) const {
@@ -185,7 +186,6 @@ class Solver {
       rotation_scratch_[i] = Eigen::Map<const Eigen::Quaterniond>(x.poses[i].data()).toRotationMatrix();
     return rotation_scratch_;
   }
-  std::unique_ptr<SliceWorkers> workers_;     // with threads > 1 and enough terms
 
   // body(begin, end) over [0, n) on the workers, or serially.
   template <typename Body>
