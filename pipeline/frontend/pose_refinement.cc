@@ -34,8 +34,12 @@ Eigen::Matrix<double, 2, 6> ProjectionJacobian(double fx, double fy, const Eigen
 
 namespace {
 
+// At one pose: each correspondence's point in the camera, its residual and the residual's norm
+// (kept for the Jacobians, weights and costs at that pose, so that none is computed twice).
 struct Residuals {
+  std::vector<Eigen::Vector3d> point_in_cam;
   std::vector<Eigen::Vector2d> r;  // ideal-pixel residuals (projection - observation)
+  std::vector<double> r_norm;      // |r|
   std::vector<bool> valid;         // in front of the camera
   std::vector<double> norms;       // of the valid ones, for sigma
 };
@@ -43,22 +47,25 @@ struct Residuals {
 Residuals Evaluate(const PinholeCamera& cam, const std::vector<Eigen::Vector2d>& observed,
                    const std::vector<Correspondence2d3d>& matches, const Rigid3d& cam_from_world) {
   Residuals out;
+  out.point_in_cam.resize(matches.size());
   out.r.resize(matches.size());
+  out.r_norm.resize(matches.size());
   out.valid.resize(matches.size());
   for (size_t i = 0; i < matches.size(); ++i) {
     const Eigen::Vector3d p = cam_from_world * matches[i].point_in_world;
+    out.point_in_cam[i] = p;
     out.valid[i] = p.z() > 1e-6;
     if (!out.valid[i]) continue;
     out.r[i] = cam.ProjectIdeal(p) - observed[i];
-    out.norms.push_back(out.r[i].norm());
+    out.r_norm[i] = out.r[i].norm();
+    out.norms.push_back(out.r_norm[i]);
   }
   return out;
 }
 
 double RobustCost(const Residuals& res, double k) {
   double cost = 0.0;
-  for (size_t i = 0; i < res.r.size(); ++i)
-    cost += res.valid[i] ? TukeyCost(res.r[i].norm(), k) : k * k / 6.0;
+  for (size_t i = 0; i < res.r.size(); ++i) cost += res.valid[i] ? TukeyCost(res.r_norm[i], k) : k * k / 6.0;
   return cost;
 }
 
@@ -87,10 +94,9 @@ PoseRefinementSummary RefinePose(const PinholeCamera& camera, const std::vector<
     Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
     for (size_t i = 0; i < matches.size(); ++i) {
       if (!res.valid[i]) continue;
-      const double w = TukeyWeight(res.r[i].norm(), k);
+      const double w = TukeyWeight(res.r_norm[i], k);
       if (w <= 0.0) continue;
-      const Eigen::Matrix<double, 2, 6> j =
-          ProjectionJacobian(camera.fx, camera.fy, pose * matches[i].point_in_world);
+      const Eigen::Matrix<double, 2, 6> j = ProjectionJacobian(camera.fx, camera.fy, res.point_in_cam[i]);
       h += w * j.transpose() * j;
       g += w * j.transpose() * res.r[i];
     }
@@ -123,7 +129,7 @@ PoseRefinementSummary RefinePose(const PinholeCamera& camera, const std::vector<
   summary.tukey_k_px = options.tukey_c * summary.sigma_px;
   double sum_sq = 0.0;
   for (size_t i = 0; i < matches.size(); ++i) {
-    if (!res.valid[i] || res.r[i].norm() > summary.tukey_k_px) continue;
+    if (!res.valid[i] || res.r_norm[i] > summary.tukey_k_px) continue;
     summary.inlier[i] = true;
     ++summary.num_inliers;
     sum_sq += res.r[i].squaredNorm();
