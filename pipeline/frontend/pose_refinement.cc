@@ -41,8 +41,17 @@ struct Residuals {
   std::vector<Eigen::Vector2d> r;  // ideal-pixel residuals (projection - observation)
   std::vector<double> r_norm;      // |r|
   std::vector<bool> valid;         // in front of the camera
-  std::vector<double> norms;       // of the valid ones, for sigma
+  int num_valid = 0;
 };
+
+// The valid residuals' norms in correspondence order, for the robust sigma.
+std::vector<double> ValidNorms(const Residuals& res) {
+  std::vector<double> norms;
+  norms.reserve(res.num_valid);
+  for (size_t i = 0; i < res.r_norm.size(); ++i)
+    if (res.valid[i]) norms.push_back(res.r_norm[i]);
+  return norms;
+}
 
 Residuals Evaluate(const PinholeCamera& cam, const std::vector<Eigen::Vector2d>& observed,
                    const std::vector<Correspondence2d3d>& matches, const Rigid3d& cam_from_world) {
@@ -58,7 +67,7 @@ Residuals Evaluate(const PinholeCamera& cam, const std::vector<Eigen::Vector2d>&
     if (!out.valid[i]) continue;
     out.r[i] = cam.ProjectIdeal(p) - observed[i];
     out.r_norm[i] = out.r[i].norm();
-    out.norms.push_back(out.r_norm[i]);
+    ++out.num_valid;
   }
   return out;
 }
@@ -82,13 +91,13 @@ PoseRefinementSummary RefinePose(const PinholeCamera& camera, const std::vector<
   }
   Rigid3d pose = *cam_from_world;
   Residuals res = Evaluate(camera, observed, matches, pose);
-  if (static_cast<int>(res.norms.size()) < options.min_correspondences) return summary;
+  if (res.num_valid < options.min_correspondences) return summary;
 
   double lambda = 1e-4;
   double k = options.tukey_c * options.min_sigma_px;
   for (int it = 0; it < options.max_iterations; ++it) {
     // Fig. 3.8: robust scale from the current residuals, then weights, then the step.
-    summary.sigma_px = std::max(RobustSigma(res.norms, 2), options.min_sigma_px);
+    summary.sigma_px = std::max(RobustSigma(ValidNorms(res), 2), options.min_sigma_px);
     k = options.tukey_c * summary.sigma_px;
     Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
@@ -112,7 +121,7 @@ PoseRefinementSummary RefinePose(const PinholeCamera& camera, const std::vector<
       if (!xi.allFinite()) break;
       const Rigid3d candidate = Rigid3d::Exp(xi) * pose;
       Residuals cand = Evaluate(camera, observed, matches, candidate);
-      if (static_cast<int>(cand.norms.size()) >= options.min_correspondences && RobustCost(cand, k) <= cost) {
+      if (cand.num_valid >= options.min_correspondences && RobustCost(cand, k) <= cost) {
         pose = candidate;
         res = std::move(cand);
         lambda = std::max(lambda * 0.1, 1e-7);
@@ -125,7 +134,7 @@ PoseRefinementSummary RefinePose(const PinholeCamera& camera, const std::vector<
   }
   if (!pose.translation.allFinite() || !pose.rotation.coeffs().allFinite()) return summary;
 
-  summary.sigma_px = std::max(RobustSigma(res.norms, 2), options.min_sigma_px);
+  summary.sigma_px = std::max(RobustSigma(ValidNorms(res), 2), options.min_sigma_px);
   summary.tukey_k_px = options.tukey_c * summary.sigma_px;
   double sum_sq = 0.0;
   for (size_t i = 0; i < matches.size(); ++i) {
