@@ -10,6 +10,11 @@ vismap_add_test(frontend_fast_test
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/frontend_fast_test.cc
   DEPS vismap_stages TIMEOUT 300)
 
+# Local BA beside the tracker (track.local_ba.defer_frames, issue 12): bytes independent of its speed.
+vismap_add_test(frontend_deferred_ba_test
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/frontend_deferred_ba_test.cc
+  DEPS vismap_stages TIMEOUT 300)
+
 vismap_add_benchmark(frontend_benchmark
   SOURCES ${CMAKE_CURRENT_LIST_DIR}/frontend_benchmark.cc
   DEPS vismap_stages)

@@ -137,66 +137,93 @@ ceres::LinearSolverType LinearSolverType(const std::string& name) {
 
 }  // namespace
 
-LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const LocalBaOptions& options, Map* map,
-                                        int threads) {
-  const Stopwatch watch;
-  LocalBaSummary summary;
-  const StereoRig& rig = map->rig();
+// Everything one local BA reads and writes, copied out of the map.
+struct LocalBaJob::State {
+  LocalBaOptions options;
+  StereoRig rig;
+  std::vector<MapPointId> point_ids;  // the config's points, in the order of s.points
   BaState s;
   std::map<KeyframeId, int> pose_index;
+  std::vector<RelativePoseFactor> factors;  // those touching a free keyframe
+  bool nothing_to_do = false;
+  std::vector<double> final_norms;  // after the solve; empty when it failed
+  LocalBaSummary summary;
+
+  double FactorCost() const {
+    double cost = 0.0;
+    for (const RelativePoseFactor& f : factors) {
+      cost +=
+          0.5 * RelativePoseResidual(s.poses[pose_index.at(f.a)].ToRigid(),
+                                     s.poses[pose_index.at(f.b)].ToRigid(), f.a_from_b, f.sqrt_information)
+                    .squaredNorm();
+    }
+    return cost;
+  }
+};
+
+LocalBaJob::LocalBaJob(const LocalBaConfig& config, const LocalBaOptions& options, const Map& map)
+    : state_(std::make_unique<State>()) {
+  const Stopwatch watch;
+  State& st = *state_;
+  st.options = options;
+  st.rig = map.rig();
+  BaState& s = st.s;
   auto add_pose = [&](KeyframeId id, bool fixed) {
-    const Rigid3d left_from_world = map->keyframe(id).world_from_left.Inverse();
+    const Rigid3d left_from_world = map.keyframe(id).world_from_left.Inverse();
     const Eigen::Quaterniond& q = left_from_world.rotation;
     const Eigen::Vector3d& t = left_from_world.translation;
-    pose_index[id] = static_cast<int>(s.poses.size());
+    st.pose_index[id] = static_cast<int>(s.poses.size());
     s.poses.push_back(PoseBlock{id, fixed, {q.x(), q.y(), q.z(), q.w(), t.x(), t.y(), t.z()}});
   };
   for (KeyframeId id : config.free_keyframes) add_pose(id, false);
   for (KeyframeId id : config.fixed_keyframes) add_pose(id, true);
   s.points.reserve(config.points.size());
+  st.point_ids.assign(config.points.begin(), config.points.end());
   for (MapPointId id : config.points) {
-    const MapPoint& p = map->point(id);
+    const MapPoint& p = map.point(id);
     const int point = static_cast<int>(s.points.size());
     s.points.push_back(p.position_in_world);
     for (const Observation& o : p.observations) {
-      const auto pose = pose_index.find(o.keyframe);
-      if (pose == pose_index.end()) continue;
+      const auto pose = st.pose_index.find(o.keyframe);
+      if (pose == st.pose_index.end()) continue;
       s.residuals.push_back({point, pose->second, id, o.keyframe, o.camera, o.ideal_pixel});
     }
   }
   // Relative-pose factors touching a free keyframe; their other keyframe enters fixed if it is
   // not in the window.
-  std::vector<const RelativePoseFactor*> factors;
   for (const RelativePoseFactor& f : config.relative_pose_factors) {
     if (!config.free_keyframes.count(f.a) && !config.free_keyframes.count(f.b)) continue;
     for (KeyframeId k : {f.a, f.b}) {
-      if (!pose_index.count(k)) add_pose(k, true);
+      if (!st.pose_index.count(k)) add_pose(k, true);
     }
-    factors.push_back(&f);
+    st.factors.push_back(f);
   }
-  std::vector<std::unique_ptr<ceres::CostFunction>> factor_costs;
-  for (const RelativePoseFactor* f : factors)
-    factor_costs.push_back(MakeRelativePoseCost(f->a_from_b, f->sqrt_information));
-  auto factor_cost = [&]() {
-    double cost = 0.0;
-    for (const RelativePoseFactor* f : factors) {
-      cost +=
-          0.5 * RelativePoseResidual(s.poses[pose_index[f->a]].ToRigid(), s.poses[pose_index[f->b]].ToRigid(),
-                                     f->a_from_b, f->sqrt_information)
-                    .squaredNorm();
-    }
-    return cost;
-  };
-  summary.relative_pose_factors = static_cast<int>(factors.size());
-  summary.initial_factor_cost = factor_cost();
+  LocalBaSummary& summary = st.summary;
+  summary.relative_pose_factors = static_cast<int>(st.factors.size());
+  summary.initial_factor_cost = st.FactorCost();
   summary.free_keyframes = static_cast<int>(config.free_keyframes.size());
   summary.fixed_keyframes = static_cast<int>(s.poses.size()) - summary.free_keyframes;
   summary.points = static_cast<int>(s.points.size());
   summary.observations = static_cast<int>(s.residuals.size());
-  if ((s.residuals.empty() && factors.empty()) || config.free_keyframes.empty()) {
-    summary.seconds = watch.Seconds();
-    return summary;
-  }
+  st.nothing_to_do = (s.residuals.empty() && st.factors.empty()) || config.free_keyframes.empty();
+  summary.seconds = watch.Seconds();
+}
+
+LocalBaJob::~LocalBaJob() = default;
+LocalBaJob::LocalBaJob(LocalBaJob&&) noexcept = default;
+LocalBaJob& LocalBaJob::operator=(LocalBaJob&&) noexcept = default;
+
+void LocalBaJob::Solve(int threads) {
+  State& st = *state_;
+  if (st.nothing_to_do) return;
+  const Stopwatch watch;
+  BaState& s = st.s;
+  LocalBaSummary& summary = st.summary;
+  const LocalBaOptions& options = st.options;
+  const StereoRig& rig = st.rig;
+  std::vector<std::unique_ptr<ceres::CostFunction>> factor_costs;
+  for (const RelativePoseFactor& f : st.factors)
+    factor_costs.push_back(MakeRelativePoseCost(f.a_from_b, f.sqrt_information));
 
   // One cost per observation, built once; the problem is built once too and only rebuilt
   // when a round's set of linearizable (in front) observations differs from the last one.
@@ -222,10 +249,10 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
       PoseBlock& b = s.poses[s.residuals[i].pose];
       problem->AddResidualBlock(&costs[i], &loss, b.pose.data(), s.points[s.residuals[i].point].data());
     }
-    for (size_t i = 0; i < factors.size(); ++i) {
+    for (size_t i = 0; i < st.factors.size(); ++i) {
       problem->AddResidualBlock(factor_costs[i].get(), nullptr,
-                                s.poses[pose_index[factors[i]->a]].pose.data(),
-                                s.poses[pose_index[factors[i]->b]].pose.data());
+                                s.poses[st.pose_index.at(st.factors[i].a)].pose.data(),
+                                s.poses[st.pose_index.at(st.factors[i].b)].pose.data());
     }
     for (PoseBlock& b : s.poses) {
       if (!problem->HasParameterBlock(b.pose.data())) continue;
@@ -253,8 +280,9 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
       for (size_t i = 0; i < s.residuals.size(); ++i) {
         if (in_front[i]) ba.terms.push_back({s.residuals[i].pose, s.residuals[i].point, &costs[i]});
       }
-      for (size_t i = 0; i < factors.size(); ++i)
-        ba.factors.push_back({pose_index[factors[i]->a], pose_index[factors[i]->b], factor_costs[i].get()});
+      for (size_t i = 0; i < st.factors.size(); ++i)
+        ba.factors.push_back(
+            {st.pose_index.at(st.factors[i].a), st.pose_index.at(st.factors[i].b), factor_costs[i].get()});
       ba.tukey_a = options.robust ? summary.tukey_k_px : 0.0;
       StereoBaSolverOptions solver;
       solver.max_iterations = options.max_iterations;
@@ -309,34 +337,53 @@ LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const Local
     }
   }
   if (summary.success) {
-    const std::vector<double> norms = ResidualNorms(s, rig, threads);
-    summary.sigma_px = RobustScale(norms, options.min_sigma_px);
+    st.final_norms = ResidualNorms(s, rig, threads);
+    summary.sigma_px = RobustScale(st.final_norms, options.min_sigma_px);
     summary.tukey_k_px = options.tukey_c * summary.sigma_px;
-    summary.final_rms_px = InlierRms(norms, summary.tukey_k_px);
-    summary.final_factor_cost = factor_cost();
-    for (const PoseBlock& b : s.poses) {
-      if (b.fixed) continue;
-      map->mutable_keyframe(b.keyframe).world_from_left = b.ToRigid().Inverse();
-    }
-    size_t point = 0;
-    for (MapPointId id : config.points) map->mutable_point(id).position_in_world = s.points[point++];
-    if (options.remove_outliers) {
-      for (size_t i = 0; i < s.residuals.size(); ++i) {
-        const Residual& r = s.residuals[i];
-        if (norms[i] < 0.0 || norms[i] > summary.tukey_k_px) {
-          summary.observations_removed += map->RemoveObservation(r.point_id, r.keyframe, r.camera);
-        }
+    summary.final_rms_px = InlierRms(st.final_norms, summary.tukey_k_px);
+    summary.final_factor_cost = st.FactorCost();
+  }
+  summary.seconds += watch.Seconds();
+}
+
+LocalBaSummary LocalBaJob::Apply(Map* map) const {
+  const Stopwatch watch;
+  const State& st = *state_;
+  LocalBaSummary summary = st.summary;
+  if (!summary.success) {
+    summary.seconds += watch.Seconds();
+    return summary;
+  }
+  const BaState& s = st.s;
+  for (const PoseBlock& b : s.poses) {
+    if (b.fixed) continue;
+    map->mutable_keyframe(b.keyframe).world_from_left = b.ToRigid().Inverse();
+  }
+  for (size_t point = 0; point < st.point_ids.size(); ++point)
+    map->mutable_point(st.point_ids[point]).position_in_world = s.points[point];
+  if (st.options.remove_outliers) {
+    for (size_t i = 0; i < s.residuals.size(); ++i) {
+      const Residual& r = s.residuals[i];
+      if (st.final_norms[i] < 0.0 || st.final_norms[i] > summary.tukey_k_px) {
+        summary.observations_removed += map->RemoveObservation(r.point_id, r.keyframe, r.camera);
       }
-      for (MapPointId id : config.points) {
-        if (static_cast<int>(map->point(id).observations.size()) < options.min_observations) {
-          map->RemovePoint(id);
-          ++summary.points_removed;
-        }
+    }
+    for (MapPointId id : st.point_ids) {
+      if (static_cast<int>(map->point(id).observations.size()) < st.options.min_observations) {
+        map->RemovePoint(id);
+        ++summary.points_removed;
       }
     }
   }
-  summary.seconds = watch.Seconds();
+  summary.seconds += watch.Seconds();
   return summary;
+}
+
+LocalBaSummary RunLocalBundleAdjustment(const LocalBaConfig& config, const LocalBaOptions& options, Map* map,
+                                        int threads) {
+  LocalBaJob job(config, options, *map);
+  job.Solve(threads);
+  return job.Apply(map);
 }
 
 }  // namespace vismap::frontend

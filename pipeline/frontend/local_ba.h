@@ -32,6 +32,7 @@
 // pipeline/loop/full_ba.h. The defaults below are local BA's.
 #pragma once
 
+#include <memory>
 #include <set>
 #include <string>
 #include <vector>
@@ -103,6 +104,29 @@ struct LocalBaSummary {
   double seconds = 0.0;
   double initial_cost = 0.0;  // Ceres's cost (1/2 sum of rho) at the start and end of the last round
   double final_cost = 0.0;
+};
+
+// One local BA in three steps, so that the solve can run beside the tracker (PTAM's mapping
+// thread, Klein & Murray 2007 §6): the constructor copies the window's poses, points and
+// observations out of the map; Solve reads and writes only the job (the map may be read
+// meanwhile, by another thread too); Apply writes the poses and points back and removes the
+// outliers, into a map whose window has not changed since the constructor. The three in a row
+// are RunLocalBundleAdjustment, bit for bit.
+class LocalBaJob {
+ public:
+  LocalBaJob(const LocalBaConfig& config, const LocalBaOptions& options, const Map& map);
+  ~LocalBaJob();
+  LocalBaJob(LocalBaJob&&) noexcept;
+  LocalBaJob& operator=(LocalBaJob&&) noexcept;
+
+  // `threads`: for the solver's per-term evaluations (schur_lm); the same bytes for any count.
+  void Solve(int threads = 1);
+  // The summary's seconds are those of all three steps.
+  LocalBaSummary Apply(Map* map) const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
 };
 
 // `threads`: for the solver's per-term evaluations (schur_lm); the same bytes for any count.

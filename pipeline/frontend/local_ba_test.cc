@@ -5,6 +5,7 @@
 #include <iostream>
 #include <random>
 #include <set>
+#include <thread>
 
 #include "pipeline/frontend/test_scene.h"
 
@@ -220,6 +221,42 @@ TEST(LocalBa, ThreadsGiveTheSameBytes) {
     for (const auto& [id, p] : one.map.points())
       EXPECT_EQ(p.position_in_world, many.map.point(id).position_in_world) << threads;
   }
+}
+
+// The job the tracker solves beside it (track.local_ba.defer_frames): it reads the map only when
+// made, so a map scrambled while it solves (on another thread) and restored before Apply gets
+// the in-line BA's bytes.
+TEST(LocalBa, JobSolvesOnItsCopyOfTheWindow) {
+  BaScene inline_scene, deferred;
+  MakeBaScene(&inline_scene, 4, 11);
+  MakeBaScene(&deferred, 4, 11);
+  const LocalBaSummary expected =
+      RunLocalBundleAdjustment(SelectLocalWindow(inline_scene.map, 10), LocalBaOptions(), &inline_scene.map);
+  ASSERT_GT(expected.observations_removed, 0);
+
+  LocalBaJob job(SelectLocalWindow(deferred.map, 10), LocalBaOptions(), deferred.map);
+  const Map before = deferred.map;
+  for (const auto& [id, p] : before.points())
+    deferred.map.mutable_point(id).position_in_world = Eigen::Vector3d(1e3, -1e3, 1e3);
+  for (const auto& [id, kf] : before.keyframes())
+    deferred.map.mutable_keyframe(id).world_from_left = Rigid3d();
+  std::thread solver([&job]() { job.Solve(1); });
+  solver.join();
+  deferred.map = before;
+  const LocalBaSummary applied = job.Apply(&deferred.map);
+
+  EXPECT_EQ(applied.final_cost, expected.final_cost);
+  EXPECT_EQ(applied.iterations, expected.iterations);
+  EXPECT_EQ(applied.observations_removed, expected.observations_removed);
+  EXPECT_EQ(applied.points_removed, expected.points_removed);
+  for (const auto& [id, kf] : inline_scene.map.keyframes()) {
+    EXPECT_EQ(kf.world_from_left.translation, deferred.map.keyframe(id).world_from_left.translation);
+    EXPECT_EQ(kf.world_from_left.rotation.coeffs(),
+              deferred.map.keyframe(id).world_from_left.rotation.coeffs());
+  }
+  ASSERT_EQ(deferred.map.points().size(), inline_scene.map.points().size());
+  for (const auto& [id, p] : inline_scene.map.points())
+    EXPECT_EQ(p.position_in_world, deferred.map.point(id).position_in_world);
 }
 
 // Our Levenberg-Marquardt (stereo_ba_solver.h) against Ceres's DENSE_SCHUR, which it

@@ -89,7 +89,9 @@ void Tracker::StoreKeyframeFeatures(KeyframeId id, const KeyframeFeatures& featu
   if (relocalization_) relocalization_->OnKeyframe(map_, id);
 }
 
-bool Tracker::StartMap(const StereoFrame& given, const Rigid3d& world_from_left, FrameResult* result) {
+bool Tracker::StartMap(const StereoFrame& given, const Rigid3d& world_from_predicted, FrameResult* result) {
+  // The map may change from here on; the prediction moves with the BA's keyframe.
+  const Rigid3d world_from_left = FinishPendingBa(&result->time.local_ba) * world_from_predicted;
   const Stopwatch watch;
   StereoFrame storage;
   const StereoFrame& frame = WithRightImage(given, &storage);
@@ -288,8 +290,20 @@ void Tracker::Track(const StereoFrame& frame, const Rigid3d& world_from_predicte
   result->world_from_left = refined ? cam_from_world.Inverse() : world_from_predicted;
 }
 
-void Tracker::AddKeyframe(const StereoFrame& given, const std::vector<Association>& inliers,
+void Tracker::AddKeyframe(const StereoFrame& given, const std::vector<Association>& tracked,
                           FrameResult* result, bool make_points) {
+  // The map changes from here on. The frame was tracked on the map before that BA: its pose
+  // moves with the BA's keyframe, as the motion model's last pose does, and the points the BA
+  // removed as outliers leave its inliers.
+  std::vector<Association> kept;
+  const bool ba_applied = pending_ba_.has_value();
+  result->world_from_left = FinishPendingBa(&result->time.local_ba) * result->world_from_left;
+  if (ba_applied) {
+    for (const Association& a : tracked) {
+      if (map_.HasPoint(a.id)) kept.push_back(a);
+    }
+  }
+  const std::vector<Association>& inliers = ba_applied ? kept : tracked;
   Stopwatch watch;
   StereoFrame storage;
   const StereoFrame& frame = WithRightImage(given, &storage);
@@ -349,17 +363,53 @@ void Tracker::AddKeyframe(const StereoFrame& given, const std::vector<Associatio
   const LocalBaOptions ba = result->status == FrameStatus::kRelocalized
                                 ? RelocalizedKeyframeBa(options_.local_ba, result->sigma_px)
                                 : options_.local_ba;
-  ba_summaries_.push_back(RunLocalBundleAdjustment(config, ba, &map_, frame.threads));
+  auto job = std::make_shared<LocalBaJob>(config, ba, map_);
+  if (options_.local_ba_defer_frames > 0) {
+    // The keyframe's result is pushed next (Finish): results_.size() is its index. One solver
+    // thread: the tracker has the other core.
+    PendingBa pending;
+    pending.job = std::async(std::launch::async, [job]() {
+                    job->Solve(1);
+                    return std::shared_ptr<const LocalBaJob>(job);
+                  }).share();
+    pending.keyframe = id;
+    pending.result_index = results_.size();
+    pending.apply_before_result = results_.size() + options_.local_ba_defer_frames;
+    pending.world_from_keyframe_before = map_.keyframe(id).world_from_left;
+    pending_ba_ = std::move(pending);
+    result->time.local_ba += watch.Seconds();
+    return;
+  }
+  job->Solve(frame.threads);
+  ba_summaries_.push_back(job->Apply(&map_));
   result->world_from_left = map_.keyframe(id).world_from_left;
   motion_.ReplaceLastPose(result->world_from_left);
   tracking_set_valid_ = false;
   result->time.local_ba += watch.Seconds();
 }
 
+Rigid3d Tracker::FinishPendingBa(double* seconds) {
+  if (!pending_ba_) return Rigid3d();
+  const Stopwatch watch;
+  const PendingBa pending = std::move(*pending_ba_);
+  pending_ba_.reset();
+  ba_summaries_.push_back(pending.job.get()->Apply(&map_));
+  const Rigid3d& world_from_keyframe = map_.keyframe(pending.keyframe).world_from_left;
+  results_[pending.result_index].world_from_left = world_from_keyframe;
+  // The frames tracked since keep their pose relative to the keyframe (as AnchoredPose does).
+  const Rigid3d after_from_before = world_from_keyframe * pending.world_from_keyframe_before.Inverse();
+  motion_.ReplaceLastPose(after_from_before * motion_.last_pose());
+  tracking_set_valid_ = false;
+  *seconds += watch.Seconds();
+  return after_from_before;
+}
+
 const FrameResult& Tracker::ProcessFrame(const StereoFrame& frame) {
   FrameResult result;
   result.index = frame.index;
   result.timestamp = frame.timestamp;
+  if (pending_ba_ && results_.size() >= pending_ba_->apply_before_result)
+    FinishPendingBa(&result.time.local_ba);
   if (have_last_time_ && !(frame.timestamp > last_time_)) {
     result.status = FrameStatus::kSkipped;
     result.note = "timestamp not after the previous frame's (out of order or duplicate)";

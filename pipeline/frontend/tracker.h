@@ -27,6 +27,9 @@
 // re-initialization starts a new gauge.
 #pragma once
 
+#include <future>
+#include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -99,6 +102,13 @@ class Tracker {
   }
 
   const FrameResult& ProcessFrame(const StereoFrame& frame);
+  // With track.local_ba.defer_frames > 0 the last keyframe's local BA may still be solving
+  // beside the tracker: this waits for it and applies it. Call after the last frame, before
+  // reading map(), results() or local_ba_summaries(); harmless otherwise.
+  void FinishPendingWork() {
+    double seconds = 0.0;
+    FinishPendingBa(&seconds);
+  }
   // The per-frame pose after all BA so far: the reference keyframe's current pose composed
   // with the relative pose at tracking time.
   Rigid3d AnchoredPose(const FrameResult& result) const;
@@ -115,7 +125,7 @@ class Tracker {
   int revisit_keyframes() const { return revisit_keyframes_; }
 
  private:
-  bool StartMap(const StereoFrame& frame, const Rigid3d& world_from_left, FrameResult* result);
+  bool StartMap(const StereoFrame& frame, const Rigid3d& world_from_predicted, FrameResult* result);
   void StoreKeyframeFeatures(KeyframeId id, const KeyframeFeatures& features);
   // One SURF coarse hypothesis: the tracking set projected with a prior pose, descriptor
   // matches within radius_px of each projection, P3P-RANSAC; `matches` are its inliers (empty,
@@ -176,6 +186,11 @@ class Tracker {
   // The local BA options for the keyframe a relocalized frame makes (tracker_relocalization.cc).
   static LocalBaOptions RelocalizedKeyframeBa(LocalBaOptions usual, double tracking_sigma_px);
   const FrameResult& Finish(FrameResult result);
+  // Waits for the pending local BA, writes it into the map and the keyframe's result, and moves
+  // the motion model's last pose with the keyframe; adds the seconds that took to *seconds.
+  // Returns how the BA moved its keyframe (world_after_from_world_before; the identity
+  // without a pending BA), for a pose tracked on the map before it.
+  Rigid3d FinishPendingBa(double* seconds);
   // A frame whose pose the hook gave: a keyframe after the navigation distance or rotation.
   const FrameResult& FinishOnHookPose(const StereoFrame& frame,
                                       const std::vector<struct Association>& inliers, FrameResult result);
@@ -205,6 +220,17 @@ class Tracker {
   double last_time_ = 0.0;
   int consecutive_lost_ = 0;
   KeyframeId relocalized_against_;  // the keyframe the last relocalization matched
+  // A local BA solving on another thread (track.local_ba.defer_frames > 0, PTAM's mapping
+  // thread): applied before the frame `apply_before_result` of results_ is tracked, or before
+  // the map changes, whichever comes first, so the bytes never depend on how fast it ran.
+  struct PendingBa {
+    std::shared_future<std::shared_ptr<const LocalBaJob>> job;  // shared: a copied tracker shares it
+    KeyframeId keyframe;
+    size_t result_index = 0;  // the keyframe's frame in results_
+    size_t apply_before_result = 0;
+    Rigid3d world_from_keyframe_before;  // the keyframe's pose the BA started from
+  };
+  std::optional<PendingBa> pending_ba_;
 };
 
 }  // namespace vismap::frontend

@@ -91,6 +91,7 @@ void Visit(V& v, TrackerOptions& o) {
     m("min_sigma_px", &o.local_ba.min_sigma_px);
     m("remove_outliers", &o.local_ba.remove_outliers);
     m("min_observations", &o.local_ba.min_observations);
+    m("defer_frames", &o.local_ba_defer_frames);
   });
 }
 
@@ -113,6 +114,10 @@ Json TrackerOptions::ToJson() const {
 }
 
 bool TrackerOptions::Check(std::string* error) const {
+  if (local_ba_defer_frames < 0) {
+    *error = "track.local_ba.defer_frames must be >= 0";
+    return false;
+  }
   if (tracking_set_keyframes < 0 || lost_frames_before_reinit < 1) {
     *error = "track: tracking_set_keyframes >= 0 and lost_frames_before_reinit >= 1";
     return false;

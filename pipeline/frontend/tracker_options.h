@@ -85,6 +85,11 @@ struct TrackerOptions {
   MapPointOptions map_points;
   ReobservationOptions reobservation;
   LocalBaOptions local_ba;
+  // 0: each keyframe's local BA runs in line, before the next frame (the thesis, §5.3). n > 0:
+  // it solves on another thread while the tracker goes on, and is applied before the n-th
+  // frame after the keyframe (or the next keyframe, if sooner) — PTAM's mapping thread (Klein &
+  // Murray 2007, §6) at a fixed frame, so the bytes never depend on the threads' speed.
+  int local_ba_defer_frames = 0;
 
   // Reads the "track" object; InputError naming the key on a bad or unknown one.
   void FromJson(const Json& track, const std::string& source);

@@ -256,6 +256,11 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     }
     progress.Tick();
   }
+  {
+    const Stopwatch watch;
+    tracker.FinishPendingWork();
+    totals.local_ba += watch.Seconds();
+  }
   progress.Done();
 
   // Counts and frame lists shared by both manifests.
