@@ -91,7 +91,8 @@ void Tracker::StoreKeyframeFeatures(KeyframeId id, const KeyframeFeatures& featu
 
 bool Tracker::StartMap(const StereoFrame& given, const Rigid3d& world_from_predicted, FrameResult* result) {
   // The map may change from here on; the prediction moves with the BA's keyframe.
-  const Rigid3d world_from_left = FinishPendingBa(&result->time.local_ba) * world_from_predicted;
+  const Rigid3d world_from_left =
+      pending_ba_ ? FinishPendingBa(&result->time.local_ba) * world_from_predicted : world_from_predicted;
   const Stopwatch watch;
   StereoFrame storage;
   const StereoFrame& frame = WithRightImage(given, &storage);
@@ -297,8 +298,8 @@ void Tracker::AddKeyframe(const StereoFrame& given, const std::vector<Associatio
   // removed as outliers leave its inliers.
   std::vector<Association> kept;
   const bool ba_applied = pending_ba_.has_value();
-  result->world_from_left = FinishPendingBa(&result->time.local_ba) * result->world_from_left;
-  if (ba_applied) {
+  if (ba_applied) {  // (composing with the identity would renormalize the rotation: other bits)
+    result->world_from_left = FinishPendingBa(&result->time.local_ba) * result->world_from_left;
     for (const Association& a : tracked) {
       if (map_.HasPoint(a.id)) kept.push_back(a);
     }
