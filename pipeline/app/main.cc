@@ -1,5 +1,7 @@
 // The vismap executable: one binary, CLI11 subcommands.
 #include <CLI/CLI.hpp>
+#include <malloc.h>
+
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -28,6 +30,13 @@ std::string OneLine(std::string text) {
 }  // namespace vismap::app
 
 int main(int argc, char** argv) {
+  // glibc serves blocks above a dynamic threshold (128 KiB at first) by mmap and returns the
+  // heap's free top above 128 KiB: every BA solve and keyframe then maps and faults its MB of
+  // scratch in afresh. Kept in the heap instead (32 MiB is glibc's largest mmap threshold):
+  // `vismap track` of bicocca's first 1,500 frames 15.6 -> 13.3 s wall, system time 2.2 ->
+  // 0.8 s, peak RSS +3 % (docs/performance.md); the allocator never changes a result.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   CLI::App app{"vismap: offline stereo visual SLAM reconstruction and trajectory evaluation"};
   app.set_version_flag("--version", std::string("vismap ") + vismap::ToolVersion());
   bool quiet = false, verbose = false;
