@@ -156,5 +156,57 @@ TEST(RunPipelined, FeaturesFailureStopsTheRun) {
   EXPECT_EQ(ReadJsonFile(in.out_dir + "/run.json")["status"], "Failed");
 }
 
+// The track stage alone on cached features (`vismap track`; `vismap run` with features up to
+// date) reads and decodes frames ahead on a thread of its own when it has more than one
+// (features_prefetch.h): the bytes of the one-thread loop, and a bad features file is the same
+// one error, with nothing written.
+TEST(RunPipelined, TrackStagePrefetchGivesTheLoopsBytesAndErrors) {
+  synth::SynthConfig config = synth::PresetConfig("tiny");
+  config.max_frames = 30;
+  const synth::SynthSummary written =
+      synth::WriteSynthDataset(config, testing::ScratchDir("run_prefetch_data"));
+  RunInputs in;
+  in.dataset_descriptor = written.descriptor_path;
+  in.variant_path = std::string(VISMAP_SOURCE_DIR) + "/pipeline/variants/surf_ptam.json";
+  in.out_dir = testing::ScratchDir("run_prefetch_sequential");
+  in.threads = 1;
+  RunPipeline(in);
+  const std::string sequential = in.out_dir;
+
+  auto track = [&](const std::string& run, int threads) {
+    TrackStageInputs t;
+    t.dataset_descriptor = written.descriptor_path;
+    t.variant = LoadVariant(in.variant_path);
+    t.run_dir = run;
+    t.force = true;
+    t.threads = threads;
+    return RunTrackStage(t);
+  };
+  const std::string ahead = testing::ScratchDir("run_prefetch_ahead");
+  fs::copy(sequential + "/features", ahead + "/features", fs::copy_options::recursive);
+  track(ahead, 2);
+  for (const char* dir : {"keyframes", "local_ba"})
+    EXPECT_EQ(Files(ahead, dir), Files(sequential, dir)) << dir;
+
+  const std::string bad = testing::ScratchDir("run_prefetch_bad");
+  fs::copy(sequential + "/features", bad + "/features", fs::copy_options::recursive);
+  std::ofstream(bad + "/features/frames/000017.bin", std::ios::trunc) << "not a features file";
+  std::string one_thread, two_threads;
+  try {
+    track(bad, 1);
+  } catch (const InputError& e) {
+    one_thread = e.what();
+  }
+  try {
+    track(bad, 2);
+  } catch (const InputError& e) {
+    two_threads = e.what();
+  }
+  EXPECT_NE(one_thread.find("000017.bin"), std::string::npos) << one_thread;
+  EXPECT_EQ(two_threads, one_thread);
+  EXPECT_FALSE(fs::exists(bad + "/local_ba/manifest.json"));
+  EXPECT_FALSE(fs::exists(bad + "/keyframes/manifest.json"));
+}
+
 }  // namespace
 }  // namespace vismap

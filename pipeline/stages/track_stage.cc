@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <thread>
 
 #include "datasets/dataset.h"
@@ -16,6 +17,7 @@
 #include "pipeline/loop/tracker_relocalizer.h"
 #include "pipeline/stages/features_check.h"
 #include "pipeline/stages/features_feed.h"
+#include "pipeline/stages/features_prefetch.h"
 #include "pipeline/stages/features_stage.h"
 #include "pipeline/stages/input_hash.h"
 #include "pipeline/stages/loops_stage.h"
@@ -192,6 +194,14 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   right_corner_options.surf_keypoints = false;
   right_corner_options.patches = false;
   right_corner_options.corner_surf_scale = 0.0;
+  // On cached features, with more than one thread: the next frames' features read and left
+  // images decoded beside the tracker (features_prefetch.h); the same bytes.
+  std::unique_ptr<stages::FeaturesPrefetch> prefetch;
+  if (!in.features_feed && have_features && tracker_threads > 1)
+    prefetch = std::make_unique<stages::FeaturesPrefetch>(*dataset, features_dir, n);
+  stages::FeaturesFeed* const feed = in.features_feed ? in.features_feed
+                                     : prefetch       ? &prefetch->feed()
+                                                      : nullptr;
   Progress progress("track", n);
   for (int i = 0; i < n; ++i) {
     Stopwatch watch;
@@ -199,8 +209,8 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     frame.index = frames[i].index;
     frame.timestamp = frames[i].timestamp;
     features::FrameFeatures f;
-    if (in.features_feed) {
-      stages::FeedFrame item = in.features_feed->Take(i);  // decoded by the features stage
+    if (feed) {
+      stages::FeedFrame item = feed->Take(i);  // decoded by the features stage or the prefetch
       frame.image[0] = item.image[0];
       frame.image[1] = item.image[1];  // empty with right_camera "keyframes"
       f = std::move(item.features);
@@ -261,6 +271,7 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     tracker.FinishPendingWork();
     totals.local_ba += watch.Seconds();
   }
+  if (prefetch) prefetch->Finish();
   progress.Done();
 
   // Counts and frame lists shared by both manifests.
