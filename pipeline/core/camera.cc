@@ -1,6 +1,7 @@
 #include "pipeline/core/camera.h"
 
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 #include <Eigen/LU>
@@ -45,7 +46,10 @@ Eigen::Vector2d PinholeCamera::Undistort(const Eigen::Vector2d& d) const {
     const double radial = 1.0 + r2 * (kc[0] + r2 * (kc[1] + r2 * kc[4]));
     const Eigen::Vector2d tangential(2.0 * kc[2] * x * y + kc[3] * (r2 + 2.0 * x * x),
                                      kc[2] * (r2 + 2.0 * y * y) + 2.0 * kc[3] * x * y);
-    n = (d - tangential) / radial;
+    const Eigen::Vector2d next = (d - tangential) / radial;
+    // At a fixed point to the last bit every further iteration gives the same bits: stop.
+    if (std::memcmp(next.data(), n.data(), sizeof(double) * 2) == 0) break;
+    n = next;
   }
   for (int i = 0; i < 5; ++i) {
     const Eigen::Vector2d residual = Distort(n) - d;
