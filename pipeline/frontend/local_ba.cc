@@ -210,8 +210,6 @@ LocalBaJob::LocalBaJob(const LocalBaConfig& config, const LocalBaOptions& option
 }
 
 LocalBaJob::~LocalBaJob() = default;
-LocalBaJob::LocalBaJob(LocalBaJob&&) noexcept = default;
-LocalBaJob& LocalBaJob::operator=(LocalBaJob&&) noexcept = default;
 
 void LocalBaJob::Solve(int threads) {
   State& st = *state_;

@@ -116,8 +116,6 @@ class LocalBaJob {
  public:
   LocalBaJob(const LocalBaConfig& config, const LocalBaOptions& options, const Map& map);
   ~LocalBaJob();
-  LocalBaJob(LocalBaJob&&) noexcept;
-  LocalBaJob& operator=(LocalBaJob&&) noexcept;
 
   // `threads`: for the solver's per-term evaluations (schur_lm); the same bytes for any count.
   void Solve(int threads = 1);

@@ -183,17 +183,24 @@ TEST(LocalBa, PointBehindACameraIsLeftOutAndRemoved) {
   EXPECT_LT(error_after / 10.0, 0.002);  // the same bound as the clean window above
 }
 
+// Every keyframe pose and point position of `actual` is `expected`'s to the last bit.
+void ExpectSameBits(const Map& expected, const Map& actual) {
+  for (const auto& [id, kf] : expected.keyframes()) {
+    EXPECT_EQ(kf.world_from_left.translation, actual.keyframe(id).world_from_left.translation);
+    EXPECT_EQ(kf.world_from_left.rotation.coeffs(), actual.keyframe(id).world_from_left.rotation.coeffs());
+  }
+  ASSERT_EQ(actual.points().size(), expected.points().size());
+  for (const auto& [id, p] : expected.points())
+    EXPECT_EQ(p.position_in_world, actual.point(id).position_in_world);
+}
+
 TEST(LocalBa, IsDeterministic) {
   BaScene a, b;
   MakeBaScene(&a, 4, 42);
   MakeBaScene(&b, 4, 42);
   RunLocalBundleAdjustment(SelectLocalWindow(a.map, 10), LocalBaOptions(), &a.map);
   RunLocalBundleAdjustment(SelectLocalWindow(b.map, 10), LocalBaOptions(), &b.map);
-  for (const auto& [id, kf] : a.map.keyframes()) {
-    EXPECT_EQ(kf.world_from_left.translation, b.map.keyframe(id).world_from_left.translation);
-    EXPECT_EQ(kf.world_from_left.rotation.coeffs(), b.map.keyframe(id).world_from_left.rotation.coeffs());
-  }
-  ASSERT_EQ(a.map.points().size(), b.map.points().size());
+  ExpectSameBits(a.map, b.map);
 }
 
 // The solver's per-term evaluations on 2 or 3 threads: every sum still in term order, so the
@@ -212,14 +219,8 @@ TEST(LocalBa, ThreadsGiveTheSameBytes) {
     EXPECT_EQ(parallel.final_cost, serial.final_cost) << threads;
     EXPECT_EQ(parallel.iterations, serial.iterations) << threads;
     EXPECT_EQ(parallel.observations_removed, serial.observations_removed) << threads;
-    for (const auto& [id, kf] : one.map.keyframes()) {
-      EXPECT_EQ(kf.world_from_left.translation, many.map.keyframe(id).world_from_left.translation);
-      EXPECT_EQ(kf.world_from_left.rotation.coeffs(),
-                many.map.keyframe(id).world_from_left.rotation.coeffs());
-    }
-    ASSERT_EQ(many.map.points().size(), one.map.points().size());
-    for (const auto& [id, p] : one.map.points())
-      EXPECT_EQ(p.position_in_world, many.map.point(id).position_in_world) << threads;
+    SCOPED_TRACE(threads);
+    ExpectSameBits(one.map, many.map);
   }
 }
 
@@ -249,14 +250,7 @@ TEST(LocalBa, JobSolvesOnItsCopyOfTheWindow) {
   EXPECT_EQ(applied.iterations, expected.iterations);
   EXPECT_EQ(applied.observations_removed, expected.observations_removed);
   EXPECT_EQ(applied.points_removed, expected.points_removed);
-  for (const auto& [id, kf] : inline_scene.map.keyframes()) {
-    EXPECT_EQ(kf.world_from_left.translation, deferred.map.keyframe(id).world_from_left.translation);
-    EXPECT_EQ(kf.world_from_left.rotation.coeffs(),
-              deferred.map.keyframe(id).world_from_left.rotation.coeffs());
-  }
-  ASSERT_EQ(deferred.map.points().size(), inline_scene.map.points().size());
-  for (const auto& [id, p] : inline_scene.map.points())
-    EXPECT_EQ(p.position_in_world, deferred.map.point(id).position_in_world);
+  ExpectSameBits(inline_scene.map, deferred.map);
 }
 
 // Our Levenberg-Marquardt (stereo_ba_solver.h) against Ceres's DENSE_SCHUR, which it

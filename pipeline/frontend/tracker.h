@@ -104,10 +104,12 @@ class Tracker {
   const FrameResult& ProcessFrame(const StereoFrame& frame);
   // With track.local_ba.defer_frames > 0 the last keyframe's local BA may still be solving
   // beside the tracker: this waits for it and applies it. Call after the last frame, before
-  // reading map(), results() or local_ba_summaries(); harmless otherwise.
-  void FinishPendingWork() {
+  // reading map(), results() or local_ba_summaries(); harmless otherwise. Returns the seconds
+  // it took (waiting included).
+  double FinishPendingWork() {
     double seconds = 0.0;
     FinishPendingBa(&seconds);
+    return seconds;
   }
   // The per-frame pose after all BA so far: the reference keyframe's current pose composed
   // with the relative pose at tracking time.

@@ -266,11 +266,7 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     }
     progress.Tick();
   }
-  {
-    const Stopwatch watch;
-    tracker.FinishPendingWork();
-    totals.local_ba += watch.Seconds();
-  }
+  totals.local_ba += tracker.FinishPendingWork();
   if (prefetch) prefetch->Finish();
   progress.Done();
 
