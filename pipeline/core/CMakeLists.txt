@@ -6,5 +6,5 @@ target_compile_definitions(vismap_core PRIVATE VISMAP_VERSION="${PROJECT_VERSION
 
 vismap_add_test(core_test
   SOURCES geometry_test.cc camera_test.cc robust_test.cc config_test.cc artifact_test.cc
-          text_table_test.cc progress_test.cc
+          text_table_test.cc progress_test.cc hash_test.cc
   DEPS vismap_core)

@@ -40,4 +40,58 @@ std::string HashFileHex(const std::string& path) {
   return h.HexDigest();
 }
 
+namespace {
+
+constexpr uint64_t kPrime1 = 0x9E3779B185EBCA87ULL;  // xxHash64's primes
+constexpr uint64_t kPrime2 = 0xC2B2AE3D27D4EB4FULL;
+constexpr uint64_t kPrime3 = 0x165667B19E3779F9ULL;
+
+uint64_t RotateLeft(uint64_t x, int r) { return (x << r) | (x >> (64 - r)); }
+
+uint64_t LittleEndianWord(const unsigned char* p) {
+  uint64_t v = 0;
+  for (int b = 7; b >= 0; --b) v = (v << 8) | p[b];  // one load on a little-endian host
+  return v;
+}
+
+uint64_t Round(uint64_t lane, uint64_t word) { return RotateLeft(lane + word * kPrime2, 31) * kPrime1; }
+
+}  // namespace
+
+uint64_t ContentHash64(const void* data, size_t size) {
+  const auto* bytes = static_cast<const unsigned char*>(data);
+  uint64_t lanes[4] = {kPrime1 + kPrime2, kPrime2, 0, 0 - kPrime1};
+  size_t at = 0;
+  for (; at + 32 <= size; at += 32) {
+    for (int l = 0; l < 4; ++l) lanes[l] = Round(lanes[l], LittleEndianWord(bytes + at + 8 * l));
+  }
+  uint64_t h =
+      RotateLeft(lanes[0], 1) + RotateLeft(lanes[1], 7) + RotateLeft(lanes[2], 12) + RotateLeft(lanes[3], 18);
+  h ^= static_cast<uint64_t>(size) * kPrime3;
+  for (; at < size; ++at) {
+    h ^= bytes[at];
+    h *= 1099511628211ULL;
+  }
+  h ^= h >> 33;
+  h *= kPrime2;
+  h ^= h >> 29;
+  h *= kPrime3;
+  h ^= h >> 32;
+  return h;
+}
+
+std::string ContentHashFileHex(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) ThrowInputError(path, 0, "cannot open file");
+  const std::streamoff size = in.tellg();
+  if (size < 0) ThrowInputError(path, 0, "cannot read file");
+  std::vector<char> bytes(static_cast<size_t>(size));
+  in.seekg(0);
+  if (size > 0 && !in.read(bytes.data(), size)) ThrowInputError(path, 0, "cannot read file");
+  char hex[17];
+  std::snprintf(hex, sizeof(hex), "%016llx",
+                static_cast<unsigned long long>(ContentHash64(bytes.data(), bytes.size())));
+  return hex;
+}
+
 }  // namespace vismap

@@ -51,8 +51,8 @@ std::string DatasetFramesHash(const StereoDataset& dataset, int frames) {
   auto worker = [&] {
     for (int i = next++; i < n; i = next++) {
       try {
-        left[i] = HashFileHex(all[i].left_path);
-        right[i] = HashFileHex(all[i].right_path);
+        left[i] = ContentHashFileHex(all[i].left_path);
+        right[i] = ContentHashFileHex(all[i].right_path);
       } catch (const std::exception& e) {
         std::lock_guard<std::mutex> lock(error_mutex);
         if (error.empty()) error = e.what();
