@@ -4,6 +4,7 @@
 #include <fstream>
 #include <vector>
 
+#include "pipeline/core/artifact.h"
 #include "pipeline/core/errors.h"
 
 namespace vismap {
@@ -16,11 +17,17 @@ void Fnv1a64::Update(const void* data, size_t size) {
   }
 }
 
-std::string Fnv1a64::HexDigest() const {
+namespace {
+
+std::string Hex64(uint64_t value) {
   char buffer[17];
-  std::snprintf(buffer, sizeof(buffer), "%016llx", static_cast<unsigned long long>(state_));
+  std::snprintf(buffer, sizeof(buffer), "%016llx", static_cast<unsigned long long>(value));
   return buffer;
 }
+
+}  // namespace
+
+std::string Fnv1a64::HexDigest() const { return Hex64(state_); }
 
 std::string HashHex(const std::string& bytes) {
   Fnv1a64 h;
@@ -81,17 +88,8 @@ uint64_t ContentHash64(const void* data, size_t size) {
 }
 
 std::string ContentHashFileHex(const std::string& path) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) ThrowInputError(path, 0, "cannot open file");
-  const std::streamoff size = in.tellg();
-  if (size < 0) ThrowInputError(path, 0, "cannot read file");
-  std::vector<char> bytes(static_cast<size_t>(size));
-  in.seekg(0);
-  if (size > 0 && !in.read(bytes.data(), size)) ThrowInputError(path, 0, "cannot read file");
-  char hex[17];
-  std::snprintf(hex, sizeof(hex), "%016llx",
-                static_cast<unsigned long long>(ContentHash64(bytes.data(), bytes.size())));
-  return hex;
+  const std::string bytes = ReadFileBytes(path);  // an image file is a few hundred KB
+  return Hex64(ContentHash64(bytes.data(), bytes.size()));
 }
 
 }  // namespace vismap
