@@ -91,8 +91,8 @@ void Tracker::StoreKeyframeFeatures(KeyframeId id, const KeyframeFeatures& featu
 
 bool Tracker::StartMap(const StereoFrame& given, const Rigid3d& world_from_predicted, FrameResult* result) {
   // The map may change from here on; the prediction moves with the BA's keyframe.
-  const Rigid3d world_from_left =
-      pending_ba_ ? FinishPendingBa(&result->time.local_ba) * world_from_predicted : world_from_predicted;
+  Rigid3d world_from_left = world_from_predicted;
+  FinishPendingBa(&result->time.local_ba, &world_from_left);
   const Stopwatch watch;
   StereoFrame storage;
   const StereoFrame& frame = WithRightImage(given, &storage);
@@ -297,9 +297,8 @@ void Tracker::AddKeyframe(const StereoFrame& given, const std::vector<Associatio
   // moves with the BA's keyframe, as the motion model's last pose does, and the points the BA
   // removed as outliers leave its inliers.
   std::vector<Association> kept;
-  const bool ba_applied = pending_ba_.has_value();
-  if (ba_applied) {  // (composing with the identity would renormalize the rotation: other bits)
-    result->world_from_left = FinishPendingBa(&result->time.local_ba) * result->world_from_left;
+  const bool ba_applied = FinishPendingBa(&result->time.local_ba, &result->world_from_left);
+  if (ba_applied) {
     for (const Association& a : tracked) {
       if (map_.HasPoint(a.id)) kept.push_back(a);
     }
@@ -364,10 +363,10 @@ void Tracker::AddKeyframe(const StereoFrame& given, const std::vector<Associatio
   const LocalBaOptions ba = result->status == FrameStatus::kRelocalized
                                 ? RelocalizedKeyframeBa(options_.local_ba, result->sigma_px)
                                 : options_.local_ba;
-  auto job = std::make_shared<LocalBaJob>(config, ba, map_);
   if (options_.local_ba_defer_frames > 0) {
     // The keyframe's result is pushed next (Finish): results_.size() is its index. One solver
     // thread: the tracker has the other core.
+    auto job = std::make_shared<LocalBaJob>(config, ba, map_);
     PendingBa pending;
     pending.job = std::async(std::launch::async, [job]() {
                     job->Solve(1);
@@ -381,16 +380,15 @@ void Tracker::AddKeyframe(const StereoFrame& given, const std::vector<Associatio
     result->time.local_ba += watch.Seconds();
     return;
   }
-  job->Solve(frame.threads);
-  ba_summaries_.push_back(job->Apply(&map_));
+  ba_summaries_.push_back(RunLocalBundleAdjustment(config, ba, &map_, frame.threads));
   result->world_from_left = map_.keyframe(id).world_from_left;
   motion_.ReplaceLastPose(result->world_from_left);
   tracking_set_valid_ = false;
   result->time.local_ba += watch.Seconds();
 }
 
-Rigid3d Tracker::FinishPendingBa(double* seconds) {
-  if (!pending_ba_) return Rigid3d();
+bool Tracker::FinishPendingBa(double* seconds, Rigid3d* world_from_tracked) {
+  if (!pending_ba_) return false;
   const Stopwatch watch;
   const PendingBa pending = std::move(*pending_ba_);
   pending_ba_.reset();
@@ -400,9 +398,10 @@ Rigid3d Tracker::FinishPendingBa(double* seconds) {
   // The frames tracked since keep their pose relative to the keyframe (as AnchoredPose does).
   const Rigid3d after_from_before = world_from_keyframe * pending.world_from_keyframe_before.Inverse();
   motion_.ReplaceLastPose(after_from_before * motion_.last_pose());
+  if (world_from_tracked) *world_from_tracked = after_from_before * *world_from_tracked;
   tracking_set_valid_ = false;
   *seconds += watch.Seconds();
-  return after_from_before;
+  return true;
 }
 
 const FrameResult& Tracker::ProcessFrame(const StereoFrame& frame) {

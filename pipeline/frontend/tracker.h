@@ -189,10 +189,10 @@ class Tracker {
   static LocalBaOptions RelocalizedKeyframeBa(LocalBaOptions usual, double tracking_sigma_px);
   const FrameResult& Finish(FrameResult result);
   // Waits for the pending local BA, writes it into the map and the keyframe's result, and moves
-  // the motion model's last pose with the keyframe; adds the seconds that took to *seconds.
-  // Returns how the BA moved its keyframe (world_after_from_world_before; the identity
-  // without a pending BA), for a pose tracked on the map before it.
-  Rigid3d FinishPendingBa(double* seconds);
+  // the motion model's last pose and *world_from_tracked (a pose tracked on the map before it;
+  // may be null) with the BA's keyframe; adds the seconds that took to *seconds. False, and
+  // nothing touched, without a pending BA.
+  bool FinishPendingBa(double* seconds, Rigid3d* world_from_tracked = nullptr);
   // A frame whose pose the hook gave: a keyframe after the navigation distance or rotation.
   const FrameResult& FinishOnHookPose(const StereoFrame& frame,
                                       const std::vector<struct Association>& inliers, FrameResult result);
