@@ -9,6 +9,12 @@
 //    Extended (128-d): the sums of dx, |dx| are split by the sign of dy and vice versa.
 #include <array>
 #include <cmath>
+#include <cstdint>
+
+#if defined(__SSE2__)
+#include <xmmintrin.h>
+#include <emmintrin.h>
+#endif
 
 #include "pipeline/core/errors.h"
 #include "pipeline/features/surf.h"
@@ -98,6 +104,20 @@ inline void HaarSmall(const IntegralImage& ii, int x, int y, int size, float* dx
   *dy = static_cast<float>(static_cast<int32_t>(gy));
 }
 
+#if defined(__SSE2__)
+// HaarSmall's two integer differences (exact in float and double, |value| < 2^24).
+inline void HaarSmallInt(const IntegralImage& ii, int x, int y, int size, int32_t* dx, int32_t* dy) {
+  const int h = size / 2;
+  const size_t stride = ii.stride();
+  const uint32_t* r0 = ii.data() + static_cast<size_t>(y - h) * stride;
+  const uint32_t* r1 = r0 + static_cast<size_t>(h) * stride;
+  const uint32_t* r2 = r1 + static_cast<size_t>(h) * stride;
+  const int x0 = x - h, x1 = x, x2 = x + h;
+  *dx = static_cast<int32_t>((r2[x2] - r0[x2]) - 2u * (r2[x1] - r0[x1]) + (r2[x0] - r0[x0]));
+  *dy = static_cast<int32_t>((r2[x2] - r2[x0]) - 2u * (r1[x2] - r1[x0]) + (r0[x2] - r0[x0]));
+}
+#endif
+
 // HaarSmall where it is exact (`small`: h < kExactHaarHalf), HaarUnchecked otherwise; the box
 // must be inside.
 inline void HaarInside(const IntegralImage& ii, int x, int y, int size, bool small, float* dx, float* dy) {
@@ -123,8 +143,11 @@ float AssignOrientation(const IntegralImage& ii, const SurfKeypoint& kp) {
   const bool small = h < kExactHaarHalf;
   const bool inside = column.front() - h >= 0 && row.front() - h >= 0 && column.back() + h <= ii.width() &&
                       row.back() + h <= ii.height();
-  // Bins kWindowBins - 1 beyond the last repeat the first ones: every window reads a run.
-  std::array<float, kOrientationBins + kWindowBins - 1> bin_x{}, bin_y{};
+  // The weighted responses first, then all their bins at once (OrientationBins), then the
+  // sums in the samples' order: the bits of adding each response as it comes.
+  constexpr int kMaxSamples = (2 * kOrientationRadius + 1) * (2 * kOrientationRadius + 1);
+  std::array<float, kMaxSamples> response_x, response_y;
+  int n = 0;
   for (const OrientationSample& sample : OrientationSamples()) {
     const int x = column[sample.dx + kOrientationRadius - 1];
     const int y = row[sample.dy + kOrientationRadius - 1];
@@ -137,9 +160,17 @@ float AssignOrientation(const IntegralImage& ii, const SurfKeypoint& kp) {
     dx *= sample.weight;
     dy *= sample.weight;
     if (dx == 0.f && dy == 0.f) continue;
-    const int bin = OrientationBin(dx, dy);
-    bin_x[bin] += dx;
-    bin_y[bin] += dy;
+    response_x[n] = dx;
+    response_y[n] = dy;
+    ++n;
+  }
+  std::array<int, kMaxSamples> bins;
+  OrientationBins(response_x.data(), response_y.data(), n, bins.data());
+  // Bins kWindowBins - 1 beyond the last repeat the first ones: every window reads a run.
+  std::array<float, kOrientationBins + kWindowBins - 1> bin_x{}, bin_y{};
+  for (int i = 0; i < n; ++i) {
+    bin_x[bins[i]] += response_x[i];
+    bin_y[bins[i]] += response_y[i];
   }
   for (int k = 0; k < kWindowBins - 1; ++k) {
     bin_x[kOrientationBins + k] = bin_x[k];
@@ -189,6 +220,86 @@ inline void Accumulate(float w, double co, double si, float gx, float gy, float*
   }
 }
 
+#if defined(__SSE2__)
+// ComputeDescriptor<false> for a keypoint whose Haar boxes are exact (HaarSmall; kInside: its
+// whole window inside the image, no checks), four sub-regions side by side: the k-th sample of each of a row's four
+// sub-regions in the four lanes. Each lane's float sums take the same additions in the same
+// order as the one-sample loop, the rotation the same double operations (the integer responses
+// convert to double exactly, as through float), so the descriptor is the same bit for bit.
+template <bool kInside>
+void ComputeDescriptor64(const IntegralImage& ii, const SurfKeypoint& kp, int haar, double co, double si, float* out) {
+  const double s = kp.scale;
+  const int h = haar / 2;
+  const std::array<float, 400>& weights = DescriptorWeights();
+  // Sample (u, v) at x = (x0 + co du) - si dv, y = (y0 + si du) + co dv, the scalar loop's order.
+  std::array<double, 20> x_u, y_u, si_v, co_v;
+  for (int k = 0; k < 20; ++k) {
+    const double d = (k - 9.5) * s;
+    x_u[k] = kp.x + co * d;
+    y_u[k] = kp.y + si * d;
+    si_v[k] = si * d;
+    co_v[k] = co * d;
+  }
+  const __m128d co2 = _mm_set1_pd(co), si2 = _mm_set1_pd(si), minus_si2 = _mm_set1_pd(-si);
+  const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+  for (int block = 0; block < 4; ++block) {
+    __m128 sum_rx = _mm_setzero_ps(), sum_abs_rx = _mm_setzero_ps(), sum_ry = _mm_setzero_ps(),
+           sum_abs_ry = _mm_setzero_ps();
+    for (int v = 5 * block; v < 5 * block + 5; ++v) {
+      for (int k = 0; k < 5; ++k) {
+        int32_t gx[4], gy[4];
+        for (int cell = 0; cell < 4; ++cell) {
+          const int u = 5 * cell + k;
+          if (kInside) {
+            // Positions are > 0 here, so truncation is the floor of HaarCentre.
+            const int x = static_cast<int>(x_u[u] - si_v[v]) + 1;
+            const int y = static_cast<int>(y_u[u] + co_v[v]) + 1;
+            HaarSmallInt(ii, x, y, haar, &gx[cell], &gy[cell]);
+          } else {
+            const int x = HaarCentre(x_u[u] - si_v[v]), y = HaarCentre(y_u[u] + co_v[v]);
+            if (ii.BoxInside(x - h, y - h, haar, haar)) {
+              HaarSmallInt(ii, x, y, haar, &gx[cell], &gy[cell]);
+            } else {
+              // Outside the image: the scalar loop skips the sample. A zero response adds a
+              // signed zero to sums that start at +0 and so never are -0: the same bits.
+              gx[cell] = gy[cell] = 0;
+            }
+          }
+        }
+        // Built from registers: four stores and a wide load would stall store forwarding.
+        const __m128i gx4 = _mm_setr_epi32(gx[0], gx[1], gx[2], gx[3]);
+        const __m128i gy4 = _mm_setr_epi32(gy[0], gy[1], gy[2], gy[3]);
+        const __m128d gx_lo = _mm_cvtepi32_pd(gx4), gx_hi = _mm_cvtepi32_pd(_mm_shuffle_epi32(gx4, 0x0e));
+        const __m128d gy_lo = _mm_cvtepi32_pd(gy4), gy_hi = _mm_cvtepi32_pd(_mm_shuffle_epi32(gy4, 0x0e));
+        const __m128 along = _mm_movelh_ps(
+            _mm_cvtpd_ps(_mm_add_pd(_mm_mul_pd(co2, gx_lo), _mm_mul_pd(si2, gy_lo))),
+            _mm_cvtpd_ps(_mm_add_pd(_mm_mul_pd(co2, gx_hi), _mm_mul_pd(si2, gy_hi))));
+        const __m128 across = _mm_movelh_ps(
+            _mm_cvtpd_ps(_mm_add_pd(_mm_mul_pd(minus_si2, gx_lo), _mm_mul_pd(co2, gy_lo))),
+            _mm_cvtpd_ps(_mm_add_pd(_mm_mul_pd(minus_si2, gx_hi), _mm_mul_pd(co2, gy_hi))));
+        const float* w_row = &weights[v * 20];
+        const __m128 w = _mm_setr_ps(w_row[k], w_row[5 + k], w_row[10 + k], w_row[15 + k]);
+        const __m128 rx = _mm_mul_ps(w, along), ry = _mm_mul_ps(w, across);
+        sum_rx = _mm_add_ps(sum_rx, rx);
+        sum_abs_rx = _mm_add_ps(sum_abs_rx, _mm_and_ps(rx, abs_mask));
+        sum_ry = _mm_add_ps(sum_ry, ry);
+        sum_abs_ry = _mm_add_ps(sum_abs_ry, _mm_and_ps(ry, abs_mask));
+      }
+    }
+    // Lanes are the block's four sub-regions; the descriptor holds each one's four sums.
+    _MM_TRANSPOSE4_PS(sum_rx, sum_abs_rx, sum_ry, sum_abs_ry);
+    _mm_storeu_ps(out + 16 * block + 0, sum_rx);
+    _mm_storeu_ps(out + 16 * block + 4, sum_abs_rx);
+    _mm_storeu_ps(out + 16 * block + 8, sum_ry);
+    _mm_storeu_ps(out + 16 * block + 12, sum_abs_ry);
+  }
+  double norm2 = 0.0;
+  for (int k = 0; k < 64; ++k) norm2 += static_cast<double>(out[k]) * out[k];
+  const float inv = norm2 > 0.0 ? static_cast<float>(1.0 / std::sqrt(norm2)) : 0.f;
+  for (int k = 0; k < 64; ++k) out[k] *= inv;
+}
+#endif
+
 template <bool kExtended>
 void ComputeDescriptor(const IntegralImage& ii, const SurfKeypoint& kp, float* out) {
   const double s = kp.scale;
@@ -212,6 +323,16 @@ void ComputeDescriptor(const IntegralImage& ii, const SurfKeypoint& kp, float* o
   const bool small = haar / 2 < kExactHaarHalf;
   const bool inside = kp.x - reach >= 0 && kp.y - reach >= 0 && kp.x + reach < ii.width() &&
                       kp.y + reach < ii.height();
+#if defined(__SSE2__)
+  if (!kExtended && small) {
+    if (inside) {
+      ComputeDescriptor64<true>(ii, kp, haar, co, si, out);
+    } else {
+      ComputeDescriptor64<false>(ii, kp, haar, co, si, out);
+    }
+    return;
+  }
+#endif
   for (int v = 0; v < 20; ++v) {
     const float* w_row = &weights[v * 20];
     // Each sub-region's five samples of this row summed in a local copy (registers, not a

@@ -2,6 +2,7 @@
 // al., CVIU 2008, §4.1; surf_descriptor.cc): the 72 bins of 5 degrees over atan2(dy, dx) + pi.
 //
 //   int bin = OrientationBin(dx, dy);   // == ExactOrientationBin(dx, dy), not both zero
+//   OrientationBins(dx, dy, n, bins);   // the same for n responses, two at a time (SSE2)
 //
 // ExactOrientationBin is the definition (float atan2, as the code always computed it).
 // OrientationBin gives the same bin from a polynomial arctangent (Abramowitz & Stegun 4.4.49,
@@ -13,6 +14,10 @@
 #pragma once
 
 #include <cmath>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace vismap::features {
 
@@ -56,6 +61,64 @@ inline int OrientationBin(float dx, float dy) {
   // the definition's bin; near one only the definition decides.
   if (frac > kMargin && frac < 1.0 - kMargin) return static_cast<int>(floor_t);
   return ExactOrientationBin(dx, dy);
+}
+
+// OrientationBin of n responses at once, none with both components zero: bins[i] ==
+// OrientationBin(dx[i], dy[i]), by the same double operations in the same order, two responses
+// per SSE2 instruction with selects for the octant's reflections. One response at a time, the
+// octant's coin-toss branches and the polynomial's latency were half of describing a corner.
+// Responses within the margin of a boundary are left to the definition afterwards.
+inline void OrientationBins(const float* dx, const float* dy, int n, int* bins) {
+#if defined(__SSE2__)
+  constexpr double kPi = 3.14159265358979323846;
+  constexpr double kMargin = 1e-4;
+  const __m128d sign = _mm_set1_pd(-0.0), zero = _mm_setzero_pd();
+  const auto select = [](__m128d mask, __m128d if_set, __m128d if_clear) {
+    return _mm_or_pd(_mm_and_pd(mask, if_set), _mm_andnot_pd(mask, if_clear));
+  };
+  // Two floats as doubles; an odd last response is paired with (1, 0), whose bin is dropped.
+  const auto load2 = [](const float* p, int count, float pad) {
+    const __m128 two = count == 2 ? _mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(p)))
+                                  : _mm_setr_ps(p[0], pad, 0.f, 0.f);
+    return _mm_cvtps_pd(two);
+  };
+  for (int i = 0; i < n; i += 2) {
+    const int count = n - i < 2 ? 1 : 2;
+    const __m128d x = load2(dx + i, count, 1.f), y = load2(dy + i, count, 0.f);
+    const __m128d ax = _mm_andnot_pd(sign, x), ay = _mm_andnot_pd(sign, y);
+    const __m128d steep = _mm_cmpgt_pd(ay, ax);
+    const __m128d r = _mm_div_pd(select(steep, ax, ay), select(steep, ay, ax));
+    // AtanUnit, operation for operation.
+    const __m128d r2 = _mm_mul_pd(r, r);
+    __m128d p = _mm_sub_pd(_mm_mul_pd(_mm_set1_pd(0.0028662257), r2), _mm_set1_pd(0.0161657367));
+    p = _mm_add_pd(_mm_mul_pd(p, r2), _mm_set1_pd(0.0429096138));
+    p = _mm_sub_pd(_mm_mul_pd(p, r2), _mm_set1_pd(0.0752896400));
+    p = _mm_add_pd(_mm_mul_pd(p, r2), _mm_set1_pd(0.1065626393));
+    p = _mm_sub_pd(_mm_mul_pd(p, r2), _mm_set1_pd(0.1420889944));
+    p = _mm_add_pd(_mm_mul_pd(p, r2), _mm_set1_pd(0.1999355085));
+    p = _mm_sub_pd(_mm_mul_pd(p, r2), _mm_set1_pd(0.3333314528));
+    p = _mm_add_pd(_mm_mul_pd(p, r2), _mm_set1_pd(1.0));
+    const __m128d octant = _mm_mul_pd(r, p);
+    __m128d angle = select(steep, _mm_sub_pd(_mm_set1_pd(0.5 * kPi), octant), octant);
+    angle = select(_mm_cmplt_pd(x, zero), _mm_sub_pd(_mm_set1_pd(kPi), angle), angle);
+    angle = select(_mm_cmplt_pd(y, zero), _mm_xor_pd(angle, sign), angle);
+    const __m128d t =
+        _mm_mul_pd(_mm_add_pd(angle, _mm_set1_pd(kPi)), _mm_set1_pd(kOrientationBins / (2 * kPi)));
+    const __m128i floor_t = _mm_cvttpd_epi32(t);  // t in [0, 72]: truncation is the floor
+    const __m128d frac = _mm_sub_pd(t, _mm_cvtepi32_pd(floor_t));
+    const __m128d clear =
+        _mm_and_pd(_mm_cmpgt_pd(frac, _mm_set1_pd(kMargin)), _mm_cmplt_pd(frac, _mm_set1_pd(1.0 - kMargin)));
+    const __m128i clear32 = _mm_shuffle_epi32(_mm_castpd_si128(clear), _MM_SHUFFLE(2, 0, 2, 0));
+    const __m128i out =
+        _mm_or_si128(_mm_and_si128(clear32, floor_t), _mm_andnot_si128(clear32, _mm_set1_epi32(-1)));
+    bins[i] = _mm_cvtsi128_si32(out);
+    if (count == 2) bins[i + 1] = _mm_cvtsi128_si32(_mm_shuffle_epi32(out, _MM_SHUFFLE(1, 1, 1, 1)));
+  }
+  for (int i = 0; i < n; ++i)
+    if (bins[i] < 0) bins[i] = ExactOrientationBin(dx[i], dy[i]);
+#else
+  for (int i = 0; i < n; ++i) bins[i] = OrientationBin(dx[i], dy[i]);
+#endif
 }
 
 }  // namespace vismap::features

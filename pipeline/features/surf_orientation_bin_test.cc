@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 namespace vismap::features {
 namespace {
@@ -52,6 +53,47 @@ TEST(SurfOrientationBin, EqualsTheAtan2fDefinitionEverywhere) {
       if (dx == 0.f && dy == 0.f) continue;
       EXPECT_EQ(OrientationBin(dx, dy), ExactOrientationBin(dx, dy)) << dx << " " << dy;
     }
+}
+
+// The batched form against the one-at-a-time one: random responses of every magnitude in
+// batches of every length up to the orientation's 109 samples (odd ones leave a lane alone), and
+// the directions on and next to each boundary, where the batch defers to the definition.
+TEST(SurfOrientationBin, BatchGivesEachResponsesBin) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> angle(-3.2f, 3.2f), log_magnitude(-3.f, 7.f);
+  std::vector<float> dx, dy;
+  for (int i = 0; i < 400000; ++i) {
+    const float a = angle(rng), m = std::pow(10.f, log_magnitude(rng));
+    const float x = m * std::cos(a), y = m * std::sin(a);
+    if (x == 0.f && y == 0.f) continue;
+    dx.push_back(x);
+    dy.push_back(y);
+  }
+  for (int k = 0; k <= kOrientationBins; ++k) {
+    const double boundary = k * 2 * kPi / kOrientationBins - kPi;
+    const float x = static_cast<float>(50.0 * std::cos(boundary)), y = static_cast<float>(50.0 * std::sin(boundary));
+    for (const float ex : {std::nextafter(x, -1e9f), x, std::nextafter(x, 1e9f)})
+      for (const float ey : {std::nextafter(y, -1e9f), y, std::nextafter(y, 1e9f)}) {
+        if (ex == 0.f && ey == 0.f) continue;
+        dx.push_back(ex);
+        dy.push_back(ey);
+      }
+  }
+  for (const float x : {0.f, -0.f, 1.f, -1.f})
+    for (const float y : {0.f, -0.f, 1.f, -1.f}) {
+      if (x == 0.f && y == 0.f) continue;
+      dx.push_back(x);
+      dy.push_back(y);
+    }
+  std::vector<int> bins(dx.size(), -7);
+  for (size_t begin = 0, n = 1; begin < dx.size(); begin += n, n = n % 109 + 1) {
+    const int count = static_cast<int>(std::min(n, dx.size() - begin));
+    OrientationBins(&dx[begin], &dy[begin], count, &bins[begin]);
+  }
+  for (size_t i = 0; i < dx.size(); ++i) {
+    ASSERT_EQ(bins[i], OrientationBin(dx[i], dy[i])) << i << ": " << dx[i] << " " << dy[i];
+    ASSERT_EQ(bins[i], ExactOrientationBin(dx[i], dy[i])) << i << ": " << dx[i] << " " << dy[i];
+  }
 }
 
 }  // namespace
