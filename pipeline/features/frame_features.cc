@@ -1,6 +1,7 @@
 #include "pipeline/features/frame_features.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -62,7 +63,8 @@ void PutCamera(ByteWriter* w, const CameraFeatures& c) {
   std::vector<float> values;
   values.reserve(c.surf.size() * surf_dims);
   for (int i = 0; i < static_cast<int>(c.surf.size()); ++i)
-    values.insert(values.end(), c.surf_descriptors.ptr<float>(i), c.surf_descriptors.ptr<float>(i) + surf_dims);
+    values.insert(values.end(), c.surf_descriptors.ptr<float>(i),
+                  c.surf_descriptors.ptr<float>(i) + surf_dims);
   w->PutVector(values);
 }
 
@@ -72,11 +74,13 @@ CameraFeatures GetCamera(ByteReader* r, size_t payload_size, const std::string& 
   c.width = r->Get<uint16_t>();
   c.height = r->Get<uint16_t>();
   c.patch_size = r->Get<int32_t>();
-  if (c.patch_size < 0 || c.patch_size > 64) ThrowInputError(source, 0, "bad patch size " + std::to_string(c.patch_size));
+  if (c.patch_size < 0 || c.patch_size > 64)
+    ThrowInputError(source, 0, "bad patch size " + std::to_string(c.patch_size));
   const uint32_t m = r->Get<uint32_t>();
   // A 40-byte file claiming 50 million keypoints allocated 1.4 GB (docs/fuzzing.md).
   constexpr size_t kCornerBytes = 2 * sizeof(uint16_t) + sizeof(uint8_t) + sizeof(float);
-  if (m > payload_size / kCornerBytes) ThrowInputError(source, 0, "implausible corner count " + std::to_string(m));
+  if (m > payload_size / kCornerBytes)
+    ThrowInputError(source, 0, "implausible corner count " + std::to_string(m));
   const std::vector<uint16_t> xs = r->GetVector<uint16_t>(), ys = r->GetVector<uint16_t>();
   const std::vector<uint8_t> levels = r->GetVector<uint8_t>();
   const std::vector<float> scores = r->GetVector<float>();
@@ -102,7 +106,8 @@ CameraFeatures GetCamera(ByteReader* r, size_t payload_size, const std::string& 
     ThrowInputError(source, 0, "bad corner descriptor size " + std::to_string(dims));
   if (dims > 0) {
     const std::vector<float> values = r->GetVector<float>();
-    if (values.size() != uint64_t{m} * dims) ThrowInputError(source, 0, "corner descriptors do not match the corners");
+    if (values.size() != uint64_t{m} * dims)
+      ThrowInputError(source, 0, "corner descriptors do not match the corners");
     c.corner_descriptors.create(static_cast<int>(m), dims, CV_32F);
     std::copy(values.begin(), values.end(), c.corner_descriptors.ptr<float>(0));
   }
@@ -122,7 +127,8 @@ CameraFeatures GetCamera(ByteReader* r, size_t payload_size, const std::string& 
     ThrowInputError(source, 0, "bad SURF descriptor size " + std::to_string(surf_dims));
   if (surf_dims == 0 && n > 0) ThrowInputError(source, 0, "SURF keypoints without descriptors");
   const std::vector<float> values = r->GetVector<float>();
-  if (values.size() != uint64_t{n} * surf_dims) ThrowInputError(source, 0, "SURF descriptors do not match the keypoints");
+  if (values.size() != uint64_t{n} * surf_dims)
+    ThrowInputError(source, 0, "SURF descriptors do not match the keypoints");
   if (n > 0) {
     c.surf_descriptors.create(static_cast<int>(n), surf_dims, CV_32F);
     std::copy(values.begin(), values.end(), c.surf_descriptors.ptr<float>(0));
@@ -192,7 +198,7 @@ Json FeatureOptions::ToJson() const {
             {"surf_keypoints", surf_keypoints},
             {"corner_surf_scale", corner_surf_scale}};
   if (corner_surf_scale > 0) j["corner_surf_cameras"] = corner_surf_both_cameras ? "both" : "left";
-  if (corner_surf_upright) j["corner_surf_upright"] = true;  // absent when off: hashes as before
+  if (corner_surf_upright) j["corner_surf_upright"] = true;          // absent when off: hashes as before
   if (right_camera_keyframes_only) j["right_camera"] = "keyframes";  // likewise
   if (surf_keypoints)
     j["surf"] = {{"hessian_threshold", surf.hessian_threshold},
@@ -262,41 +268,41 @@ cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& 
     k.size = k.scale * 9.f / 1.2f;
     keypoints.push_back(k);
   }
-  thread_local IntegralImage ii;  // reused, as DetectAndDescribeSurf: a fresh 1.2 MB table an image costs page faults
+  thread_local IntegralImage
+      ii;  // reused, as DetectAndDescribeSurf: a fresh 1.2 MB table an image costs page faults
   ii.Reset(grey);
   SurfOptions surf;
   surf.upright = upright;
   threads = std::clamp(threads, 1, 8);
   if (threads == 1 || keypoints.size() < 64) return DescribeSurf(ii, &keypoints, surf);
-  // Each descriptor depends on its keypoint and the integral image only: contiguous slices on
-  // `threads` threads give the rows of the serial call, whatever the thread count.
-  std::vector<std::vector<SurfKeypoint>> slices(threads);
-  std::vector<cv::Mat> rows(threads);
-  std::vector<std::exception_ptr> failures(threads);
-  const size_t per = (keypoints.size() + threads - 1) / threads;
-  for (int t = 0; t < threads; ++t) {
-    const size_t begin = std::min(keypoints.size(), t * per), end = std::min(keypoints.size(), begin + per);
-    slices[t].assign(keypoints.begin() + begin, keypoints.begin() + end);
-  }
+  // Each descriptor depends on its keypoint and the integral image only: chunks of keypoints
+  // taken in turn by `threads` threads give the rows of the serial call whichever thread
+  // describes which. Taken in turn, not cut in equal slices: a coarse level's corners near the
+  // border cost more, and equal slices left one thread waiting ~1 ms a call for the other.
+  constexpr size_t kChunk = 64;
+  const size_t chunks = (keypoints.size() + kChunk - 1) / kChunk;
+  cv::Mat out(static_cast<int>(keypoints.size()), surf.descriptor_size(), CV_32F);
+  std::vector<std::exception_ptr> failures(chunks);
+  std::atomic<size_t> next{0};
   const IntegralImage& table = ii;  // this thread's: a worker naming `ii` would get its own, empty one
-  auto describe = [&](int t) {
-    try {
-      rows[t] = DescribeSurf(table, &slices[t], surf);
-    } catch (...) {
-      failures[t] = std::current_exception();
+  auto describe = [&] {
+    for (size_t c = next++; c < chunks; c = next++) {
+      try {
+        const size_t begin = c * kChunk, end = std::min(keypoints.size(), begin + kChunk);
+        std::vector<SurfKeypoint> chunk(keypoints.begin() + begin, keypoints.begin() + end);
+        DescribeSurf(table, &chunk, surf)
+            .copyTo(out.rowRange(static_cast<int>(begin), static_cast<int>(end)));
+      } catch (...) {
+        failures[c] = std::current_exception();
+      }
     }
   };
   std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(describe, t);
-  describe(0);
+  for (int t = 1; t < threads; ++t) pool.emplace_back(describe);
+  describe();
   for (std::thread& worker : pool) worker.join();
-  for (const std::exception_ptr& failure : failures)
+  for (const std::exception_ptr& failure : failures)  // the first chunk's error, as the serial loop
     if (failure) std::rethrow_exception(failure);
-  cv::Mat out;
-  std::vector<cv::Mat> nonempty;
-  for (const cv::Mat& m : rows)
-    if (!m.empty()) nonempty.push_back(m);
-  cv::vconcat(nonempty, out);
   return out;
 }
 

@@ -123,7 +123,7 @@ TEST(FrameFeatures, UprightCornerSurfSkipsTheOrientation) {
   EXPECT_TRUE(FeatureOptions::FromJson(options.ToJson(), "cfg").corner_surf_upright);
 }
 
-// The tracker describes a keyframe's corners on several threads (issue 12): each slice's rows
+// The tracker describes a keyframe's corners on several threads (issue 12): each chunk's rows
 // must be the serial call's, byte for byte, whatever the thread count.
 TEST(FrameFeatures, CornerDescriptorsOnThreadsAreTheSerialBytes) {
   const cv::Mat image = TexturedTestImage(320, 240, 5);
