@@ -63,8 +63,7 @@ void PutCamera(ByteWriter* w, const CameraFeatures& c) {
   std::vector<float> values;
   values.reserve(c.surf.size() * surf_dims);
   for (int i = 0; i < static_cast<int>(c.surf.size()); ++i)
-    values.insert(values.end(), c.surf_descriptors.ptr<float>(i),
-                  c.surf_descriptors.ptr<float>(i) + surf_dims);
+    values.insert(values.end(), c.surf_descriptors.ptr<float>(i), c.surf_descriptors.ptr<float>(i) + surf_dims);
   w->PutVector(values);
 }
 
@@ -74,13 +73,11 @@ CameraFeatures GetCamera(ByteReader* r, size_t payload_size, const std::string& 
   c.width = r->Get<uint16_t>();
   c.height = r->Get<uint16_t>();
   c.patch_size = r->Get<int32_t>();
-  if (c.patch_size < 0 || c.patch_size > 64)
-    ThrowInputError(source, 0, "bad patch size " + std::to_string(c.patch_size));
+  if (c.patch_size < 0 || c.patch_size > 64) ThrowInputError(source, 0, "bad patch size " + std::to_string(c.patch_size));
   const uint32_t m = r->Get<uint32_t>();
   // A 40-byte file claiming 50 million keypoints allocated 1.4 GB (docs/fuzzing.md).
   constexpr size_t kCornerBytes = 2 * sizeof(uint16_t) + sizeof(uint8_t) + sizeof(float);
-  if (m > payload_size / kCornerBytes)
-    ThrowInputError(source, 0, "implausible corner count " + std::to_string(m));
+  if (m > payload_size / kCornerBytes) ThrowInputError(source, 0, "implausible corner count " + std::to_string(m));
   const std::vector<uint16_t> xs = r->GetVector<uint16_t>(), ys = r->GetVector<uint16_t>();
   const std::vector<uint8_t> levels = r->GetVector<uint8_t>();
   const std::vector<float> scores = r->GetVector<float>();
@@ -106,8 +103,7 @@ CameraFeatures GetCamera(ByteReader* r, size_t payload_size, const std::string& 
     ThrowInputError(source, 0, "bad corner descriptor size " + std::to_string(dims));
   if (dims > 0) {
     const std::vector<float> values = r->GetVector<float>();
-    if (values.size() != uint64_t{m} * dims)
-      ThrowInputError(source, 0, "corner descriptors do not match the corners");
+    if (values.size() != uint64_t{m} * dims) ThrowInputError(source, 0, "corner descriptors do not match the corners");
     c.corner_descriptors.create(static_cast<int>(m), dims, CV_32F);
     std::copy(values.begin(), values.end(), c.corner_descriptors.ptr<float>(0));
   }
@@ -127,8 +123,7 @@ CameraFeatures GetCamera(ByteReader* r, size_t payload_size, const std::string& 
     ThrowInputError(source, 0, "bad SURF descriptor size " + std::to_string(surf_dims));
   if (surf_dims == 0 && n > 0) ThrowInputError(source, 0, "SURF keypoints without descriptors");
   const std::vector<float> values = r->GetVector<float>();
-  if (values.size() != uint64_t{n} * surf_dims)
-    ThrowInputError(source, 0, "SURF descriptors do not match the keypoints");
+  if (values.size() != uint64_t{n} * surf_dims) ThrowInputError(source, 0, "SURF descriptors do not match the keypoints");
   if (n > 0) {
     c.surf_descriptors.create(static_cast<int>(n), surf_dims, CV_32F);
     std::copy(values.begin(), values.end(), c.surf_descriptors.ptr<float>(0));
@@ -198,7 +193,7 @@ Json FeatureOptions::ToJson() const {
             {"surf_keypoints", surf_keypoints},
             {"corner_surf_scale", corner_surf_scale}};
   if (corner_surf_scale > 0) j["corner_surf_cameras"] = corner_surf_both_cameras ? "both" : "left";
-  if (corner_surf_upright) j["corner_surf_upright"] = true;          // absent when off: hashes as before
+  if (corner_surf_upright) j["corner_surf_upright"] = true;  // absent when off: hashes as before
   if (right_camera_keyframes_only) j["right_camera"] = "keyframes";  // likewise
   if (surf_keypoints)
     j["surf"] = {{"hessian_threshold", surf.hessian_threshold},
@@ -268,8 +263,7 @@ cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& 
     k.size = k.scale * 9.f / 1.2f;
     keypoints.push_back(k);
   }
-  thread_local IntegralImage
-      ii;  // reused, as DetectAndDescribeSurf: a fresh 1.2 MB table an image costs page faults
+  thread_local IntegralImage ii;  // reused, as DetectAndDescribeSurf: a fresh 1.2 MB table an image costs page faults
   ii.Reset(grey);
   SurfOptions surf;
   surf.upright = upright;

@@ -12,7 +12,6 @@
 #include <cstdint>
 
 #if defined(__SSE2__)
-#include <xmmintrin.h>
 #include <emmintrin.h>
 #endif
 
@@ -222,12 +221,14 @@ inline void Accumulate(float w, double co, double si, float gx, float gy, float*
 
 #if defined(__SSE2__)
 // ComputeDescriptor<false> for a keypoint whose Haar boxes are exact (HaarSmall; kInside: its
-// whole window inside the image, no checks), four sub-regions side by side: the k-th sample of each of a row's four
-// sub-regions in the four lanes. Each lane's float sums take the same additions in the same
-// order as the one-sample loop, the rotation the same double operations (the integer responses
-// convert to double exactly, as through float), so the descriptor is the same bit for bit.
+// whole window inside the image, no checks), four sub-regions side by side: the k-th sample of
+// each of a row's four sub-regions in the four lanes. Each lane's float sums take the same
+// additions in the same order as the one-sample loop, the rotation the same double operations
+// (the integer responses convert to double exactly, as through float), so the descriptor is the
+// same bit for bit.
 template <bool kInside>
-void ComputeDescriptor64(const IntegralImage& ii, const SurfKeypoint& kp, int haar, double co, double si, float* out) {
+void ComputeDescriptor64(const IntegralImage& ii, const SurfKeypoint& kp, int haar, double co, double si,
+                         float* out) {
   const double s = kp.scale;
   const int h = haar / 2;
   const std::array<float, 400>& weights = DescriptorWeights();
@@ -271,12 +272,12 @@ void ComputeDescriptor64(const IntegralImage& ii, const SurfKeypoint& kp, int ha
         const __m128i gy4 = _mm_setr_epi32(gy[0], gy[1], gy[2], gy[3]);
         const __m128d gx_lo = _mm_cvtepi32_pd(gx4), gx_hi = _mm_cvtepi32_pd(_mm_shuffle_epi32(gx4, 0x0e));
         const __m128d gy_lo = _mm_cvtepi32_pd(gy4), gy_hi = _mm_cvtepi32_pd(_mm_shuffle_epi32(gy4, 0x0e));
-        const __m128 along = _mm_movelh_ps(
-            _mm_cvtpd_ps(_mm_add_pd(_mm_mul_pd(co2, gx_lo), _mm_mul_pd(si2, gy_lo))),
-            _mm_cvtpd_ps(_mm_add_pd(_mm_mul_pd(co2, gx_hi), _mm_mul_pd(si2, gy_hi))));
-        const __m128 across = _mm_movelh_ps(
-            _mm_cvtpd_ps(_mm_add_pd(_mm_mul_pd(minus_si2, gx_lo), _mm_mul_pd(co2, gy_lo))),
-            _mm_cvtpd_ps(_mm_add_pd(_mm_mul_pd(minus_si2, gx_hi), _mm_mul_pd(co2, gy_hi))));
+        const __m128 along =
+            _mm_movelh_ps(_mm_cvtpd_ps(_mm_add_pd(_mm_mul_pd(co2, gx_lo), _mm_mul_pd(si2, gy_lo))),
+                          _mm_cvtpd_ps(_mm_add_pd(_mm_mul_pd(co2, gx_hi), _mm_mul_pd(si2, gy_hi))));
+        const __m128 across =
+            _mm_movelh_ps(_mm_cvtpd_ps(_mm_add_pd(_mm_mul_pd(minus_si2, gx_lo), _mm_mul_pd(co2, gy_lo))),
+                          _mm_cvtpd_ps(_mm_add_pd(_mm_mul_pd(minus_si2, gx_hi), _mm_mul_pd(co2, gy_hi))));
         const float* w_row = &weights[v * 20];
         const __m128 w = _mm_setr_ps(w_row[k], w_row[5 + k], w_row[10 + k], w_row[15 + k]);
         const __m128 rx = _mm_mul_ps(w, along), ry = _mm_mul_ps(w, across);

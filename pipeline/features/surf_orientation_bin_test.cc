@@ -71,7 +71,8 @@ TEST(SurfOrientationBin, BatchGivesEachResponsesBin) {
   }
   for (int k = 0; k <= kOrientationBins; ++k) {
     const double boundary = k * 2 * kPi / kOrientationBins - kPi;
-    const float x = static_cast<float>(50.0 * std::cos(boundary)), y = static_cast<float>(50.0 * std::sin(boundary));
+    const float x = static_cast<float>(50.0 * std::cos(boundary));
+    const float y = static_cast<float>(50.0 * std::sin(boundary));
     for (const float ex : {std::nextafter(x, -1e9f), x, std::nextafter(x, 1e9f)})
       for (const float ey : {std::nextafter(y, -1e9f), y, std::nextafter(y, 1e9f)}) {
         if (ex == 0.f && ey == 0.f) continue;
