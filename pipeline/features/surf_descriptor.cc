@@ -89,22 +89,7 @@ inline void HaarUnchecked(const IntegralImage& ii, int x, int y, int size, float
 // to < 2^24 (half side h < 181: 2 h^2 pixels of <= 255) both halves and their difference are
 // exact in float, so one conversion of the integer difference gives HaarUnchecked's bits.
 constexpr int kExactHaarHalf = 181;
-inline void HaarSmall(const IntegralImage& ii, int x, int y, int size, float* dx, float* dy) {
-  const int h = size / 2;
-  const size_t stride = ii.stride();
-  const uint32_t* r0 = ii.data() + static_cast<size_t>(y - h) * stride;
-  const uint32_t* r1 = r0 + static_cast<size_t>(h) * stride;
-  const uint32_t* r2 = r1 + static_cast<size_t>(h) * stride;
-  const int x0 = x - h, x1 = x, x2 = x + h;
-  // right - left and bottom - top, in modular arithmetic: exact once cast to a signed value.
-  const uint32_t gx = (r2[x2] - r0[x2]) - 2u * (r2[x1] - r0[x1]) + (r2[x0] - r0[x0]);
-  const uint32_t gy = (r2[x2] - r2[x0]) - 2u * (r1[x2] - r1[x0]) + (r0[x2] - r0[x0]);
-  *dx = static_cast<float>(static_cast<int32_t>(gx));
-  *dy = static_cast<float>(static_cast<int32_t>(gy));
-}
-
-#if defined(__SSE2__)
-// HaarSmall's two integer differences (exact in float and double, |value| < 2^24).
+// The two integer differences (|value| < 2^24 for h < kExactHaarHalf: exact in float and double).
 inline void HaarSmallInt(const IntegralImage& ii, int x, int y, int size, int32_t* dx, int32_t* dy) {
   const int h = size / 2;
   const size_t stride = ii.stride();
@@ -112,10 +97,16 @@ inline void HaarSmallInt(const IntegralImage& ii, int x, int y, int size, int32_
   const uint32_t* r1 = r0 + static_cast<size_t>(h) * stride;
   const uint32_t* r2 = r1 + static_cast<size_t>(h) * stride;
   const int x0 = x - h, x1 = x, x2 = x + h;
+  // right - left and bottom - top, in modular arithmetic: exact once cast to a signed value.
   *dx = static_cast<int32_t>((r2[x2] - r0[x2]) - 2u * (r2[x1] - r0[x1]) + (r2[x0] - r0[x0]));
   *dy = static_cast<int32_t>((r2[x2] - r2[x0]) - 2u * (r1[x2] - r1[x0]) + (r0[x2] - r0[x0]));
 }
-#endif
+inline void HaarSmall(const IntegralImage& ii, int x, int y, int size, float* dx, float* dy) {
+  int32_t gx, gy;
+  HaarSmallInt(ii, x, y, size, &gx, &gy);
+  *dx = static_cast<float>(gx);
+  *dy = static_cast<float>(gy);
+}
 
 // HaarSmall where it is exact (`small`: h < kExactHaarHalf), HaarUnchecked otherwise; the box
 // must be inside.
@@ -227,19 +218,16 @@ inline void Accumulate(float w, double co, double si, float gx, float gy, float*
 // (the integer responses convert to double exactly, as through float), so the descriptor is the
 // same bit for bit.
 template <bool kInside>
+// co_v, si_v: ComputeDescriptor's co_d, si_d, the products co (k - 9.5) s, si (k - 9.5) s.
 void ComputeDescriptor64(const IntegralImage& ii, const SurfKeypoint& kp, int haar, double co, double si,
-                         float* out) {
-  const double s = kp.scale;
+                         const std::array<double, 20>& co_v, const std::array<double, 20>& si_v, float* out) {
   const int h = haar / 2;
   const std::array<float, 400>& weights = DescriptorWeights();
   // Sample (u, v) at x = (x0 + co du) - si dv, y = (y0 + si du) + co dv, the scalar loop's order.
-  std::array<double, 20> x_u, y_u, si_v, co_v;
+  std::array<double, 20> x_u, y_u;
   for (int k = 0; k < 20; ++k) {
-    const double d = (k - 9.5) * s;
-    x_u[k] = kp.x + co * d;
-    y_u[k] = kp.y + si * d;
-    si_v[k] = si * d;
-    co_v[k] = co * d;
+    x_u[k] = static_cast<double>(kp.x) + co_v[k];
+    y_u[k] = static_cast<double>(kp.y) + si_v[k];
   }
   const __m128d co2 = _mm_set1_pd(co), si2 = _mm_set1_pd(si), minus_si2 = _mm_set1_pd(-si);
   const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
@@ -327,9 +315,9 @@ void ComputeDescriptor(const IntegralImage& ii, const SurfKeypoint& kp, float* o
 #if defined(__SSE2__)
   if (!kExtended && small) {
     if (inside) {
-      ComputeDescriptor64<true>(ii, kp, haar, co, si, out);
+      ComputeDescriptor64<true>(ii, kp, haar, co, si, co_d, si_d, out);
     } else {
-      ComputeDescriptor64<false>(ii, kp, haar, co, si, out);
+      ComputeDescriptor64<false>(ii, kp, haar, co, si, co_d, si_d, out);
     }
     return;
   }
