@@ -216,9 +216,8 @@ inline void Accumulate(float w, double co, double si, float gx, float gy, float*
 // each of a row's four sub-regions in the four lanes. Each lane's float sums take the same
 // additions in the same order as the one-sample loop, the rotation the same double operations
 // (the integer responses convert to double exactly, as through float), so the descriptor is the
-// same bit for bit.
+// same bit for bit. co_v, si_v: ComputeDescriptor's co_d, si_d (co and si times (k - 9.5) s).
 template <bool kInside>
-// co_v, si_v: ComputeDescriptor's co_d, si_d, the products co (k - 9.5) s, si (k - 9.5) s.
 void ComputeDescriptor64(const IntegralImage& ii, const SurfKeypoint& kp, int haar, double co, double si,
                          const std::array<double, 20>& co_v, const std::array<double, 20>& si_v, float* out) {
   const int h = haar / 2;
