@@ -31,18 +31,14 @@ inline int ExactOrientationBin(float dx, float dy) {
 }
 
 // arctan(x) for x in [0, 1] (Abramowitz & Stegun 4.4.49).
+// Its coefficients, highest power of x^2 first (a - c and a + (-c) are the same double).
+constexpr double kAtanUnitCoefficients[] = {0.0028662257,  -0.0161657367, 0.0429096138,
+                                            -0.0752896400, 0.1065626393,  -0.1420889944,
+                                            0.1999355085,  -0.3333314528, 1.0};
 inline double AtanUnit(double x) {
   const double x2 = x * x;
-  const double p = ((((((((0.0028662257 * x2 - 0.0161657367) * x2 + 0.0429096138) * x2 - 0.0752896400) * x2 +
-                        0.1065626393) *
-                           x2 -
-                       0.1420889944) *
-                          x2 +
-                      0.1999355085) *
-                         x2 -
-                     0.3333314528) *
-                        x2 +
-                    1.0);
+  double p = kAtanUnitCoefficients[0];
+  for (int k = 1; k < 9; ++k) p = p * x2 + kAtanUnitCoefficients[k];  // Horner
   return x * p;
 }
 
@@ -90,14 +86,8 @@ inline void OrientationBins(const float* dx, const float* dy, int n, int* bins) 
     const __m128d r = _mm_div_pd(select(steep, ax, ay), select(steep, ay, ax));
     // AtanUnit, operation for operation.
     const __m128d r2 = _mm_mul_pd(r, r);
-    __m128d p = _mm_sub_pd(_mm_mul_pd(_mm_set1_pd(0.0028662257), r2), _mm_set1_pd(0.0161657367));
-    p = _mm_add_pd(_mm_mul_pd(p, r2), _mm_set1_pd(0.0429096138));
-    p = _mm_sub_pd(_mm_mul_pd(p, r2), _mm_set1_pd(0.0752896400));
-    p = _mm_add_pd(_mm_mul_pd(p, r2), _mm_set1_pd(0.1065626393));
-    p = _mm_sub_pd(_mm_mul_pd(p, r2), _mm_set1_pd(0.1420889944));
-    p = _mm_add_pd(_mm_mul_pd(p, r2), _mm_set1_pd(0.1999355085));
-    p = _mm_sub_pd(_mm_mul_pd(p, r2), _mm_set1_pd(0.3333314528));
-    p = _mm_add_pd(_mm_mul_pd(p, r2), _mm_set1_pd(1.0));
+    __m128d p = _mm_set1_pd(kAtanUnitCoefficients[0]);
+    for (int k = 1; k < 9; ++k) p = _mm_add_pd(_mm_mul_pd(p, r2), _mm_set1_pd(kAtanUnitCoefficients[k]));
     const __m128d octant = _mm_mul_pd(r, p);
     __m128d angle = select(steep, _mm_sub_pd(_mm_set1_pd(0.5 * kPi), octant), octant);
     angle = select(_mm_cmplt_pd(x, zero), _mm_sub_pd(_mm_set1_pd(kPi), angle), angle);
