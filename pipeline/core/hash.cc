@@ -9,11 +9,15 @@
 
 namespace vismap {
 
+namespace {
+constexpr uint64_t kFnvPrime = 1099511628211ULL;  // FNV-1a's 64-bit prime
+}  // namespace
+
 void Fnv1a64::Update(const void* data, size_t size) {
   const auto* bytes = static_cast<const unsigned char*>(data);
   for (size_t i = 0; i < size; ++i) {
     state_ ^= bytes[i];
-    state_ *= 1099511628211ULL;
+    state_ *= kFnvPrime;
   }
 }
 
@@ -75,9 +79,9 @@ uint64_t ContentHash64(const void* data, size_t size) {
   uint64_t h =
       RotateLeft(lanes[0], 1) + RotateLeft(lanes[1], 7) + RotateLeft(lanes[2], 12) + RotateLeft(lanes[3], 18);
   h ^= static_cast<uint64_t>(size) * kPrime3;
-  for (; at < size; ++at) {
+  for (; at < size; ++at) {  // the tail by FNV-1a's step
     h ^= bytes[at];
-    h *= 1099511628211ULL;
+    h *= kFnvPrime;
   }
   h ^= h >> 33;
   h *= kPrime2;
