@@ -26,8 +26,6 @@ PoseSample Sample(double t, const Rigid3d& world_from_left) {
   return s;
 }
 
-constexpr uint32_t kMapBinaryVersion = 2;  // 2: the synthetic flag per point
-
 bool HasPose(const FrameResult& r) {
   return r.status == FrameStatus::kTracked || r.status == FrameStatus::kInitialized ||
          r.status == FrameStatus::kReinitialized || r.status == FrameStatus::kOdometry ||

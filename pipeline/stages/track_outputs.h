@@ -23,6 +23,7 @@ std::string LocalBaCsv(const std::vector<frontend::LocalBaSummary>& summaries);
 std::string MapPly(const frontend::Map& map);
 // "VMMAP001" v2: rig, keyframes (pose, left keypoints and descriptors), points (position,
 // descriptor, patch, observations, synthetic flag; v2 added the flag).
+constexpr uint32_t kMapBinaryVersion = 2;
 void WriteMapBinary(const std::string& path, const frontend::Map& map);
 // "VMKEYFR1" v1: keyframes as tracked: frame index, time, pose, keypoints, descriptors.
 void WriteKeyframesBinary(const std::string& path, const frontend::Tracker& tracker);

@@ -116,6 +116,11 @@ bool Verbose() {
   return verbose;
 }
 
+int& RejectionCount() {
+  static int count = 0;
+  return count;
+}
+
 void ReportEscape(const char* type, const char* what) {
   std::fprintf(stderr, "fuzz: an exception other than vismap::InputError escaped the parser: %s: %s\n", type,
                what);

@@ -57,12 +57,18 @@ extern const char kKittiCalib[];
 // a seed reaches as far as it is meant to).
 bool Verbose();
 
+// How many inputs RunParser has rejected in this process: the corpus replay checks that a seed
+// named valid* is accepted, so a format change that leaves the seeds behind (rejected at the
+// version, the parser behind it never reached) fails `make test`.
+int& RejectionCount();
+
 // Runs `parse()`: InputError is swallowed (the expected rejection), anything else aborts.
 template <typename Parse>
 void RunParser(Parse&& parse) {
   try {
     parse();
   } catch (const InputError& e) {
+    ++RejectionCount();
     if (Verbose()) std::fprintf(stderr, "fuzz: rejected: %s\n", e.what());
     return;
   } catch (const std::exception& e) {

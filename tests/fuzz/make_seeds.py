@@ -49,15 +49,19 @@ def map_payload(observations, keyframe_ids=(7, 9)):
     p += struct.pack("<Q", len(observations))
     for kf, camera in observations:
         p += struct.pack("<qB2d", kf, camera, 1.0, 2.0)
+    p += struct.pack("<B", 0)  # synthetic flag (v2)
     return p
 
 
+MAP_VERSION = 2
+
+
 write("map_binary", "valid_payload.bin", map_payload([(7, 0), (9, 0), (9, 1)]))
-write("map_binary", "valid_file.bin", container(b"VMMAP001", 1, map_payload([(7, 0)])))
+write("map_binary", "valid_file.bin", container(b"VMMAP001", MAP_VERSION, map_payload([(7, 0)])))
 write("map_binary", "unknown_keyframe.bin", map_payload([(8, 0)]))
 write("map_binary", "truncated.bin", map_payload([(7, 0)])[:-5])
 write("map_binary", "trailing.bin", map_payload([(7, 0)]) + b"x")
-write("map_binary", "bad_checksum_file.bin", container(b"VMMAP001", 1, map_payload([]))[:-1] + b"\0")
+write("map_binary", "bad_checksum_file.bin", container(b"VMMAP001", MAP_VERSION, map_payload([]))[:-1] + b"\0")
 
 
 def camera_features(n_surf, n_corners, patch_size=2, corner_dims=64, surf_dims=64, patches=True):

@@ -1,6 +1,7 @@
 // The corpus replay of `make test`: built with the ordinary compiler (no libFuzzer), it feeds
 // every file of the folders (or files) it is given to the harness's LLVMFuzzerTestOneInput,
 // in sorted order. A harness aborts on a finding, so a reproducer that regresses fails ctest.
+// A file whose name starts with "valid" must also be accepted by the parser (no InputError).
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -38,7 +39,14 @@ int main(int argc, char** argv) {
     buffer << in.rdbuf();
     const std::string bytes = buffer.str();
     std::fprintf(stderr, "replay: %s (%zu bytes)\n", path.filename().c_str(), bytes.size());
+    const int rejections_before = vismap::fuzz::RejectionCount();
     LLVMFuzzerTestOneInput(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
+    if (path.filename().string().rfind("valid", 0) == 0 &&
+        vismap::fuzz::RejectionCount() != rejections_before) {
+      std::fprintf(stderr, "replay: %s: a valid seed was rejected (VISMAP_FUZZ_VERBOSE=1 says why)\n",
+                   path.c_str());
+      return 1;
+    }
   }
   std::printf("replay: %zu inputs, no finding\n", files.size());
   return 0;
