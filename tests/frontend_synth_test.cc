@@ -2,11 +2,14 @@
 // synthetic preset, with SURF PTAM: the CI guard of the front-end's accuracy.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 
 #include "datasets/synth/synth.h"
+#include "evaluation/trajectory_io.h"
 #include "pipeline/core/artifact.h"
 #include "pipeline/stages/run_stage.h"
+#include "pipeline/stages/track_outputs.h"
 #include "pipeline/stages/track_stage.h"
 #include "tests/test_data.h"
 
@@ -33,6 +36,28 @@ TEST(FrontendSynth, TinyPresetEndToEnd) {
   // length within 1 % (5x the larger 0.19 %).
   EXPECT_LT(m["ate"]["mean"].get<double>(), 0.015);
   EXPECT_NEAR(m["length"]["ratio"].get<double>(), 1.0, 0.01);
+
+  // keyframes.bin: every keyframe of map.bin (same ids and frames, in order), at its pose as
+  // tracked (trajectory_keyframes.tum, printed to 1e-9 m), and only that: no descriptors.
+  const std::string kf_path = in.out_dir + "/keyframes/keyframes.bin";
+  const std::vector<TrackedKeyframe> tracked = ReadKeyframesBinary(kf_path);
+  const frontend::Map map = ReadMapBinary(in.out_dir + "/local_ba/map.bin");
+  TrajectoryReadOptions tum_format;
+  tum_format.format = "tum";
+  const Trajectory tum = ReadTrajectory(in.out_dir + "/keyframes/trajectory_keyframes.tum", tum_format);
+  ASSERT_EQ(tracked.size(), static_cast<size_t>(track.counts.at("keyframes")));
+  ASSERT_EQ(tracked.size(), map.keyframes().size());
+  ASSERT_EQ(tracked.size(), tum.samples.size());
+  size_t i = 0;
+  for (const auto& [id, kf] : map.keyframes()) {
+    EXPECT_EQ(tracked[i].frame_index, kf.frame_index);
+    EXPECT_EQ(tracked[i].timestamp, kf.timestamp);
+    EXPECT_NEAR(tracked[i].timestamp, tum.samples[i].t, 1e-6);
+    EXPECT_LT((tracked[i].world_from_left.translation - tum.samples[i].position).norm(), 1e-6);
+    EXPECT_LT(tracked[i].world_from_left.rotation.angularDistance(tum.samples[i].rotation), 1e-6);
+    ++i;
+  }
+  EXPECT_LT(std::filesystem::file_size(kf_path), 100 * tracked.size());  // 76 bytes a keyframe
 }
 
 // The first two corners of `tiny` at 5 Hz instead of 7.5: 0.83 rad/s is 9.5 degrees a frame

@@ -298,7 +298,7 @@ frontend::Map ReadMapBinary(const std::string& path) {
 }
 
 void WriteKeyframesBinary(const std::string& path, const frontend::Tracker& tracker) {
-  BinaryArtifactWriter out(path, "VMKEYFR1", 1);  // streamed, as map.bin
+  BinaryArtifactWriter out(path, "VMKEYFR1", kKeyframesBinaryVersion);
   ByteWriter& w = out.payload();
   const frontend::Map& map = tracker.map();
   std::map<int, Rigid3d> tracked;  // frame index -> keyframe pose as tracked
@@ -311,11 +311,25 @@ void WriteKeyframesBinary(const std::string& path, const frontend::Tracker& trac
     w.Put<int32_t>(kf.frame_index);
     w.Put<double>(kf.timestamp);
     PutPose(&w, tracked.count(kf.frame_index) ? tracked[kf.frame_index] : kf.world_from_left);
-    w.PutVector(Flatten(kf.features[0].keypoints));
-    w.Put<int32_t>(kf.features[0].descriptor_size);
-    w.PutVector(kf.features[0].descriptors);
   }
   out.Commit();
+}
+
+std::vector<TrackedKeyframe> ReadKeyframesBinary(const std::string& path) {
+  const std::string payload = ReadBinaryArtifact(path, "VMKEYFR1", kKeyframesBinaryVersion);
+  ByteReader r(payload, path);
+  const uint64_t count = r.Get<uint64_t>();
+  constexpr size_t kRecordBytes = 8 + 4 + 8 + 7 * 8;
+  if (count > payload.size() / kRecordBytes) ThrowInputError(path, 0, "more keyframes than the file holds");
+  std::vector<TrackedKeyframe> keyframes(count);
+  for (TrackedKeyframe& kf : keyframes) {
+    kf.id = r.Get<int64_t>();
+    kf.frame_index = r.Get<int32_t>();
+    kf.timestamp = r.Get<double>();
+    kf.world_from_left = GetPose(&r);
+  }
+  if (!r.AtEnd()) ThrowInputError(path, 0, "trailing bytes after the keyframes");
+  return keyframes;
 }
 
 }  // namespace vismap

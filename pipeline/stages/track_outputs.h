@@ -2,6 +2,7 @@
 // PLY, per-frame and per-BA tables, and the binary map / keyframe containers.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -25,8 +26,19 @@ std::string MapPly(const frontend::Map& map);
 // descriptor, patch, observations, synthetic flag; v2 added the flag).
 constexpr uint32_t kMapBinaryVersion = 2;
 void WriteMapBinary(const std::string& path, const frontend::Map& map);
-// "VMKEYFR1" v1: keyframes as tracked: frame index, time, pose, keypoints, descriptors.
+// "VMKEYFR1" v2: each keyframe as tracked (before any BA moved it), at full precision: its id
+// in map.bin, frame index, time, world_from_left. v1 also held the left keypoints and
+// descriptors, a copy of map.bin's (the same Keyframe::features[0]) that no stage read: 409 of
+// icg four laps' 1,058 MB (issue 12).
+constexpr uint32_t kKeyframesBinaryVersion = 2;
+struct TrackedKeyframe {
+  int64_t id = 0;  // frontend::KeyframeId::value, as in map.bin
+  int frame_index = 0;
+  double timestamp = 0.0;
+  Rigid3d world_from_left;
+};
 void WriteKeyframesBinary(const std::string& path, const frontend::Tracker& tracker);
+std::vector<TrackedKeyframe> ReadKeyframesBinary(const std::string& path);  // InputError naming the file
 // Reads back a map written by WriteMapBinary (for tests and later stages).
 frontend::Map ReadMapBinary(const std::string& path);
 

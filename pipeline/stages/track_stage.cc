@@ -27,7 +27,7 @@ namespace vismap {
 
 namespace {
 
-constexpr int kKeyframesVersion = 1;
+constexpr int kKeyframesVersion = 2;  // 2: keyframes.bin holds poses only (map.bin the features)
 
 frontend::StereoRig RigOf(const StereoCalibration& calibration) {
   frontend::StereoRig rig;

@@ -1,7 +1,7 @@
 // The `track` stage (DESIGN.md stages 2-3): runs the front-end over a dataset and writes
 //   RUN/keyframes/  manifest.json, frames.csv (status of every frame), keyframes.csv,
 //                   trajectory_frames.tum and trajectory_keyframes.tum as tracked (before
-//                   later BA windows moved them), keyframes.bin (poses, keypoints, descriptors)
+//                   later BA windows moved them), keyframes.bin (poses as tracked)
 //   RUN/local_ba/   manifest.json, trajectory_keyframes.tum and trajectory_frames.tum after
 //                   the last local BA (frames follow their reference keyframe), map.ply,
 //                   map.bin (keyframes, points, observations), local_ba.csv (one row per BA),

@@ -13,11 +13,9 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   namespace fuzz = vismap::fuzz;
   namespace features = vismap::features;
-  const std::string input = fuzz::AsString(data, size);
   const std::string magic = features::kFrameFeaturesMagic;
   const uint32_t version = features::kFrameFeaturesVersion;
-  const std::string bytes =
-      input.compare(0, magic.size(), magic) == 0 ? input : fuzz::WrapInContainer(magic, version, input);
+  const std::string bytes = fuzz::WholeFileOrWrapped(fuzz::AsString(data, size), magic, version);
   const std::string path = fuzz::WriteScratchFile("000000.bin", bytes);
   fuzz::RunParser(
       [&] { features::ParseFrameFeatures(vismap::ReadBinaryArtifact(path, magic, version), path); });

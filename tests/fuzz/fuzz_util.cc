@@ -72,6 +72,10 @@ std::string WrapInContainer(const std::string& magic, uint32_t version, const st
   return magic + w.bytes() + payload + tail.bytes();
 }
 
+std::string WholeFileOrWrapped(const std::string& input, const std::string& magic, uint32_t version) {
+  return input.compare(0, magic.size(), magic) == 0 ? input : WrapInContainer(magic, version, input);
+}
+
 const char kRawseedsDescriptor[] = R"({
   "reader": "rawseeds", "root": "rawseeds", "prefix": "P",
   "calibration": {

@@ -39,6 +39,9 @@ std::pair<std::string, std::string> SplitAtNul(const std::string& input);
 // version, size, payload, FNV-1a checksum), so that a harness reaches the payload parser
 // instead of stopping at the checksum.
 std::string WrapInContainer(const std::string& magic, uint32_t version, const std::string& payload);
+// The container harnesses' input: one that starts with `magic` is the whole file, any other
+// the payload, wrapped as above.
+std::string WholeFileOrWrapped(const std::string& input, const std::string& magic, uint32_t version);
 
 // Tiny datasets on disk for the descriptor and dataset-file harnesses, made once per process
 // under ScratchDir() (which is also VISMAP_DATA for them):

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes the binary and dataset seeds of the fuzz corpus (tests/fuzz/corpus/): small valid
-and invalid map payloads (track_outputs.cc, "VMMAP001"), frame-feature payloads
-(frame_features.h, "VMFEATv1" v3) and containers (artifact.h). Text seeds are files of their
+and invalid map and keyframe payloads (track_outputs.cc, "VMMAP001", "VMKEYFR1"),
+frame-feature payloads (frame_features.h, "VMFEATv1" v3) and containers (artifact.h). Text seeds are files of their
 own in the corpus folders. Run from the repository root: python3 tests/fuzz/make_seeds.py"""
 import json
 import os
@@ -62,6 +62,23 @@ write("map_binary", "unknown_keyframe.bin", map_payload([(8, 0)]))
 write("map_binary", "truncated.bin", map_payload([(7, 0)])[:-5])
 write("map_binary", "trailing.bin", map_payload([(7, 0)]) + b"x")
 write("map_binary", "bad_checksum_file.bin", container(b"VMMAP001", MAP_VERSION, map_payload([]))[:-1] + b"\0")
+
+
+def keyframes_payload(count, records=None):
+    p = struct.pack("<Q", count)
+    for i in range(count if records is None else records):
+        p += struct.pack("<qid", 7 + 2 * i, 3 * i, 0.5 * i) + POSE
+    return p
+
+
+KEYFRAMES_VERSION = 2
+write("keyframes_binary", "valid_payload.bin", keyframes_payload(3))
+write("keyframes_binary", "valid_empty_payload.bin", keyframes_payload(0))
+write("keyframes_binary", "valid_file.bin", container(b"VMKEYFR1", KEYFRAMES_VERSION, keyframes_payload(2)))
+write("keyframes_binary", "truncated.bin", keyframes_payload(2)[:-3])
+write("keyframes_binary", "trailing.bin", keyframes_payload(1) + b"x")
+write("keyframes_binary", "huge_count.bin", keyframes_payload(2**62, records=1))
+write("keyframes_binary", "v1_file.bin", container(b"VMKEYFR1", 1, keyframes_payload(1)))
 
 
 def camera_features(n_surf, n_corners, patch_size=2, corner_dims=64, surf_dims=64, patches=True):

@@ -7,11 +7,8 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   namespace fuzz = vismap::fuzz;
-  const std::string input = fuzz::AsString(data, size);
-  const std::string magic = "VMMAP001";
-  const std::string bytes = input.compare(0, magic.size(), magic) == 0
-                                ? input
-                                : fuzz::WrapInContainer(magic, vismap::kMapBinaryVersion, input);
+  const std::string bytes =
+      fuzz::WholeFileOrWrapped(fuzz::AsString(data, size), "VMMAP001", vismap::kMapBinaryVersion);
   const std::string path = fuzz::WriteScratchFile("map.bin", bytes);
   fuzz::RunParser([&] { vismap::ReadMapBinary(path); });
   return 0;
