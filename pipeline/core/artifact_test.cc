@@ -1,11 +1,12 @@
 #include "pipeline/core/artifact.h"
 
+#include <gtest/gtest.h>
+#include <sys/mount.h>
+
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
-
-#include <gtest/gtest.h>
 
 #include "pipeline/core/errors.h"
 
@@ -94,6 +95,52 @@ TEST(Artifact, StreamedWriterFlushesAndWritesTheContainersBytes) {
   EXPECT_EQ(ReadFileBytes(dir + "/one_shot.bin"), expected);
   // Only the two artifacts: no temporary file left.
   EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator{}), 2);
+}
+
+// A map.bin-sized stream: 4 MiB flushes and a large appended block give the container of the
+// reference checksum over the whole payload, and a write that runs out of space mid-stream is
+// one InputError naming the file that leaves nothing behind.
+TEST(Artifact, LargeStreamsGiveTheContainerAndAFullDiskLeavesNothing) {
+  const std::string dir = TempDir("large");
+  std::string block(3 << 20, '\0');
+  for (size_t i = 0; i < block.size(); ++i) block[i] = static_cast<char>((i * 2654435761u) >> 13);
+  const std::string path = dir + "/large.bin";
+  std::string payload;
+  {
+    BinaryArtifactWriter out(path, "VMTEST02", 7);  // 4 MiB flushes
+    for (int i = 0; i < (5 << 20) / 8; ++i) out.payload().Put<uint64_t>(i * 0x9E3779B97F4A7C15ull);
+    for (int i = 0; i < (5 << 20) / 8; ++i) payload += LittleEndian<uint64_t>(i * 0x9E3779B97F4A7C15ull);
+    out.Append(block.data(), block.size());  // a 3 MiB chunk after a partial flush
+    payload += block;
+    out.payload().PutString("tail");
+    payload += LittleEndian<uint64_t>(4) + std::string("tail");
+    out.Commit();
+  }
+  const std::string expected = std::string("VMTEST02") + LittleEndian<uint32_t>(7) +
+                               LittleEndian<uint64_t>(payload.size()) + payload +
+                               LittleEndian<uint64_t>(ReferenceFnv1a64(payload));
+  const std::string written = ReadFileBytes(path);
+  ASSERT_EQ(written.size(), expected.size());
+  EXPECT_TRUE(written == expected) << "the container's bytes differ (checksum: last 8 bytes)";
+
+  const std::string small = dir + "/small";
+  fs::create_directories(small);
+  if (::mount("tmpfs", small.c_str(), "tmpfs", 0, "size=2m") != 0)
+    GTEST_SKIP() << "cannot mount a 2 MiB tmpfs here (needs root): the failing write is not tried";
+  struct Unmount {
+    std::string path;
+    ~Unmount() { ::umount(path.c_str()); }
+  } unmount{small};
+  try {
+    BinaryArtifactWriter out(small + "/x.bin", "VMTEST02", 7);
+    out.Append(block.data(), block.size());  // 3 MiB into 2: ENOSPC
+    out.Commit();
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("x.bin"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("No space left"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(fs::is_empty(small));
 }
 
 TEST(Artifact, StreamedWriterLeavesNothingWhenNotCommitted) {
