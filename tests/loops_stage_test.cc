@@ -160,6 +160,21 @@ TEST(LoopsStage, BadRunsAndVocabulariesAreOneLineNamingTheFile) {
   e = ErrorOf(in);
   EXPECT_NE(e.find("missing_vocab.bin"), std::string::npos) << e;
   EXPECT_FALSE(std::filesystem::exists(in.run_dir + "/loop_candidates"));
+
+  // A map.bin whose keyframe holds fewer descriptor values than its keypoints need: the
+  // vocabulary tree would read past them; one line naming the file and the keyframe instead.
+  frontend::Map cut = scene.map;
+  frontend::ImageFeatures& left = cut.mutable_keyframe(cut.keyframes().begin()->first).features[0];
+  ASSERT_GT(left.descriptor_size, 0);
+  ASSERT_GT(left.descriptors.size(), 0u);
+  left.descriptors.resize(left.descriptors.size() - left.descriptor_size);
+  in.vocabulary_file.clear();
+  in.run_dir = MakeRun("cut_descriptors", cut);
+  e = ErrorOf(in);
+  EXPECT_NE(e.find("map.bin"), std::string::npos) << e;
+  EXPECT_NE(e.find("descriptor values for"), std::string::npos) << e;
+  EXPECT_EQ(e.find('\n'), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(in.run_dir + "/loop_candidates"));
 }
 
 }  // namespace

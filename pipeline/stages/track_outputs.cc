@@ -261,6 +261,16 @@ frontend::Map ReadMapBinary(const std::string& path) {
       f.keypoints = Unflatten(r.GetVector<double>());
       f.descriptor_size = r.Get<int32_t>();
       f.descriptors = r.GetVector<float>();
+      // Readers take the descriptors as keypoints x descriptor_size rows (vocabulary tree,
+      // relocalization): a file whose rows do not fit its keypoints is bad input, not a read
+      // past the end later.
+      if (f.descriptor_size < 0 ||
+          (!f.descriptors.empty() &&
+           f.descriptors.size() != f.keypoints.size() * static_cast<size_t>(f.descriptor_size)))
+        ThrowInputError(path, 0,
+                        "keyframe " + std::to_string(stored) + ": " + std::to_string(f.descriptors.size()) +
+                            " descriptor values for " + std::to_string(f.keypoints.size()) + " keypoints x " +
+                            std::to_string(f.descriptor_size) + " dimensions");
     }
     keyframe_ids[stored] = map.AddKeyframe(std::move(kf));
   }

@@ -37,12 +37,12 @@ POSE = struct.pack("<7d", 0, 0, 0, 1, 0.1, 0.2, 0.3)  # qx qy qz qw tx ty tz
 CAMERA = struct.pack("<2i4d5d", 8, 6, 10, 10, 4, 3, 0, 0, 0, 0, 0)
 
 
-def map_payload(observations, keyframe_ids=(7, 9)):
+def map_payload(observations, keyframe_ids=(7, 9), descriptor_values=4):
     p = CAMERA + CAMERA + POSE + struct.pack("<Q", len(keyframe_ids))
     for i, kf in enumerate(keyframe_ids):
         p += struct.pack("<qid", kf, i, 1.0 + i) + POSE
         for _side in range(2):  # left, right ImageFeatures
-            p += vec("d", [1.0, 2.0, 3.0, 4.0]) + struct.pack("<i", 2) + vec("f", [0.5] * 4)
+            p += vec("d", [1.0, 2.0, 3.0, 4.0]) + struct.pack("<i", 2) + vec("f", [0.5] * descriptor_values)
     p += struct.pack("<Q", 1)
     p += struct.pack("<q3dq", 100, 0.5, 0.5, 2.0, keyframe_ids[0])
     p += vec("f", [0.25] * 4) + vec("B", [1, 2, 3, 4])
@@ -61,6 +61,7 @@ write("map_binary", "valid_file.bin", container(b"VMMAP001", MAP_VERSION, map_pa
 write("map_binary", "unknown_keyframe.bin", map_payload([(8, 0)]))
 write("map_binary", "truncated.bin", map_payload([(7, 0)])[:-5])
 write("map_binary", "trailing.bin", map_payload([(7, 0)]) + b"x")
+write("map_binary", "descriptor_rows_mismatch.bin", map_payload([(7, 0)], descriptor_values=3))
 write("map_binary", "bad_checksum_file.bin", container(b"VMMAP001", MAP_VERSION, map_payload([]))[:-1] + b"\0")
 
 
