@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <atomic>
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
@@ -34,6 +35,29 @@ void ForSlices(size_t n, int threads, size_t min_per_thread, const Body& body) {
   for (size_t t = 1; t < count; ++t)
     pool.emplace_back([&body, n, count, t] { body(n * t / count, n * (t + 1) / count); });
   body(size_t{0}, n / count);
+  for (std::thread& worker : pool) worker.join();
+}
+
+// body(begin, end) on chunks of `chunk` indices of [0, n) that `threads` threads (the calling
+// one among them) take in turn: for loops whose iterations cost unevenly, where equal slices
+// leave a thread waiting. The body must not throw.
+template <typename Body>
+void ForChunksInTurn(size_t n, size_t chunk, int threads, const Body& body) {
+  chunk = std::max<size_t>(1, chunk);
+  const size_t chunks = (n + chunk - 1) / chunk;
+  const size_t count = std::min<size_t>(std::max(threads, 1), chunks);
+  if (count <= 1) {
+    if (n > 0) body(size_t{0}, n);
+    return;
+  }
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t c = next++; c < chunks; c = next++) body(c * chunk, std::min(n, (c + 1) * chunk));
+  };
+  std::vector<std::thread> pool;
+  pool.reserve(count - 1);
+  for (size_t t = 1; t < count; ++t) pool.emplace_back(work);
+  work();
   for (std::thread& worker : pool) worker.join();
 }
 

@@ -9,5 +9,5 @@ vismap_add_library(vismap_frontend
   DEPS ${VISMAP_FRONTEND_DEPS})
 
 vismap_add_test(frontend_test
-  SOURCES map_test.cc triangulation_test.cc pose_refinement_test.cc motion_model_test.cc small_blurry_image_test.cc keyframe_policy_test.cc reprojection_cost_test.cc relative_pose_cost_test.cc local_ba_test.cc map_builder_test.cc
+  SOURCES map_test.cc association_test.cc triangulation_test.cc pose_refinement_test.cc motion_model_test.cc small_blurry_image_test.cc keyframe_policy_test.cc reprojection_cost_test.cc relative_pose_cost_test.cc local_ba_test.cc map_builder_test.cc
   DEPS vismap_frontend TIMEOUT 120)

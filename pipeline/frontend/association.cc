@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 
+#include "pipeline/core/parallel_slices.h"
 #include "pipeline/features/descriptor_distance.h"
 #include "pipeline/features/patch.h"
 
@@ -94,12 +95,17 @@ std::vector<Association> AssociateByPatches(const Map& map, const std::vector<Pr
 std::vector<Association> AssociateBySurf(const Map& map, const std::vector<ProjectedPoint>& projected,
                                          const std::vector<Eigen::Vector2d>& pixels,
                                          const cv::Mat& descriptors, const PointGrid& grid, double radius_px,
-                                         double max_distance, double ratio) {
-  std::vector<Association> all;
+                                         double max_distance, double ratio, int threads) {
   const int dims = descriptors.cols;
-  for (const ProjectedPoint& pp : projected) {
-    const MapPoint& mp = map.point(pp.id);
-    if (static_cast<int>(mp.descriptor.size()) != dims || dims == 0) continue;
+  // Each point's nearest corner depends on that point alone: found in any order, on any thread,
+  // then gathered in the points' order (the serial loop's `all`, hence the same result).
+  std::vector<Association> found(projected.size());
+  std::vector<const MapPoint*> points(projected.size());  // looked up here: Map::point may throw
+  for (size_t k = 0; k < projected.size(); ++k) points[k] = &map.point(projected[k].id);
+  auto search = [&](size_t k) {
+    const ProjectedPoint& pp = projected[k];
+    const MapPoint& mp = *points[k];
+    if (static_cast<int>(mp.descriptor.size()) != dims || dims == 0) return;
     // Squared distances (float, vectorized) while searching; the tests on the distances.
     float best2 = std::numeric_limits<float>::infinity(), second2 = best2;
     int best_index = -1;
@@ -115,9 +121,19 @@ std::vector<Association> AssociateBySurf(const Map& map, const std::vector<Proje
     });
     const double best = std::sqrt(static_cast<double>(best2)),
                  second = std::sqrt(static_cast<double>(second2));
-    if (best_index < 0 || best > max_distance || (std::isfinite(second) && best > ratio * second)) continue;
-    all.push_back({pp.id, pixels[best_index], best, best_index});
-  }
+    if (best_index < 0 || best > max_distance || (std::isfinite(second) && best > ratio * second)) return;
+    found[k] = {pp.id, pixels[best_index], best, best_index};
+  };
+  // A coarse pass's search (80-240 px, hundreds of corners a point) is worth the threads; chunks
+  // in turn because the corners' density varies across the image.
+  constexpr size_t kPointsPerChunk = 32;
+  ForChunksInTurn(projected.size(), kPointsPerChunk, projected.size() >= 4 * kPointsPerChunk ? threads : 1,
+                  [&](size_t begin, size_t end) {
+                    for (size_t k = begin; k < end; ++k) search(k);
+                  });
+  std::vector<Association> all;
+  for (const Association& a : found)
+    if (a.feature >= 0) all.push_back(a);
   return UniqueByFeature(all);
 }
 

@@ -77,11 +77,12 @@ std::vector<Association> AssociateByPatches(const Map& map, const std::vector<Pr
 
 // SURF association: nearest descriptor (row i of `descriptors` belongs to `pixels[i]`, the
 // points `grid` was built on) within the radius, with an absolute bound and Lowe's ratio
-// against the second nearest there.
+// against the second nearest there. Each point's search on up to `threads` threads: the same
+// associations for any count.
 std::vector<Association> AssociateBySurf(const Map& map, const std::vector<ProjectedPoint>& projected,
                                          const std::vector<Eigen::Vector2d>& pixels,
                                          const cv::Mat& descriptors, const PointGrid& grid, double radius_px,
-                                         double max_distance, double ratio);
+                                         double max_distance, double ratio, int threads = 1);
 
 // Level-0 pixels of corners.
 std::vector<Eigen::Vector2d> CornerPixels(const std::vector<features::Corner>& corners);

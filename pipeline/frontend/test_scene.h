@@ -12,6 +12,32 @@
 
 namespace vismap::frontend::testing {
 
+// A SURF-like descriptor: Gaussian components, unit length.
+inline std::vector<float> RandomUnitDescriptor(std::mt19937* rng, int dims = 64) {
+  std::normal_distribution<float> g(0.f, 1.f);
+  std::vector<float> d(dims);
+  float norm = 0.f;
+  for (float& v : d) {
+    v = g(*rng);
+    norm += v * v;
+  }
+  for (float& v : d) v /= std::sqrt(norm);
+  return d;
+}
+
+// `d` plus Gaussian noise of `sigma` a component, back to unit length.
+inline std::vector<float> Perturbed(const std::vector<float>& d, float sigma, std::mt19937* rng) {
+  std::normal_distribution<float> g(0.f, sigma);
+  std::vector<float> out = d;
+  float norm = 0.f;
+  for (float& v : out) {
+    v += g(*rng);
+    norm += v * v;
+  }
+  for (float& v : out) v /= std::sqrt(norm);
+  return out;
+}
+
 // 640x480, f = 500 px, 12 cm baseline (the ICG rig of the thesis), optional distortion.
 inline StereoRig MakeRig(bool distorted = false) {
   StereoRig rig;

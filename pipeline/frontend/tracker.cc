@@ -139,7 +139,7 @@ bool Tracker::StartMap(const StereoFrame& given, const Rigid3d& world_from_predi
 Tracker::CoarseHypothesis Tracker::CoarseBySurf(const std::vector<Eigen::Vector2d>& corners,
                                                 const cv::Mat& descriptors, const PointGrid& grid,
                                                 const Rigid3d& prior_cam_from_world, double radius_px,
-                                                double border) {
+                                                double border, int threads) {
   const PinholeCamera& camera = map_.rig().left;
   CoarseHypothesis h;
   h.cam_from_world = prior_cam_from_world;
@@ -148,7 +148,7 @@ Tracker::CoarseHypothesis Tracker::CoarseBySurf(const std::vector<Eigen::Vector2
   h.projected = static_cast<int>(projected.size());
   const std::vector<Association> matches =
       AssociateBySurf(map_, projected, corners, descriptors, grid, radius_px,
-                      options_.reobservation.surf_max_distance, options_.reobservation.surf_ratio);
+                      options_.reobservation.surf_max_distance, options_.reobservation.surf_ratio, threads);
   std::vector<Correspondence2d3d> correspondences;
   for (const Association& a : matches)
     correspondences.push_back({map_.point(a.id).position_in_world, a.pixel});
@@ -178,16 +178,17 @@ bool Tracker::TrackPass(const StereoFrame& frame, int pass, const TrackPassFrame
   int projected_count = 0;
   if (pass == 0 && options_.patches.coarse == "surf") {
     const cv::Mat descriptors = DescribeCorners(frame, 0, options_.map_points.surf_scale);
-    CoarseHypothesis best =
-        CoarseBySurf(corners, descriptors, grid, *cam_from_world, options_.patches.coarse_radius_px, border);
+    CoarseHypothesis best = CoarseBySurf(corners, descriptors, grid, *cam_from_world,
+                                         options_.patches.coarse_radius_px, border, frame.threads);
     const int enough = options_.quality.min_inliers_good;
     if (static_cast<int>(best.matches.size()) < enough && options_.patches.coarse_fallback_radius_px > 0) {
       // The decaying velocity lags behind sudden changes of motion (a tight turn starting or
       // ending): try "the motion stopped" and a wider window around the prediction.
       const CoarseHypothesis held = CoarseBySurf(corners, descriptors, grid, motion_.last_pose().Inverse(),
-                                                 options_.patches.coarse_radius_px, border);
-      const CoarseHypothesis wide = CoarseBySurf(corners, descriptors, grid, *cam_from_world,
-                                                 options_.patches.coarse_fallback_radius_px, border);
+                                                 options_.patches.coarse_radius_px, border, frame.threads);
+      const CoarseHypothesis wide =
+          CoarseBySurf(corners, descriptors, grid, *cam_from_world,
+                       options_.patches.coarse_fallback_radius_px, border, frame.threads);
       const int before = static_cast<int>(best.matches.size());
       if (held.matches.size() > best.matches.size()) best = held;
       if (wide.matches.size() > best.matches.size()) best = wide;

@@ -139,7 +139,7 @@ class Tracker {
   };
   CoarseHypothesis CoarseBySurf(const std::vector<Eigen::Vector2d>& corners, const cv::Mat& descriptors,
                                 const PointGrid& grid, const Rigid3d& prior_cam_from_world, double radius_px,
-                                double border);
+                                double border, int threads);  // threads: the frame's (the same result)
   void Track(const StereoFrame& frame, const Rigid3d& world_from_predicted, FrameResult* result,
              std::vector<struct Association>* inliers);
   // One pass of Track: 0 = coarse (patch, SURF or pyramid, per options), 1 = fine patches around

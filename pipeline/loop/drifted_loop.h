@@ -47,18 +47,6 @@ struct DriftedLoop {
   AcceptedLoop loop;
 };
 
-inline std::vector<float> DriftedLoopDescriptor(std::mt19937* rng) {
-  std::normal_distribution<float> n(0.f, 1.f);
-  std::vector<float> d(64);
-  float norm = 0.f;
-  for (float& v : d) {
-    v = n(*rng);
-    norm += v * v;
-  }
-  for (float& v : d) v /= std::sqrt(norm);
-  return d;
-}
-
 inline void MakeDriftedLoop(const DriftedLoopOptions& o, DriftedLoop* s) {
   std::mt19937 rng(o.seed);
   std::normal_distribution<double> n(0.0, 1.0);
@@ -126,7 +114,7 @@ inline void MakeDriftedLoop(const DriftedLoopOptions& o, DriftedLoop* s) {
     const double z = 4.0 + 8.0 * u(rng);
     const Eigen::Vector3d in_source((2.0 * u(rng) - 1.0) * 0.55 * z, (2.0 * u(rng) - 1.0) * 0.4 * z, z);
     const Eigen::Vector3d w = s->true_world_from_left[source] * in_source;
-    const std::vector<float> descriptor = DriftedLoopDescriptor(&rng);
+    const std::vector<float> descriptor = frontend::testing::RandomUnitDescriptor(&rng);
     std::vector<int> end_side, start_side;
     for (int k = source; k < source + o.track_keyframes; ++k)
       (k < o.keyframes ? end_side : start_side).push_back(k % o.keyframes);

@@ -18,29 +18,9 @@ namespace vismap::loop::testing {
 constexpr int kKeyframesPerLap = 30;
 constexpr int kSceneDims = 64;
 
-inline std::vector<float> RandomUnitDescriptor(std::mt19937* rng) {
-  std::normal_distribution<float> g(0.f, 1.f);
-  std::vector<float> d(kSceneDims);
-  float norm = 0.f;
-  for (float& v : d) {
-    v = g(*rng);
-    norm += v * v;
-  }
-  for (float& v : d) v /= std::sqrt(norm);
-  return d;
-}
-
-inline std::vector<float> Perturbed(const std::vector<float>& d, float sigma, std::mt19937* rng) {
-  std::normal_distribution<float> g(0.f, sigma);
-  std::vector<float> out = d;
-  float norm = 0.f;
-  for (float& v : out) {
-    v += g(*rng);
-    norm += v * v;
-  }
-  for (float& v : out) v /= std::sqrt(norm);
-  return out;
-}
+// Random unit descriptors and perturbed copies: frontend/test_scene.h's.
+using frontend::testing::Perturbed;
+using frontend::testing::RandomUnitDescriptor;
 
 // The true left camera at path angle theta (radians), looking outward; y is down.
 inline Rigid3d WorldFromCameraOnCircle(double theta) {
