@@ -50,6 +50,7 @@ TEST(FrontendSynth, TinyPresetEndToEnd) {
   ASSERT_EQ(tracked.size(), tum.samples.size());
   size_t i = 0;
   for (const auto& [id, kf] : map.keyframes()) {
+    EXPECT_EQ(tracked[i].id, id.value);
     EXPECT_EQ(tracked[i].frame_index, kf.frame_index);
     EXPECT_EQ(tracked[i].timestamp, kf.timestamp);
     EXPECT_NEAR(tracked[i].timestamp, tum.samples[i].t, 1e-6);

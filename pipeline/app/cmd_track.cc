@@ -23,8 +23,7 @@ void Register(CLI::App& app) {
   sub->footer(
       "Writes: RUN/keyframes/ (poses as tracked) and RUN/local_ba/ (after local BA):\n"
       "  keyframes/: frames.csv (status per frame), trajectory_frames.tum, trajectory_keyframes.tum,\n"
-      "              keyframes.bin (poses as tracked), manifest.json (counts, lost frames, timings per "
-      "sub-step)\n"
+      "              keyframes.bin (poses as tracked), manifest.json (counts, lost frames, timings)\n"
       "  local_ba/:  trajectory_frames.tum (the run's trajectory), trajectory_keyframes.tum, map.bin,\n"
       "              map.ply, local_ba.csv, frame_anchors.csv, manifest.json; with odometry fusion\n"
       "              also trajectory_odometry.tum, odometry_factors.csv\n"

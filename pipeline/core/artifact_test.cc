@@ -1,12 +1,13 @@
 #include "pipeline/core/artifact.h"
 
-#include <gtest/gtest.h>
 #include <sys/mount.h>
 
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+
+#include <gtest/gtest.h>
 
 #include "pipeline/core/errors.h"
 

@@ -14,9 +14,9 @@ namespace {
 
 constexpr int kDims = 64;
 
-// A coarse pass's search: 600 projected points, 2,000 corners, an 80 px radius; half the points
-// have their corner (a noisy copy of the descriptor) near the projection, and some pairs of
-// points share one, so that UniqueByFeature decides.
+// A coarse pass's search: 600 projected points, 2,000 corners, an 80 px radius; two thirds of
+// the points have their corner (a noisy copy of the descriptor) near the projection, and every
+// tenth point is a twin of the one before, so that UniqueByFeature decides.
 struct SurfScene {
   Map map{testing::MakeRig()};
   std::vector<ProjectedPoint> projected;

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Writes the binary and dataset seeds of the fuzz corpus (tests/fuzz/corpus/): small valid
 and invalid map and keyframe payloads (track_outputs.cc, "VMMAP001", "VMKEYFR1"),
-frame-feature payloads (frame_features.h, "VMFEATv1" v3) and containers (artifact.h). Text seeds are files of their
-own in the corpus folders. Run from the repository root: python3 tests/fuzz/make_seeds.py"""
+frame-feature payloads (frame_features.h, "VMFEATv1" v3) and containers (artifact.h). Text
+seeds are files of their own in the corpus folders. Run from the repository root:
+python3 tests/fuzz/make_seeds.py"""
 import json
 import os
 import struct
@@ -62,7 +63,8 @@ write("map_binary", "unknown_keyframe.bin", map_payload([(8, 0)]))
 write("map_binary", "truncated.bin", map_payload([(7, 0)])[:-5])
 write("map_binary", "trailing.bin", map_payload([(7, 0)]) + b"x")
 write("map_binary", "descriptor_rows_mismatch.bin", map_payload([(7, 0)], descriptor_values=3))
-write("map_binary", "bad_checksum_file.bin", container(b"VMMAP001", MAP_VERSION, map_payload([]))[:-1] + b"\0")
+write("map_binary", "bad_checksum_file.bin",
+      container(b"VMMAP001", MAP_VERSION, map_payload([]))[:-1] + b"\0")
 
 
 def keyframes_payload(count, records=None):
