@@ -2,7 +2,6 @@
 // one test per class of defect (docs/reliability.md). Every failure must be one line
 // `vismap: error: ...` and exit code 2; nothing a command did not write may be deleted.
 #include <gtest/gtest.h>
-#include <sys/mount.h>
 
 #include <algorithm>
 #include <cmath>
@@ -15,6 +14,7 @@
 #include "datasets/image_file.h"
 #include "pipeline/core/config.h"
 #include "tests/cli_util.h"
+#include "tests/scoped_tmpfs.h"
 #include "tests/test_data.h"
 
 namespace vismap {
@@ -212,12 +212,9 @@ TEST_F(Reliability, ResumeRemovesAndNeverPromotesTemporaries) {
 TEST_F(Reliability, FullDiskIsOneLineAndLeavesNothing) {
   const std::string mount_point = dir_ + "/small";
   fs::create_directories(mount_point);
-  if (::mount("tmpfs", mount_point.c_str(), "tmpfs", 0, "size=256k") != 0)
+  const testing::ScopedTmpfs small(mount_point, "256k");
+  if (!small.mounted())
     GTEST_SKIP() << "cannot mount a 256 kB tmpfs here (needs root): disk-full test skipped";
-  struct Unmount {
-    std::string path;
-    ~Unmount() { ::umount(path.c_str()); }
-  } unmount{mount_point};
   const std::string err = ExpectOneLineError(
       RunVismap("synth --preset tiny --max-frames 20 --out " + mount_point + "/data"), "synth");
   EXPECT_TRUE(Contains(err, "No space left")) << err;

@@ -1,7 +1,5 @@
 #include "pipeline/core/artifact.h"
 
-#include <sys/mount.h>
-
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "pipeline/core/errors.h"
+#include "tests/scoped_tmpfs.h"
 
 namespace fs = std::filesystem;
 
@@ -126,12 +125,9 @@ TEST(Artifact, LargeStreamsGiveTheContainerAndAFullDiskLeavesNothing) {
 
   const std::string small = dir + "/small";
   fs::create_directories(small);
-  if (::mount("tmpfs", small.c_str(), "tmpfs", 0, "size=2m") != 0)
+  const testing::ScopedTmpfs tmpfs(small, "2m");
+  if (!tmpfs.mounted())
     GTEST_SKIP() << "cannot mount a 2 MiB tmpfs here (needs root): the failing write is not tried";
-  struct Unmount {
-    std::string path;
-    ~Unmount() { ::umount(path.c_str()); }
-  } unmount{small};
   try {
     BinaryArtifactWriter out(small + "/x.bin", "VMTEST02", 7);
     out.Append(block.data(), block.size());  // 3 MiB into 2: ENOSPC
