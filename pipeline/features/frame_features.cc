@@ -1,14 +1,13 @@
 #include "pipeline/features/frame_features.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <exception>
 #include <limits>
-#include <thread>
 
 #include "pipeline/core/artifact.h"
 #include "pipeline/core/errors.h"
+#include "pipeline/core/parallel_slices.h"
 #include "pipeline/features/patch.h"
 
 namespace vismap::features {
@@ -274,27 +273,17 @@ cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& 
   // describes which. Taken in turn, not cut in equal slices: a coarse level's corners near the
   // border cost more, and equal slices left one thread waiting ~1 ms a call for the other.
   constexpr size_t kChunk = 64;
-  const size_t chunks = (keypoints.size() + kChunk - 1) / kChunk;
   cv::Mat out(static_cast<int>(keypoints.size()), surf.descriptor_size(), CV_32F);
-  std::vector<std::exception_ptr> failures(chunks);
-  std::atomic<size_t> next{0};
+  std::vector<std::exception_ptr> failures((keypoints.size() + kChunk - 1) / kChunk);
   const IntegralImage& table = ii;  // this thread's: a worker naming `ii` would get its own, empty one
-  auto describe = [&] {
-    for (size_t c = next++; c < chunks; c = next++) {
-      try {
-        const size_t begin = c * kChunk, end = std::min(keypoints.size(), begin + kChunk);
-        std::vector<SurfKeypoint> chunk(keypoints.begin() + begin, keypoints.begin() + end);
-        DescribeSurf(table, &chunk, surf)
-            .copyTo(out.rowRange(static_cast<int>(begin), static_cast<int>(end)));
-      } catch (...) {
-        failures[c] = std::current_exception();
-      }
+  ForChunksInTurn(keypoints.size(), kChunk, threads, [&](size_t begin, size_t end) {
+    try {
+      std::vector<SurfKeypoint> chunk(keypoints.begin() + begin, keypoints.begin() + end);
+      DescribeSurf(table, &chunk, surf).copyTo(out.rowRange(static_cast<int>(begin), static_cast<int>(end)));
+    } catch (...) {
+      failures[begin / kChunk] = std::current_exception();
     }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(describe);
-  describe();
-  for (std::thread& worker : pool) worker.join();
+  });
   for (const std::exception_ptr& failure : failures)  // the first chunk's error, as the serial loop
     if (failure) std::rethrow_exception(failure);
   return out;
