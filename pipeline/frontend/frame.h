@@ -23,8 +23,8 @@ struct StereoFrame {
   mutable double corner_surf_scale = 0.0;
   bool corner_surf_upright = false;  // the features' "corner_surf_upright": how missing ones are made
   // Threads the tracker may use for this frame's work that splits exactly: describing corners
-  // itself (features stage without corner descriptors), local BA's per-term evaluations at a
-  // keyframe. The same bytes for any count.
+  // itself (features stage without corner descriptors), the coarse pass's descriptor search.
+  // The same bytes for any count. (Local BA solves on one: tracker.cc says why.)
   int threads = 1;
   // When image[1] is empty: loads the right image. The tracker reads it at keyframes only, so
   // a track stage reading cached features decodes one PNG a frame instead of two (issue 12).

@@ -381,7 +381,10 @@ void Tracker::AddKeyframe(const StereoFrame& given, const std::vector<Associatio
     result->time.local_ba += watch.Seconds();
     return;
   }
-  ba_summaries_.push_back(RunLocalBundleAdjustment(config, ba, &map_, frame.threads));
+  // One solver thread whatever frame.threads says: split over this machine's two cores the solve
+  // was slower than on one (bicocca 32.4 against 27.3 ms a keyframe, KITTI 33.6 against 29.0;
+  // each iteration's Jacobians and blocks cross between the cores' caches), the same bytes.
+  ba_summaries_.push_back(RunLocalBundleAdjustment(config, ba, &map_, 1));
   result->world_from_left = map_.keyframe(id).world_from_left;
   motion_.ReplaceLastPose(result->world_from_left);
   tracking_set_valid_ = false;
