@@ -19,6 +19,17 @@
 #include "pipeline/features/surf.h"
 #include "pipeline/features/surf_orientation_bin.h"
 
+// The orientation and the descriptor loops compiled twice, for AVX2 and for any x86-64, the copy
+// picked when the program loads (target_clones): the AVX2 one sums the orientation's 72 windows
+// four at a time and takes OrientationBinsAvx2 inline. AVX2 without FMA and nothing reassociated:
+// the same roundings, so the same bits (SurfDescriptorReference.*; corner SURF benchmark 4.7 ->
+// 4.0 ms with OrientationBinsAvx2).
+#if defined(VISMAP_ORIENTATION_BINS_AVX2)
+#define VISMAP_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define VISMAP_AVX2_CLONES
+#endif
+
 namespace vismap::features {
 namespace {
 
@@ -118,7 +129,7 @@ inline void HaarInside(const IntegralImage& ii, int x, int y, int size, bool sma
   }
 }
 
-float AssignOrientation(const IntegralImage& ii, const SurfKeypoint& kp) {
+VISMAP_AVX2_CLONES float AssignOrientation(const IntegralImage& ii, const SurfKeypoint& kp) {
   const double s = kp.scale;
   const int haar = EvenHaarSize(s, 4.0);
   // Samples lie on the integer offsets -5..5 (times s) on each axis: the 11 box centres of
@@ -369,7 +380,8 @@ cv::Mat DescribeSurf(const cv::Mat& grey, std::vector<SurfKeypoint>* keypoints, 
   return DescribeSurf(IntegralImage(grey), keypoints, options);
 }
 
-cv::Mat DescribeSurf(const IntegralImage& ii, std::vector<SurfKeypoint>* keypoints, const SurfOptions& options) {
+VISMAP_AVX2_CLONES cv::Mat DescribeSurf(const IntegralImage& ii, std::vector<SurfKeypoint>* keypoints,
+                                        const SurfOptions& options) {
   VISMAP_CHECK(keypoints != nullptr, "keypoints must not be null");
   const int dims = options.descriptor_size();
   // Every row is written below (ComputeDescriptor sets all dims): no zero fill but for an empty image.

@@ -2,7 +2,8 @@
 // al., CVIU 2008, §4.1; surf_descriptor.cc): the 72 bins of 5 degrees over atan2(dy, dx) + pi.
 //
 //   int bin = OrientationBin(dx, dy);   // == ExactOrientationBin(dx, dy), not both zero
-//   OrientationBins(dx, dy, n, bins);   // the same for n responses, two at a time (SSE2)
+//   OrientationBins(dx, dy, n, bins);   // the same for n responses, four at a time where the
+//                                       // CPU has AVX2 (two with SSE2)
 //
 // ExactOrientationBin is the definition (float atan2, as the code always computed it).
 // OrientationBin gives the same bin from a polynomial arctangent (Abramowitz & Stegun 4.4.49,
@@ -17,6 +18,10 @@
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
+#endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define VISMAP_ORIENTATION_BINS_AVX2 1  // OrientationBinsAvx2 exists; OrientationBins picks it at run time
 #endif
 
 namespace vismap::features {
@@ -64,7 +69,8 @@ inline int OrientationBin(float dx, float dy) {
 // per SSE2 instruction with selects for the octant's reflections. One response at a time, the
 // octant's coin-toss branches and the polynomial's latency were half of describing a corner.
 // Responses within the margin of a boundary are left to the definition afterwards.
-inline void OrientationBins(const float* dx, const float* dy, int n, int* bins) {
+// (Without SSE2: OrientationBin one at a time.)
+inline void OrientationBinsSse2(const float* dx, const float* dy, int n, int* bins) {
 #if defined(__SSE2__)
   constexpr double kPi = 3.14159265358979323846;
   constexpr double kMargin = 1e-4;
@@ -109,6 +115,75 @@ inline void OrientationBins(const float* dx, const float* dy, int n, int* bins) 
 #else
   for (int i = 0; i < n; ++i) bins[i] = OrientationBin(dx[i], dy[i]);
 #endif
+}
+
+#if defined(VISMAP_ORIENTATION_BINS_AVX2)
+// OrientationBinsSse2 four responses per instruction: the same double operations in the same
+// order, lane for lane, so the same bins. AVX2 without FMA: no multiply and add is contracted
+// into one rounding. (Helpers are functions, not lambdas: a lambda would not take the target.)
+__attribute__((target("avx2"))) inline __m256d SelectAvx2(__m256d mask, __m256d if_set, __m256d if_clear) {
+  return _mm256_blendv_pd(if_clear, if_set, mask);
+}
+__attribute__((target("avx2"))) inline void OrientationBinsAvx2(const float* dx, const float* dy, int n,
+                                                                int* bins) {
+  constexpr double kPi = 3.14159265358979323846;
+  constexpr double kMargin = 1e-4;
+  const __m256d sign = _mm256_set1_pd(-0.0), zero = _mm256_setzero_pd();
+  for (int i = 0; i < n; i += 4) {
+    const int count = n - i < 4 ? n - i : 4;
+    // Four floats as doubles; in a last short group the lanes past the end hold (1, 0), whose
+    // bins are dropped (a copy only there: four stores and a wide load would stall forwarding).
+    __m128 x4, y4;
+    if (count == 4) {
+      x4 = _mm_loadu_ps(dx + i);
+      y4 = _mm_loadu_ps(dy + i);
+    } else {
+      alignas(16) float px[4] = {1.f, 1.f, 1.f, 1.f}, py[4] = {0.f, 0.f, 0.f, 0.f};
+      for (int k = 0; k < count; ++k) {
+        px[k] = dx[i + k];
+        py[k] = dy[i + k];
+      }
+      x4 = _mm_load_ps(px);
+      y4 = _mm_load_ps(py);
+    }
+    const __m256d x = _mm256_cvtps_pd(x4), y = _mm256_cvtps_pd(y4);
+    const __m256d ax = _mm256_andnot_pd(sign, x), ay = _mm256_andnot_pd(sign, y);
+    const __m256d steep = _mm256_cmp_pd(ay, ax, _CMP_GT_OQ);
+    const __m256d r = _mm256_div_pd(SelectAvx2(steep, ax, ay), SelectAvx2(steep, ay, ax));
+    const __m256d r2 = _mm256_mul_pd(r, r);
+    __m256d p = _mm256_set1_pd(kAtanUnitCoefficients[0]);
+    for (int k = 1; k < 9; ++k)
+      p = _mm256_add_pd(_mm256_mul_pd(p, r2), _mm256_set1_pd(kAtanUnitCoefficients[k]));
+    const __m256d octant = _mm256_mul_pd(r, p);
+    __m256d angle = SelectAvx2(steep, _mm256_sub_pd(_mm256_set1_pd(0.5 * kPi), octant), octant);
+    angle = SelectAvx2(_mm256_cmp_pd(x, zero, _CMP_LT_OQ), _mm256_sub_pd(_mm256_set1_pd(kPi), angle), angle);
+    angle = SelectAvx2(_mm256_cmp_pd(y, zero, _CMP_LT_OQ), _mm256_xor_pd(angle, sign), angle);
+    const __m256d t = _mm256_mul_pd(_mm256_add_pd(angle, _mm256_set1_pd(kPi)),
+                                    _mm256_set1_pd(kOrientationBins / (2 * kPi)));
+    const __m128i floor_t = _mm256_cvttpd_epi32(t);  // t in [0, 72]: truncation is the floor
+    const __m256d frac = _mm256_sub_pd(t, _mm256_cvtepi32_pd(floor_t));
+    const int clear =
+        _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(frac, _mm256_set1_pd(kMargin), _CMP_GT_OQ),
+                                         _mm256_cmp_pd(frac, _mm256_set1_pd(1.0 - kMargin), _CMP_LT_OQ)));
+    alignas(16) int floors[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(floors), floor_t);
+    for (int k = 0; k < count; ++k) bins[i + k] = (clear >> k) & 1 ? floors[k] : -1;
+  }
+  for (int i = 0; i < n; ++i)
+    if (bins[i] < 0) bins[i] = ExactOrientationBin(dx[i], dy[i]);
+}
+#endif
+
+// OrientationBinsAvx2 where the CPU has AVX2, OrientationBinsSse2 otherwise: the same bins.
+inline void OrientationBins(const float* dx, const float* dy, int n, int* bins) {
+#if defined(VISMAP_ORIENTATION_BINS_AVX2)
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) {
+    OrientationBinsAvx2(dx, dy, n, bins);
+    return;
+  }
+#endif
+  OrientationBinsSse2(dx, dy, n, bins);
 }
 
 }  // namespace vismap::features

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
 #include <vector>
 
 namespace vismap::features {
@@ -56,7 +57,7 @@ TEST(SurfOrientationBin, EqualsTheAtan2fDefinitionEverywhere) {
 }
 
 // The batched form against the one-at-a-time one: random responses of every magnitude in
-// batches of every length up to the orientation's 109 samples (odd ones leave a lane alone), and
+// batches of every length up to the orientation's 109 samples (short ones leave lanes alone), and
 // the directions on and next to each boundary, where the batch defers to the definition.
 TEST(SurfOrientationBin, BatchGivesEachResponsesBin) {
   std::mt19937 rng(11);
@@ -86,14 +87,24 @@ TEST(SurfOrientationBin, BatchGivesEachResponsesBin) {
       dx.push_back(x);
       dy.push_back(y);
     }
-  std::vector<int> bins(dx.size(), -7);
-  for (size_t begin = 0, n = 1; begin < dx.size(); begin += n, n = n % 109 + 1) {
-    const int count = static_cast<int>(std::min(n, dx.size() - begin));
-    OrientationBins(&dx[begin], &dy[begin], count, &bins[begin]);
-  }
-  for (size_t i = 0; i < dx.size(); ++i) {
-    ASSERT_EQ(bins[i], OrientationBin(dx[i], dy[i])) << i << ": " << dx[i] << " " << dy[i];
-    ASSERT_EQ(bins[i], ExactOrientationBin(dx[i], dy[i])) << i << ": " << dx[i] << " " << dy[i];
+  // Each batched form (the dispatching one, SSE2's, AVX2's where the CPU has it).
+  using Batch = void (*)(const float*, const float*, int, int*);
+  std::vector<std::pair<const char*, Batch>> forms = {{"dispatch", OrientationBins},
+                                                      {"sse2", OrientationBinsSse2}};
+#if defined(VISMAP_ORIENTATION_BINS_AVX2)
+  if (__builtin_cpu_supports("avx2")) forms.emplace_back("avx2", OrientationBinsAvx2);
+#endif
+  for (const auto& [name, batch] : forms) {
+    SCOPED_TRACE(name);
+    std::vector<int> bins(dx.size(), -7);
+    for (size_t begin = 0, n = 1; begin < dx.size(); begin += n, n = n % 109 + 1) {
+      const int count = static_cast<int>(std::min(n, dx.size() - begin));
+      batch(&dx[begin], &dy[begin], count, &bins[begin]);
+    }
+    for (size_t i = 0; i < dx.size(); ++i) {
+      ASSERT_EQ(bins[i], OrientationBin(dx[i], dy[i])) << i << ": " << dx[i] << " " << dy[i];
+      ASSERT_EQ(bins[i], ExactOrientationBin(dx[i], dy[i])) << i << ": " << dx[i] << " " << dy[i];
+    }
   }
 }
 
