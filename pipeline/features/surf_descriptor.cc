@@ -21,7 +21,7 @@
 
 // The orientation and the descriptor loops compiled twice, for AVX2 and for any x86-64, the copy
 // picked when the program loads (target_clones): the AVX2 one sums the orientation's 72 windows
-// four at a time and takes OrientationBinsAvx2 inline. AVX2 without FMA and nothing reassociated:
+// four at a time (and OrientationBins picks OrientationBinsAvx2). AVX2 without FMA, nothing reassociated:
 // the same roundings, so the same bits (SurfDescriptorReference.*; corner SURF benchmark 4.7 ->
 // 4.0 ms with OrientationBinsAvx2).
 #if defined(VISMAP_ORIENTATION_BINS_AVX2)
