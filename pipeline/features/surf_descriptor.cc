@@ -24,7 +24,7 @@
 // four at a time (and OrientationBins picks OrientationBinsAvx2). AVX2 without FMA, nothing reassociated:
 // the same roundings, so the same bits (SurfDescriptorReference.*; corner SURF benchmark 4.7 ->
 // 4.0 ms with OrientationBinsAvx2).
-#if defined(VISMAP_ORIENTATION_BINS_AVX2)
+#if defined(VISMAP_AVX2_DISPATCH)
 #define VISMAP_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define VISMAP_AVX2_CLONES

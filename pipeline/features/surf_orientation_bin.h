@@ -21,7 +21,7 @@
 #endif
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
-#define VISMAP_ORIENTATION_BINS_AVX2 1  // OrientationBinsAvx2 exists; OrientationBins picks it at run time
+#define VISMAP_AVX2_DISPATCH 1  // AVX2 paths picked at run time (OrientationBinsAvx2, surf_descriptor.cc)
 #endif
 
 namespace vismap::features {
@@ -117,7 +117,7 @@ inline void OrientationBinsSse2(const float* dx, const float* dy, int n, int* bi
 #endif
 }
 
-#if defined(VISMAP_ORIENTATION_BINS_AVX2)
+#if defined(VISMAP_AVX2_DISPATCH)
 // OrientationBinsSse2 four responses per instruction: the same double operations in the same
 // order, lane for lane, so the same bins. AVX2 without FMA: no multiply and add is contracted
 // into one rounding. (Helpers are functions, not lambdas: a lambda would not take the target.)
@@ -176,7 +176,7 @@ __attribute__((target("avx2"))) inline void OrientationBinsAvx2(const float* dx,
 
 // OrientationBinsAvx2 where the CPU has AVX2, OrientationBinsSse2 otherwise: the same bins.
 inline void OrientationBins(const float* dx, const float* dy, int n, int* bins) {
-#if defined(VISMAP_ORIENTATION_BINS_AVX2)
+#if defined(VISMAP_AVX2_DISPATCH)
   static const bool avx2 = __builtin_cpu_supports("avx2");
   if (avx2) {
     OrientationBinsAvx2(dx, dy, n, bins);

@@ -91,7 +91,7 @@ TEST(SurfOrientationBin, BatchGivesEachResponsesBin) {
   using Batch = void (*)(const float*, const float*, int, int*);
   std::vector<std::pair<const char*, Batch>> forms = {{"dispatch", OrientationBins},
                                                       {"sse2", OrientationBinsSse2}};
-#if defined(VISMAP_ORIENTATION_BINS_AVX2)
+#if defined(VISMAP_AVX2_DISPATCH)
   if (__builtin_cpu_supports("avx2")) forms.emplace_back("avx2", OrientationBinsAvx2);
 #endif
   for (const auto& [name, batch] : forms) {
