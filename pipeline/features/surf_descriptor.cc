@@ -19,11 +19,10 @@
 #include "pipeline/features/surf.h"
 #include "pipeline/features/surf_orientation_bin.h"
 
-// The orientation and the descriptor loops compiled twice, for AVX2 and for any x86-64, the copy
-// picked when the program loads (target_clones): the AVX2 one sums the orientation's 72 windows
-// four at a time (and OrientationBins picks OrientationBinsAvx2). AVX2 without FMA, nothing reassociated:
-// the same roundings, so the same bits (SurfDescriptorReference.*; corner SURF benchmark 4.7 ->
-// 4.0 ms with OrientationBinsAvx2).
+// AssignOrientation compiled twice, for AVX2 and for any x86-64, the copy picked when the program
+// loads (target_clones): the AVX2 one sums the 72 windows four at a time (and OrientationBins
+// picks OrientationBinsAvx2). AVX2 without FMA, nothing reassociated: the same roundings, so the
+// same bits (SurfDescriptorReference.*; corner SURF benchmark 4.28 -> 4.0 ms over the bins alone).
 #if defined(VISMAP_AVX2_DISPATCH)
 #define VISMAP_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
 #else
@@ -380,8 +379,8 @@ cv::Mat DescribeSurf(const cv::Mat& grey, std::vector<SurfKeypoint>* keypoints, 
   return DescribeSurf(IntegralImage(grey), keypoints, options);
 }
 
-VISMAP_AVX2_CLONES cv::Mat DescribeSurf(const IntegralImage& ii, std::vector<SurfKeypoint>* keypoints,
-                                        const SurfOptions& options) {
+cv::Mat DescribeSurf(const IntegralImage& ii, std::vector<SurfKeypoint>* keypoints,
+                     const SurfOptions& options) {
   VISMAP_CHECK(keypoints != nullptr, "keypoints must not be null");
   const int dims = options.descriptor_size();
   // Every row is written below (ComputeDescriptor sets all dims): no zero fill but for an empty image.

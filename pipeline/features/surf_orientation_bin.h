@@ -7,7 +7,7 @@
 //
 // ExactOrientationBin is the definition (float atan2, as the code always computed it).
 // OrientationBin gives the same bin from a polynomial arctangent (Abramowitz & Stegun 4.4.49,
-// |error| <= 2e-8 rad on [0, 1]) wherever the angle is farther than kMargin bins (1e-4 bins,
+// |error| <= 2e-8 rad on [0, 1]) wherever the angle is farther than kOrientationBinMargin (1e-4 bins,
 // 8.7e-6 rad: > 30 float ulps of pi, so also beyond atan2f's own error) from a bin boundary,
 // and falls back to the definition near one (2 in 10,000 responses of uniform direction; every
 // response on an axis): the bins, so the angles and descriptors, are the definition's bit for
@@ -27,6 +27,8 @@
 namespace vismap::features {
 
 constexpr int kOrientationBins = 72;
+// The polynomial's bin is taken only farther than this (in bins) from a boundary.
+constexpr double kOrientationBinMargin = 1e-4;
 
 inline int ExactOrientationBin(float dx, float dy) {
   constexpr double kPi = 3.14159265358979323846;
@@ -49,7 +51,6 @@ inline double AtanUnit(double x) {
 
 inline int OrientationBin(float dx, float dy) {
   constexpr double kPi = 3.14159265358979323846;
-  constexpr double kMargin = 1e-4;
   const double ax = std::abs(static_cast<double>(dx)), ay = std::abs(static_cast<double>(dy));
   // Octant reduction: atan2 of the first octant's ratio, then reflected into place.
   double angle = ay > ax ? 0.5 * kPi - AtanUnit(ax / ay) : AtanUnit(ay / ax);
@@ -60,8 +61,15 @@ inline int OrientationBin(float dx, float dy) {
   const double frac = t - floor_t;
   // Away from every boundary (0 and 72 included, and the signed zeros on them) t's floor is
   // the definition's bin; near one only the definition decides.
-  if (frac > kMargin && frac < 1.0 - kMargin) return static_cast<int>(floor_t);
+  if (frac > kOrientationBinMargin && frac < 1.0 - kOrientationBinMargin) return static_cast<int>(floor_t);
   return ExactOrientationBin(dx, dy);
+}
+
+// The batched forms' last step: the responses they left at -1 (within the margin of a boundary)
+// get the definition's bin.
+inline void BinsNearBoundariesByDefinition(const float* dx, const float* dy, int n, int* bins) {
+  for (int i = 0; i < n; ++i)
+    if (bins[i] < 0) bins[i] = ExactOrientationBin(dx[i], dy[i]);
 }
 
 // OrientationBin of n responses at once, none with both components zero: bins[i] ==
@@ -73,7 +81,6 @@ inline int OrientationBin(float dx, float dy) {
 inline void OrientationBinsSse2(const float* dx, const float* dy, int n, int* bins) {
 #if defined(__SSE2__)
   constexpr double kPi = 3.14159265358979323846;
-  constexpr double kMargin = 1e-4;
   const __m128d sign = _mm_set1_pd(-0.0), zero = _mm_setzero_pd();
   const auto select = [](__m128d mask, __m128d if_set, __m128d if_clear) {
     return _mm_or_pd(_mm_and_pd(mask, if_set), _mm_andnot_pd(mask, if_clear));
@@ -102,16 +109,15 @@ inline void OrientationBinsSse2(const float* dx, const float* dy, int n, int* bi
         _mm_mul_pd(_mm_add_pd(angle, _mm_set1_pd(kPi)), _mm_set1_pd(kOrientationBins / (2 * kPi)));
     const __m128i floor_t = _mm_cvttpd_epi32(t);  // t in [0, 72]: truncation is the floor
     const __m128d frac = _mm_sub_pd(t, _mm_cvtepi32_pd(floor_t));
-    const __m128d clear =
-        _mm_and_pd(_mm_cmpgt_pd(frac, _mm_set1_pd(kMargin)), _mm_cmplt_pd(frac, _mm_set1_pd(1.0 - kMargin)));
+    const __m128d clear = _mm_and_pd(_mm_cmpgt_pd(frac, _mm_set1_pd(kOrientationBinMargin)),
+                                     _mm_cmplt_pd(frac, _mm_set1_pd(1.0 - kOrientationBinMargin)));
     const __m128i clear32 = _mm_shuffle_epi32(_mm_castpd_si128(clear), _MM_SHUFFLE(2, 0, 2, 0));
     const __m128i out =
         _mm_or_si128(_mm_and_si128(clear32, floor_t), _mm_andnot_si128(clear32, _mm_set1_epi32(-1)));
     bins[i] = _mm_cvtsi128_si32(out);
     if (count == 2) bins[i + 1] = _mm_cvtsi128_si32(_mm_shuffle_epi32(out, _MM_SHUFFLE(1, 1, 1, 1)));
   }
-  for (int i = 0; i < n; ++i)
-    if (bins[i] < 0) bins[i] = ExactOrientationBin(dx[i], dy[i]);
+  BinsNearBoundariesByDefinition(dx, dy, n, bins);
 #else
   for (int i = 0; i < n; ++i) bins[i] = OrientationBin(dx[i], dy[i]);
 #endif
@@ -127,7 +133,6 @@ __attribute__((target("avx2"))) inline __m256d SelectAvx2(__m256d mask, __m256d 
 __attribute__((target("avx2"))) inline void OrientationBinsAvx2(const float* dx, const float* dy, int n,
                                                                 int* bins) {
   constexpr double kPi = 3.14159265358979323846;
-  constexpr double kMargin = 1e-4;
   const __m256d sign = _mm256_set1_pd(-0.0), zero = _mm256_setzero_pd();
   for (int i = 0; i < n; i += 4) {
     const int count = n - i < 4 ? n - i : 4;
@@ -162,15 +167,14 @@ __attribute__((target("avx2"))) inline void OrientationBinsAvx2(const float* dx,
                                     _mm256_set1_pd(kOrientationBins / (2 * kPi)));
     const __m128i floor_t = _mm256_cvttpd_epi32(t);  // t in [0, 72]: truncation is the floor
     const __m256d frac = _mm256_sub_pd(t, _mm256_cvtepi32_pd(floor_t));
-    const int clear =
-        _mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(frac, _mm256_set1_pd(kMargin), _CMP_GT_OQ),
-                                         _mm256_cmp_pd(frac, _mm256_set1_pd(1.0 - kMargin), _CMP_LT_OQ)));
+    const int clear = _mm256_movemask_pd(
+        _mm256_and_pd(_mm256_cmp_pd(frac, _mm256_set1_pd(kOrientationBinMargin), _CMP_GT_OQ),
+                      _mm256_cmp_pd(frac, _mm256_set1_pd(1.0 - kOrientationBinMargin), _CMP_LT_OQ)));
     alignas(16) int floors[4];
     _mm_store_si128(reinterpret_cast<__m128i*>(floors), floor_t);
     for (int k = 0; k < count; ++k) bins[i + k] = (clear >> k) & 1 ? floors[k] : -1;
   }
-  for (int i = 0; i < n; ++i)
-    if (bins[i] < 0) bins[i] = ExactOrientationBin(dx[i], dy[i]);
+  BinsNearBoundariesByDefinition(dx, dy, n, bins);
 }
 #endif
 
