@@ -3,6 +3,7 @@
 // (our seeded kd-forest, the FLANN library, brute force; 4 trees, 64 checks).
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <opencv2/core.hpp>
 
 #include "pipeline/features/corners.h"
@@ -85,6 +86,45 @@ void BM_CornerSurfDescribe(benchmark::State& state) {
   state.counters["corners"] = static_cast<double>(corners.size());
 }
 BENCHMARK(BM_CornerSurfDescribe)->Unit(benchmark::kMillisecond);
+
+// The same descriptors (the same bits) with the Haar responses read from maps made in the loop:
+// one map a size that level 0 and 1 read (sizes 4, 8 and 16), as DescribeCornersWithSurf.
+void BM_CornerSurfDescribeWithMaps(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const std::vector<vf::Corner> corners = vf::DetectCorners(Image(), vf::CornerOptions());
+  vf::IntegralImage ii(Image());
+  std::array<vf::HaarResponseMap, 3> maps;
+  for (auto _ : state) {
+    vf::HaarResponseMaps set;
+    for (int k = 0; k < 3; ++k) {
+      maps[k].Reset(ii, 4 << k);
+      set.by_half_size[2 << k] = &maps[k];
+    }
+    std::vector<vf::SurfKeypoint> keypoints;
+    keypoints.reserve(corners.size());
+    for (const vf::Corner& c : corners) {
+      vf::SurfKeypoint k;
+      k.x = c.x;
+      k.y = c.y;
+      k.scale = static_cast<float>(2.0 * (1 << c.level));
+      keypoints.push_back(k);
+    }
+    benchmark::DoNotOptimize(vf::DescribeSurf(ii, &keypoints, vf::SurfOptions(), &set).data);
+  }
+  state.counters["corners"] = static_cast<double>(corners.size());
+}
+BENCHMARK(BM_CornerSurfDescribeWithMaps)->Unit(benchmark::kMillisecond);
+
+// One Haar response map of size 4 over the 640x480 test image.
+void BM_HaarResponseMap(benchmark::State& state) {
+  vf::IntegralImage ii(Image());
+  vf::HaarResponseMap map;
+  for (auto _ : state) {
+    map.Reset(ii, 4);
+    benchmark::DoNotOptimize(map.data());
+  }
+}
+BENCHMARK(BM_HaarResponseMap)->Unit(benchmark::kMicrosecond);
 
 void HarrisOrFastWithPatches(benchmark::State& state, vf::CornerDetector detector) {
   cv::setNumThreads(1);

@@ -1,6 +1,7 @@
 #include "pipeline/features/frame_features.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -128,6 +129,30 @@ CameraFeatures GetCamera(ByteReader* r, size_t payload_size, const std::string& 
     std::copy(values.begin(), values.end(), c.surf_descriptors.ptr<float>(0));
   }
   return c;
+}
+
+// The Haar response maps worth making for these keypoints: a size's map where its samples
+// outnumber a quarter of the image's pixels (a map entry costs a fraction of a sample's nine
+// table reads; fewer samples read the table directly). The same bits either way.
+HaarResponseMaps PrepareHaarMaps(const IntegralImage& ii, const std::vector<SurfKeypoint>& keypoints,
+                                 bool upright,
+                                 std::array<HaarResponseMap, HaarResponseMap::kMaxSize / 2 + 1>* storage) {
+  std::array<int64_t, HaarResponseMap::kMaxSize / 2 + 1> samples{};
+  auto count = [&samples](int size, int n) {
+    if (size <= HaarResponseMap::kMaxSize) samples[size / 2] += n;
+  };
+  for (const SurfKeypoint& k : keypoints) {
+    count(SurfDescriptorHaarSize(k.scale), kSurfDescriptorSamples);
+    if (!upright) count(SurfOrientationHaarSize(k.scale), kSurfOrientationSamples);
+  }
+  HaarResponseMaps maps;
+  const int64_t pixels = static_cast<int64_t>(ii.width()) * ii.height();
+  for (size_t half = 1; half < samples.size(); ++half) {
+    if (samples[half] == 0 || samples[half] * 4 < pixels) continue;
+    (*storage)[half].Reset(ii, static_cast<int>(2 * half));
+    maps.by_half_size[half] = &(*storage)[half];
+  }
+  return maps;
 }
 
 }  // namespace
@@ -267,7 +292,9 @@ cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& 
   SurfOptions surf;
   surf.upright = upright;
   threads = std::clamp(threads, 1, 8);
-  if (threads == 1 || keypoints.size() < 64) return DescribeSurf(ii, &keypoints, surf);
+  thread_local std::array<HaarResponseMap, HaarResponseMap::kMaxSize / 2 + 1> map_storage;
+  const HaarResponseMaps maps = PrepareHaarMaps(ii, keypoints, upright, &map_storage);
+  if (threads == 1 || keypoints.size() < 64) return DescribeSurf(ii, &keypoints, surf, &maps);
   // Each descriptor depends on its keypoint and the integral image only: chunks of keypoints
   // taken in turn by `threads` threads give the rows of the serial call whichever thread
   // describes which. Taken in turn, not cut in equal slices: a coarse level's corners near the
@@ -279,7 +306,8 @@ cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& 
   ForChunksInTurn(keypoints.size(), kChunk, threads, [&](size_t begin, size_t end) {
     try {
       std::vector<SurfKeypoint> chunk(keypoints.begin() + begin, keypoints.begin() + end);
-      DescribeSurf(table, &chunk, surf).copyTo(out.rowRange(static_cast<int>(begin), static_cast<int>(end)));
+      DescribeSurf(table, &chunk, surf, &maps)
+          .copyTo(out.rowRange(static_cast<int>(begin), static_cast<int>(end)));
     } catch (...) {
       failures[begin / kChunk] = std::current_exception();
     }

@@ -139,6 +139,19 @@ TEST(FrameFeatures, CornerDescriptorsOnThreadsAreTheSerialBytes) {
     ASSERT_TRUE(parallel.isContinuous() && serial.isContinuous());
     EXPECT_EQ(std::memcmp(parallel.data, serial.data, serial.total() * serial.elemSize()), 0) << threads;
   }
+  // Its Haar response maps give the bits of the integral image's box sums (DescribeSurf without maps).
+  std::vector<SurfKeypoint> keypoints;
+  for (const Corner& corner : c.corners) {
+    SurfKeypoint k;
+    k.x = corner.x;
+    k.y = corner.y;
+    k.scale = static_cast<float>(2.0 * (1 << corner.level));
+    k.size = k.scale * 9.f / 1.2f;
+    keypoints.push_back(k);
+  }
+  const cv::Mat direct = DescribeSurf(IntegralImage(image), &keypoints, SurfOptions());
+  ASSERT_EQ(direct.rows, serial.rows);
+  EXPECT_EQ(std::memcmp(direct.data, serial.data, serial.total() * serial.elemSize()), 0);
   // Not all rows alike (a worker with an empty integral image would give zero rows).
   EXPECT_GT(cv::norm(serial.row(serial.rows - 1)), 0.5);
   EXPECT_GT(cv::norm(DescribeCornersWithSurf(image, c.corners, 2.0, false, 2).row(serial.rows - 1)), 0.5);

@@ -51,6 +51,7 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/features/haar_response_map.h"
 #include "pipeline/features/integral_image.h"
 
 namespace vismap::features {
@@ -110,6 +111,10 @@ std::vector<SurfKeypoint> DetectSurf(const IntegralImage& integral, const SurfOp
 cv::Mat DescribeSurf(const cv::Mat& grey, std::vector<SurfKeypoint>* keypoints, const SurfOptions& options);
 cv::Mat DescribeSurf(const IntegralImage& integral, std::vector<SurfKeypoint>* keypoints,
                      const SurfOptions& options);
+// The same, reading each Haar response of a size `maps` holds from its map (the same bits,
+// faster where many keypoints share a scale: corner SURF).
+cv::Mat DescribeSurf(const IntegralImage& integral, std::vector<SurfKeypoint>* keypoints,
+                     const SurfOptions& options, const HaarResponseMaps* maps);
 
 SurfFeatures DetectAndDescribeSurf(const cv::Mat& grey, const SurfOptions& options);
 
@@ -138,5 +143,11 @@ HessianResponse BoxHessianAt(const IntegralImage& integral, int left, int top, i
 // between pixels at (x, y): the box [x - size/2, x + size/2) x [y - size/2, y + size/2).
 // Returns false (and zeros) when the box leaves the image.
 bool HaarResponse(const IntegralImage& integral, int x, int y, int size, float* dx, float* dy);
+// The Haar box sizes DescribeSurf reads for a keypoint of scale s: the descriptor's (2s, at 400
+// samples) and the orientation's (4s, at 109 samples), each rounded to an even size >= 2.
+int SurfDescriptorHaarSize(double scale);
+int SurfOrientationHaarSize(double scale);
+constexpr int kSurfDescriptorSamples = 400;
+constexpr int kSurfOrientationSamples = 109;
 
 }  // namespace vismap::features

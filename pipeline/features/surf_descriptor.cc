@@ -16,6 +16,7 @@
 #endif
 
 #include "pipeline/core/errors.h"
+#include "pipeline/features/haar_response_map.h"
 #include "pipeline/features/surf.h"
 #include "pipeline/features/surf_orientation_bin.h"
 
@@ -128,9 +129,11 @@ inline void HaarInside(const IntegralImage& ii, int x, int y, int size, bool sma
   }
 }
 
-VISMAP_AVX2_CLONES float AssignOrientation(const IntegralImage& ii, const SurfKeypoint& kp) {
+VISMAP_AVX2_CLONES float AssignOrientation(const IntegralImage& ii, const SurfKeypoint& kp,
+                                           const HaarResponseMaps* maps) {
   const double s = kp.scale;
   const int haar = EvenHaarSize(s, 4.0);
+  const HaarResponseMap* map = maps != nullptr ? maps->Find(haar) : nullptr;
   // Samples lie on the integer offsets -5..5 (times s) on each axis: the 11 box centres of
   // each axis once per keypoint, not once per sample.
   std::array<int, 2 * kOrientationRadius - 1> column{}, row{};
@@ -152,7 +155,12 @@ VISMAP_AVX2_CLONES float AssignOrientation(const IntegralImage& ii, const SurfKe
     const int x = column[sample.dx + kOrientationRadius - 1];
     const int y = row[sample.dy + kOrientationRadius - 1];
     float dx, dy;
-    if (inside) {
+    if (map != nullptr && (inside || ii.BoxInside(x - h, y - h, haar, haar))) {
+      int32_t gx, gy;
+      map->At(x, y, &gx, &gy);  // HaarSmall's integers: the same floats
+      dx = static_cast<float>(gx);
+      dy = static_cast<float>(gy);
+    } else if (inside) {
       HaarInside(ii, x, y, haar, small, &dx, &dy);
     } else if (!HaarResponse(ii, x, y, haar, &dx, &dy)) {
       continue;
@@ -227,9 +235,11 @@ inline void Accumulate(float w, double co, double si, float gx, float gy, float*
 // additions in the same order as the one-sample loop, the rotation the same double operations
 // (the integer responses convert to double exactly, as through float), so the descriptor is the
 // same bit for bit. co_v, si_v: ComputeDescriptor's co_d, si_d (co and si times (k - 9.5) s).
-template <bool kInside>
-void ComputeDescriptor64(const IntegralImage& ii, const SurfKeypoint& kp, int haar, double co, double si,
-                         const std::array<double, 20>& co_v, const std::array<double, 20>& si_v, float* out) {
+// kMap: the responses read from `map` (HaarResponseMap, the same integers) instead of the table.
+template <bool kInside, bool kMap>
+void ComputeDescriptor64(const IntegralImage& ii, const HaarResponseMap* map, const SurfKeypoint& kp,
+                         int haar, double co, double si, const std::array<double, 20>& co_v,
+                         const std::array<double, 20>& si_v, float* out) {
   const int h = haar / 2;
   const std::array<float, 400>& weights = DescriptorWeights();
   // Sample (u, v) at x = (x0 + co du) - si dv, y = (y0 + si du) + co dv, the scalar loop's order.
@@ -252,11 +262,19 @@ void ComputeDescriptor64(const IntegralImage& ii, const SurfKeypoint& kp, int ha
             // Positions are > 0 here, so truncation is the floor of HaarCentre.
             const int x = static_cast<int>(x_u[u] - si_v[v]) + 1;
             const int y = static_cast<int>(y_u[u] + co_v[v]) + 1;
-            HaarSmallInt(ii, x, y, haar, &gx[cell], &gy[cell]);
+            if (kMap) {
+              map->At(x, y, &gx[cell], &gy[cell]);
+            } else {
+              HaarSmallInt(ii, x, y, haar, &gx[cell], &gy[cell]);
+            }
           } else {
             const int x = HaarCentre(x_u[u] - si_v[v]), y = HaarCentre(y_u[u] + co_v[v]);
             if (ii.BoxInside(x - h, y - h, haar, haar)) {
-              HaarSmallInt(ii, x, y, haar, &gx[cell], &gy[cell]);
+              if (kMap) {
+                map->At(x, y, &gx[cell], &gy[cell]);
+              } else {
+                HaarSmallInt(ii, x, y, haar, &gx[cell], &gy[cell]);
+              }
             } else {
               // Outside the image: the scalar loop skips the sample. A zero response adds a
               // signed zero to sums that start at +0 and so never are -0: the same bits.
@@ -298,8 +316,90 @@ void ComputeDescriptor64(const IntegralImage& ii, const SurfKeypoint& kp, int ha
 }
 #endif
 
+#if defined(VISMAP_AVX2_DISPATCH)
+// DescriptorWeights() in the order ComputeDescriptor64 reads them: sample k of row v of the four
+// sub-regions side by side, at (v * 5 + k) * 4 + sub-region.
+const std::array<float, 400>& DescriptorWeightsByLane() {
+  static const std::array<float, 400> by_lane = [] {
+    std::array<float, 400> out{};
+    const std::array<float, 400>& w = DescriptorWeights();
+    for (int v = 0; v < 20; ++v)
+      for (int k = 0; k < 5; ++k)
+        for (int cell = 0; cell < 4; ++cell) out[(v * 5 + k) * 4 + cell] = w[v * 20 + 5 * cell + k];
+    return out;
+  }();
+  return by_lane;
+}
+
+// ComputeDescriptor64<kInside, true> with the four sub-regions' samples in AVX2 lanes from the
+// sample positions on: the positions' double subtraction and floor, one gather of the four
+// packed responses from the map (zero where a box leaves the image, as ComputeDescriptor64), the
+// rotation's double operations in 256-bit registers. Lane for lane the same operations in the
+// same order, without FMA: the same bits.
+__attribute__((target("avx2"))) void ComputeDescriptor64MappedAvx2(
+    const HaarResponseMap& map, int width, int height, const SurfKeypoint& kp, double co, double si,
+    const std::array<double, 20>& co_v, const std::array<double, 20>& si_v, float* out) {
+  const std::array<float, 400>& weights = DescriptorWeightsByLane();
+  // x_u and y_u (ComputeDescriptor64) of sample k of the four sub-regions, side by side.
+  alignas(32) double x_k[5][4], y_k[5][4];
+  for (int k = 0; k < 5; ++k)
+    for (int cell = 0; cell < 4; ++cell) {
+      x_k[k][cell] = static_cast<double>(kp.x) + co_v[5 * cell + k];
+      y_k[k][cell] = static_cast<double>(kp.y) + si_v[5 * cell + k];
+    }
+  const __m256d co4 = _mm256_set1_pd(co), si4 = _mm256_set1_pd(si), minus_si4 = _mm256_set1_pd(-si);
+  const __m128i one = _mm_set1_epi32(1), stride = _mm_set1_epi32(map.stride());
+  // A box centred at x lies inside when h <= x <= width - h (and so for y): x - h > -1, x + h < width + 1.
+  const int h = map.size() / 2;
+  const __m128i x_low = _mm_set1_epi32(h - 1), x_high = _mm_set1_epi32(width - h + 1);
+  const __m128i y_low = _mm_set1_epi32(h - 1), y_high = _mm_set1_epi32(height - h + 1);
+  const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+  const int* table = reinterpret_cast<const int*>(map.data());
+  for (int block = 0; block < 4; ++block) {
+    __m128 sum_rx = _mm_setzero_ps(), sum_abs_rx = _mm_setzero_ps(), sum_ry = _mm_setzero_ps(),
+           sum_abs_ry = _mm_setzero_ps();
+    for (int v = 5 * block; v < 5 * block + 5; ++v) {
+      const __m256d si_dv = _mm256_set1_pd(si_v[v]), co_dv = _mm256_set1_pd(co_v[v]);
+      for (int k = 0; k < 5; ++k) {
+        // HaarCentre: the floor (exact in double) converted, plus one.
+        const __m128i x = _mm_add_epi32(
+            _mm256_cvttpd_epi32(_mm256_floor_pd(_mm256_sub_pd(_mm256_load_pd(x_k[k]), si_dv))), one);
+        const __m128i y = _mm_add_epi32(
+            _mm256_cvttpd_epi32(_mm256_floor_pd(_mm256_add_pd(_mm256_load_pd(y_k[k]), co_dv))), one);
+        const __m128i inside =
+            _mm_and_si128(_mm_and_si128(_mm_cmpgt_epi32(x, x_low), _mm_cmplt_epi32(x, x_high)),
+                          _mm_and_si128(_mm_cmpgt_epi32(y, y_low), _mm_cmplt_epi32(y, y_high)));
+        const __m128i packed = _mm_mask_i32gather_epi32(
+            _mm_setzero_si128(), table, _mm_add_epi32(_mm_mullo_epi32(y, stride), x), inside, 4);
+        const __m256d gx = _mm256_cvtepi32_pd(_mm_srai_epi32(_mm_slli_epi32(packed, 16), 16));
+        const __m256d gy = _mm256_cvtepi32_pd(_mm_srai_epi32(packed, 16));
+        const __m128 along = _mm256_cvtpd_ps(_mm256_add_pd(_mm256_mul_pd(co4, gx), _mm256_mul_pd(si4, gy)));
+        const __m128 across =
+            _mm256_cvtpd_ps(_mm256_add_pd(_mm256_mul_pd(minus_si4, gx), _mm256_mul_pd(co4, gy)));
+        const __m128 w = _mm_loadu_ps(&weights[(v * 5 + k) * 4]);
+        const __m128 rx = _mm_mul_ps(w, along), ry = _mm_mul_ps(w, across);
+        sum_rx = _mm_add_ps(sum_rx, rx);
+        sum_abs_rx = _mm_add_ps(sum_abs_rx, _mm_and_ps(rx, abs_mask));
+        sum_ry = _mm_add_ps(sum_ry, ry);
+        sum_abs_ry = _mm_add_ps(sum_abs_ry, _mm_and_ps(ry, abs_mask));
+      }
+    }
+    _MM_TRANSPOSE4_PS(sum_rx, sum_abs_rx, sum_ry, sum_abs_ry);
+    _mm_storeu_ps(out + 16 * block + 0, sum_rx);
+    _mm_storeu_ps(out + 16 * block + 4, sum_abs_rx);
+    _mm_storeu_ps(out + 16 * block + 8, sum_ry);
+    _mm_storeu_ps(out + 16 * block + 12, sum_abs_ry);
+  }
+  double norm2 = 0.0;
+  for (int k = 0; k < 64; ++k) norm2 += static_cast<double>(out[k]) * out[k];
+  const float inv = norm2 > 0.0 ? static_cast<float>(1.0 / std::sqrt(norm2)) : 0.f;
+  for (int k = 0; k < 64; ++k) out[k] *= inv;
+}
+#endif
+
 template <bool kExtended>
-void ComputeDescriptor(const IntegralImage& ii, const SurfKeypoint& kp, float* out) {
+void ComputeDescriptor(const IntegralImage& ii, const HaarResponseMaps* maps, const SurfKeypoint& kp,
+                       float* out) {
   const double s = kp.scale;
   const int haar = EvenHaarSize(s, 2.0);
   const double theta = kp.angle * kPi / 180.0;
@@ -323,10 +423,24 @@ void ComputeDescriptor(const IntegralImage& ii, const SurfKeypoint& kp, float* o
                       kp.y + reach < ii.height();
 #if defined(__SSE2__)
   if (!kExtended && small) {
-    if (inside) {
-      ComputeDescriptor64<true>(ii, kp, haar, co, si, co_d, si_d, out);
+    const HaarResponseMap* map = maps != nullptr ? maps->Find(haar) : nullptr;
+    if (map != nullptr) {
+#if defined(VISMAP_AVX2_DISPATCH)
+      static const bool avx2 = __builtin_cpu_supports("avx2");
+      if (avx2 && maps->avx2) {
+        ComputeDescriptor64MappedAvx2(*map, ii.width(), ii.height(), kp, co, si, co_d, si_d, out);
+        return;
+      }
+#endif
+      if (inside) {
+        ComputeDescriptor64<true, true>(ii, map, kp, haar, co, si, co_d, si_d, out);
+      } else {
+        ComputeDescriptor64<false, true>(ii, map, kp, haar, co, si, co_d, si_d, out);
+      }
+    } else if (inside) {
+      ComputeDescriptor64<true, false>(ii, nullptr, kp, haar, co, si, co_d, si_d, out);
     } else {
-      ComputeDescriptor64<false>(ii, kp, haar, co, si, co_d, si_d, out);
+      ComputeDescriptor64<false, false>(ii, nullptr, kp, haar, co, si, co_d, si_d, out);
     }
     return;
   }
@@ -375,12 +489,20 @@ bool HaarResponse(const IntegralImage& ii, int x, int y, int size, float* dx, fl
   return true;
 }
 
+int SurfDescriptorHaarSize(double scale) { return EvenHaarSize(scale, 2.0); }
+int SurfOrientationHaarSize(double scale) { return EvenHaarSize(scale, 4.0); }
+
 cv::Mat DescribeSurf(const cv::Mat& grey, std::vector<SurfKeypoint>* keypoints, const SurfOptions& options) {
   return DescribeSurf(IntegralImage(grey), keypoints, options);
 }
 
 cv::Mat DescribeSurf(const IntegralImage& ii, std::vector<SurfKeypoint>* keypoints,
                      const SurfOptions& options) {
+  return DescribeSurf(ii, keypoints, options, nullptr);
+}
+
+cv::Mat DescribeSurf(const IntegralImage& ii, std::vector<SurfKeypoint>* keypoints,
+                     const SurfOptions& options, const HaarResponseMaps* maps) {
   VISMAP_CHECK(keypoints != nullptr, "keypoints must not be null");
   const int dims = options.descriptor_size();
   // Every row is written below (ComputeDescriptor sets all dims): no zero fill but for an empty image.
@@ -393,12 +515,12 @@ cv::Mat DescribeSurf(const IntegralImage& ii, std::vector<SurfKeypoint>* keypoin
     SurfKeypoint& kp = (*keypoints)[i];
     VISMAP_CHECK(std::isfinite(kp.x) && std::isfinite(kp.y) && kp.scale > 0.f && std::isfinite(kp.scale),
                  "keypoint " << i << " has no finite position and positive scale");
-    kp.angle = options.upright ? 0.f : AssignOrientation(ii, kp);
+    kp.angle = options.upright ? 0.f : AssignOrientation(ii, kp, maps);
     float* row = descriptors.ptr<float>(static_cast<int>(i));
     if (options.extended) {
-      ComputeDescriptor<true>(ii, kp, row);
+      ComputeDescriptor<true>(ii, maps, kp, row);
     } else {
-      ComputeDescriptor<false>(ii, kp, row);
+      ComputeDescriptor<false>(ii, maps, kp, row);
     }
   }
   return descriptors;

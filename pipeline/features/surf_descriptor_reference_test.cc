@@ -154,6 +154,37 @@ TEST(SurfDescriptorReference, AnglesAndDescriptorsAreTheStraightforwardOnesBitFo
     }
 }
 
+// Read from Haar response maps (every size a map holds, 2..16), in the AVX2 form where the CPU
+// has it and in the SSE2 form: the same bits as the straightforward formulation.
+TEST(SurfDescriptorReference, HaarResponseMapsGiveTheStraightforwardOnesBitForBit) {
+  const cv::Mat image = TexturedTestImage(640, 480, 5);
+  const IntegralImage ii(image);
+  std::array<HaarResponseMap, HaarResponseMap::kMaxSize / 2 + 1> storage;
+  HaarResponseMaps maps;
+  for (int half = 1; half <= HaarResponseMap::kMaxSize / 2; ++half) {
+    storage[half].Reset(ii, 2 * half);
+    maps.by_half_size[half] = &storage[half];
+  }
+  for (const bool avx2 : {true, false})
+    for (const bool extended : {false, true}) {
+      SCOPED_TRACE(testing::Message() << "avx2 " << avx2 << " extended " << extended);
+      maps.avx2 = avx2;
+      std::vector<SurfKeypoint> keypoints = Keypoints(image.cols, image.rows, 13);
+      SurfOptions options;
+      options.extended = extended;
+      const cv::Mat got = DescribeSurf(ii, &keypoints, options, &maps);
+      ASSERT_EQ(got.rows, static_cast<int>(keypoints.size()));
+      int nonzero = 0;
+      for (size_t i = 0; i < keypoints.size(); ++i) {
+        const float angle = ReferenceOrientation(ii, keypoints[i]);
+        ASSERT_EQ(std::memcmp(&keypoints[i].angle, &angle, sizeof(float)), 0) << "angle of keypoint " << i;
+        ExpectBitEqual(got, ReferenceDescriptor(ii, keypoints[i], extended), i);
+        nonzero += cv::norm(got.row(static_cast<int>(i))) > 0.5;
+      }
+      EXPECT_GT(nonzero, 1000);
+    }
+}
+
 // The detector's own keypoints (the path DetectAndDescribeSurf takes) give the same bits too.
 TEST(SurfDescriptorReference, DetectedKeypointsGiveTheStraightforwardDescriptors) {
   const cv::Mat image = TexturedTestImage(320, 240, 3);
