@@ -129,6 +129,73 @@ inline void HaarInside(const IntegralImage& ii, int x, int y, int size, bool sma
   }
 }
 
+#if defined(VISMAP_AVX2_DISPATCH)
+// OrientationSamples() eight at a time: each sample's column and row index (into the keypoint's
+// 11 box centres) and weight, padded to whole groups with weight 0.
+struct OrientationSampleLanes {
+  static constexpr int kGroups = 14;
+  alignas(32) int column[8 * kGroups], row[8 * kGroups];
+  alignas(32) float weight[8 * kGroups];
+  // For every 8-bit mask of kept lanes, the lanes in order then the others: a permutation that
+  // packs the kept responses to the front.
+  alignas(32) int packing[256][8];
+};
+const OrientationSampleLanes& OrientationLanes() {
+  static const OrientationSampleLanes lanes = [] {
+    OrientationSampleLanes l{};
+    const std::vector<OrientationSample>& samples = OrientationSamples();
+    VISMAP_CHECK(samples.size() <= 8 * OrientationSampleLanes::kGroups, "orientation samples exceed the lanes");
+    for (int i = 0; i < 8 * OrientationSampleLanes::kGroups; ++i) {
+      const bool real = i < static_cast<int>(samples.size());
+      l.column[i] = real ? samples[i].dx + kOrientationRadius - 1 : kOrientationRadius - 1;
+      l.row[i] = real ? samples[i].dy + kOrientationRadius - 1 : kOrientationRadius - 1;
+      l.weight[i] = real ? samples[i].weight : 0.f;
+    }
+    for (int mask = 0; mask < 256; ++mask) {
+      int k = 0;
+      for (int lane = 0; lane < 8; ++lane)
+        if (mask >> lane & 1) l.packing[mask][k++] = lane;
+      for (int lane = 0; lane < 8; ++lane)
+        if (!(mask >> lane & 1)) l.packing[mask][k++] = lane;
+    }
+    return l;
+  }();
+  return lanes;
+}
+
+// AssignOrientation's weighted responses of a keypoint whose boxes all lie inside, read from the
+// map eight samples at a time: the integers converted (exact) and multiplied by the float weight,
+// the responses that are not both zero packed in the samples' order, as the one-sample loop keeps
+// them. `response_x`, `response_y` hold 8 more than the samples. Returns their count.
+__attribute__((target("avx2"))) int WeightedOrientationResponsesAvx2(const HaarResponseMap& map,
+                                                                     const int* column, const int* row,
+                                                                     float* response_x, float* response_y) {
+  const OrientationSampleLanes& lanes = OrientationLanes();
+  alignas(32) int row_offset[2 * kOrientationRadius - 1];
+  for (int k = 0; k < 2 * kOrientationRadius - 1; ++k) row_offset[k] = row[k] * map.stride();
+  const int* table = reinterpret_cast<const int*>(map.data());
+  const __m256 zero = _mm256_setzero_ps();
+  int n = 0;
+  for (int g = 0; g < OrientationSampleLanes::kGroups; ++g) {
+    alignas(32) int values[8];
+    for (int lane = 0; lane < 8; ++lane)
+      values[lane] = table[row_offset[lanes.row[8 * g + lane]] + column[lanes.column[8 * g + lane]]];
+    const __m256i packed = _mm256_load_si256(reinterpret_cast<const __m256i*>(values));
+    const __m256 weight = _mm256_load_ps(lanes.weight + 8 * g);
+    const __m256 dx = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_slli_epi32(packed, 16), 16)), weight);
+    const __m256 dy = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_srai_epi32(packed, 16)), weight);
+    // The padding's weight is 0: its responses are zero and never kept.
+    const int keep = _mm256_movemask_ps(
+        _mm256_or_ps(_mm256_cmp_ps(dx, zero, _CMP_NEQ_OQ), _mm256_cmp_ps(dy, zero, _CMP_NEQ_OQ)));
+    const __m256i order = _mm256_load_si256(reinterpret_cast<const __m256i*>(lanes.packing[keep]));
+    _mm256_storeu_ps(response_x + n, _mm256_permutevar8x32_ps(dx, order));
+    _mm256_storeu_ps(response_y + n, _mm256_permutevar8x32_ps(dy, order));
+    n += __builtin_popcount(static_cast<unsigned>(keep));
+  }
+  return n;
+}
+#endif
+
 VISMAP_AVX2_CLONES float AssignOrientation(const IntegralImage& ii, const SurfKeypoint& kp,
                                            const HaarResponseMaps* maps) {
   const double s = kp.scale;
@@ -149,9 +216,17 @@ VISMAP_AVX2_CLONES float AssignOrientation(const IntegralImage& ii, const SurfKe
   // The weighted responses first, then all their bins at once (OrientationBins), then the
   // sums in the samples' order: the bits of adding each response as it comes.
   constexpr int kMaxSamples = (2 * kOrientationRadius + 1) * (2 * kOrientationRadius + 1);
-  std::array<float, kMaxSamples> response_x, response_y;
+  std::array<float, kMaxSamples + 8> response_x, response_y;  // + 8: the AVX2 form's last store
   int n = 0;
+#if defined(VISMAP_AVX2_DISPATCH)
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  const bool lanes = map != nullptr && inside && avx2 && maps->avx2;
+  if (lanes) n = WeightedOrientationResponsesAvx2(*map, column.data(), row.data(), response_x.data(), response_y.data());
+#else
+  const bool lanes = false;
+#endif
   for (const OrientationSample& sample : OrientationSamples()) {
+    if (lanes) break;
     const int x = column[sample.dx + kOrientationRadius - 1];
     const int y = row[sample.dy + kOrientationRadius - 1];
     float dx, dy;

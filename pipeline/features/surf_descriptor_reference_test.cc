@@ -157,7 +157,12 @@ TEST(SurfDescriptorReference, AnglesAndDescriptorsAreTheStraightforwardOnesBitFo
 // Read from Haar response maps (every size a map holds, 2..16), in the AVX2 form where the CPU
 // has it and in the SSE2 form: the same bits as the straightforward formulation.
 TEST(SurfDescriptorReference, HaarResponseMapsGiveTheStraightforwardOnesBitForBit) {
-  const cv::Mat image = TexturedTestImage(640, 480, 5);
+  // Flat patches and a patch that varies along x only: orientation samples whose responses are
+  // both zero (dropped) or zero in y alone (kept) beside textured ones.
+  cv::Mat image = TexturedTestImage(640, 480, 5);
+  image(cv::Rect(100, 80, 160, 120)).setTo(90);
+  image(cv::Rect(400, 260, 140, 140)).setTo(200);
+  for (int x = 300; x < 380; ++x) image(cv::Rect(x, 20, 1, 100)).setTo(x - 200);
   const IntegralImage ii(image);
   std::array<HaarResponseMap, HaarResponseMap::kMaxSize / 2 + 1> storage;
   HaarResponseMaps maps;
