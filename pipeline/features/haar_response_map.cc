@@ -1,6 +1,7 @@
 #include "pipeline/features/haar_response_map.h"
 
 #include <algorithm>
+#include <cstdint>
 
 #include "pipeline/core/errors.h"
 
@@ -12,6 +13,9 @@ void HaarResponseMap::Prepare(const IntegralImage& integral, int size) {
   size_ = size;
   rows_ = integral.height() + 1;
   stride_ = integral.width() + 1;
+  // Readers index entries with int32 (the AVX2 descriptor's gather).
+  VISMAP_CHECK(static_cast<int64_t>(rows_) * stride_ < (int64_t{1} << 31),
+               "Haar response map of " << stride_ << " x " << rows_ << " entries exceeds int32 indices");
   data_.resize(static_cast<size_t>(rows_) * stride_);  // entries outside the boxes' reach are never read
 }
 

@@ -32,6 +32,10 @@ class HaarResponseMap {
   void FillRows(const IntegralImage& integral, int row_begin, int row_end);
 
   int size() const { return size_; }
+  // True when the map was prepared for an integral image of `integral`'s dimensions.
+  bool Fits(const IntegralImage& integral) const {
+    return rows_ == integral.height() + 1 && stride_ == integral.width() + 1;
+  }
   bool empty() const { return size_ == 0; }
   int rows() const { return rows_; }
   // The responses (right minus left, bottom minus top) of the box centred between pixels at
@@ -52,7 +56,8 @@ class HaarResponseMap {
   std::vector<uint32_t> data_;
 };
 
-// The maps a describing call may read, by box size (none: the integral image itself).
+// The maps a describing call may read, by box size (none: the integral image itself); each made
+// from the integral image the call describes on (DescribeSurf checks the size and dimensions).
 struct HaarResponseMaps {
   std::array<const HaarResponseMap*, HaarResponseMap::kMaxSize / 2 + 1> by_half_size{};
   // Where the CPU has AVX2, descriptors read their samples four at a time (surf_descriptor.cc);

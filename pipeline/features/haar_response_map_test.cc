@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <opencv2/core.hpp>
 #include <stdexcept>
+#include <vector>
 
 #include "pipeline/features/surf.h"
 #include "pipeline/features/test_images.h"
@@ -75,6 +76,23 @@ TEST(HaarResponseMap, RowsFilledInPartsEqualOneReset) {
   for (int y = 4; y <= ii.height() - 4; ++y)
     for (int x = 4; x <= ii.width() - 4; ++x)
       ASSERT_EQ(whole.data()[y * whole.stride() + x], parts.data()[y * parts.stride() + x]) << x << ", " << y;
+}
+
+TEST(HaarResponseMap, DescribeSurfRejectsMapsOfAnotherSizeOrImage) {
+  const IntegralImage ii(TexturedTestImage(64, 48, 2)), other(TexturedTestImage(48, 64, 2));
+  HaarResponseMap map;
+  map.Reset(ii, 4);
+  std::vector<SurfKeypoint> keypoints(1);
+  keypoints[0].x = 32.f;
+  keypoints[0].y = 24.f;
+  keypoints[0].scale = 2.f;
+  HaarResponseMaps wrong_size;
+  wrong_size.by_half_size[4] = &map;  // a size-4 map filed as size 8
+  EXPECT_THROW(DescribeSurf(ii, &keypoints, SurfOptions(), &wrong_size), std::logic_error);
+  HaarResponseMaps right;
+  right.by_half_size[2] = &map;
+  EXPECT_THROW(DescribeSurf(other, &keypoints, SurfOptions(), &right), std::logic_error);
+  EXPECT_EQ(DescribeSurf(ii, &keypoints, SurfOptions(), &right).rows, 1);
 }
 
 TEST(HaarResponseMap, RejectsSizesItCannotHold) {

@@ -579,6 +579,13 @@ cv::Mat DescribeSurf(const IntegralImage& ii, std::vector<SurfKeypoint>* keypoin
 cv::Mat DescribeSurf(const IntegralImage& ii, std::vector<SurfKeypoint>* keypoints,
                      const SurfOptions& options, const HaarResponseMaps* maps) {
   VISMAP_CHECK(keypoints != nullptr, "keypoints must not be null");
+  if (maps != nullptr) {
+    for (size_t half = 0; half < maps->by_half_size.size(); ++half) {
+      const HaarResponseMap* map = maps->by_half_size[half];
+      VISMAP_CHECK(map == nullptr || (map->size() == static_cast<int>(2 * half) && map->Fits(ii)),
+                   "Haar response map " << half << " is not of size " << 2 * half << " over this image");
+    }
+  }
   const int dims = options.descriptor_size();
   // Every row is written below (ComputeDescriptor sets all dims): no zero fill but for an empty image.
   cv::Mat descriptors(static_cast<int>(keypoints->size()), dims, CV_32F);
