@@ -14,6 +14,13 @@ bool FeaturesFeed::WaitForRoom(int i) {
   return !detached_ && !cancelled_;
 }
 
+bool FeaturesFeed::WaitUntilBehind(const std::function<int()>& next_index, int window) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock,
+                [&] { return detached_ || cancelled_ || failure_ || next_index() < next_take_ + window; });
+  return !detached_ && !cancelled_ && !failure_;
+}
+
 bool FeaturesFeed::Wanted() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return !detached_ && !cancelled_;

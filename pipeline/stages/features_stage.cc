@@ -172,8 +172,15 @@ FeaturesStageSummary RunFeaturesStage(const std::string& descriptor, const std::
       dataset->LoadFrame(i, &item->image[0], &item->image[1]);
     }
   };
-  auto worker = [&] {
+  // Beside the tracker the first worker always computes; the others only while the workers are
+  // fewer than half the feed's frames ahead of the tracker (a variant whose features cost less
+  // than its tracking needs one worker, and the second core is the tracker's at its keyframes).
+  // Which worker computes which frame changes no byte.
+  const int helper_window = feed ? std::max(1, feed->max_ahead() / 2) : 0;
+  auto worker = [&](int worker_index) {
     while (!stop) {
+      if (feed && worker_index > 0 && !feed->WaitUntilBehind([&] { return next.load(); }, helper_window))
+        return;
       const int k = next.fetch_add(1);
       if (k >= static_cast<int>(visit.size())) return;
       if (!feed && options.stop_after >= 0 && k >= options.stop_after) {
@@ -224,7 +231,7 @@ FeaturesStageSummary RunFeaturesStage(const std::string& descriptor, const std::
     }
   };
   std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+  for (int t = 0; t < threads; ++t) pool.emplace_back(worker, t);
   for (std::thread& t : pool) t.join();
   progress.Done();
   cv::setNumThreads(previous_cv_threads);
