@@ -1,13 +1,12 @@
 #include "pipeline/features/haar_response_map.h"
 
-#include <algorithm>
 #include <cstdint>
 
 #include "pipeline/core/errors.h"
 
 namespace vismap::features {
 
-void HaarResponseMap::Prepare(const IntegralImage& integral, int size) {
+void HaarResponseMap::Reset(const IntegralImage& integral, int size) {
   VISMAP_CHECK(size >= 2 && size <= kMaxSize && size % 2 == 0,
                "Haar response map size " << size << " is not even in [2, " << kMaxSize << "]");
   size_ = size;
@@ -17,24 +16,19 @@ void HaarResponseMap::Prepare(const IntegralImage& integral, int size) {
   VISMAP_CHECK(static_cast<int64_t>(rows_) * stride_ < (int64_t{1} << 31),
                "Haar response map of " << stride_ << " x " << rows_ << " entries exceeds int32 indices");
   data_.resize(static_cast<size_t>(rows_) * stride_);  // entries outside the boxes' reach are never read
-}
-
-void HaarResponseMap::Reset(const IntegralImage& integral, int size) {
-  Prepare(integral, size);
-  FillRows(integral, 0, rows_);
+  FillRows(integral);
 }
 
 // Compiled for AVX2 and for any x86-64, the copy picked at load (integer operations: the same values).
 #if defined(__x86_64__) && defined(__GNUC__)
 __attribute__((target_clones("avx2", "default")))
 #endif
-void HaarResponseMap::FillRows(const IntegralImage& integral, int row_begin, int row_end) {
+void HaarResponseMap::FillRows(const IntegralImage& integral) {
   const int h = size_ / 2;
   const int width = integral.width(), height = integral.height();
   const size_t table_stride = integral.stride();
   // Box centres x in [h, width - h], y in [h, height - h] (HaarResponse's BoxInside).
-  const int y_begin = std::max(row_begin, h), y_end = std::min(row_end, height - h + 1);
-  for (int y = y_begin; y < y_end; ++y) {
+  for (int y = h; y <= height - h; ++y) {
     const uint32_t* r0 = integral.data() + static_cast<size_t>(y - h) * table_stride;
     const uint32_t* r1 = r0 + static_cast<size_t>(h) * table_stride;
     const uint32_t* r2 = r1 + static_cast<size_t>(h) * table_stride;

@@ -26,10 +26,6 @@ class HaarResponseMap {
   // The responses of the even `size` (2..kMaxSize) at every (x, y) whose box lies inside;
   // reuses this object's memory.
   void Reset(const IntegralImage& integral, int size);
-  // Rows [row_begin, row_end) of the same table only (the rest left as they are): Reset's work
-  // split between threads. Prepare() first, once.
-  void Prepare(const IntegralImage& integral, int size);
-  void FillRows(const IntegralImage& integral, int row_begin, int row_end);
 
   int size() const { return size_; }
   // True when the map was prepared for an integral image of `integral`'s dimensions.
@@ -37,7 +33,6 @@ class HaarResponseMap {
     return rows_ == integral.height() + 1 && stride_ == integral.width() + 1;
   }
   bool empty() const { return size_ == 0; }
-  int rows() const { return rows_; }
   // The responses (right minus left, bottom minus top) of the box centred between pixels at
   // (x, y); the box must lie inside (unchecked: hot path).
   void At(int x, int y, int32_t* dx, int32_t* dy) const {
@@ -50,6 +45,8 @@ class HaarResponseMap {
   int stride() const { return stride_; }
 
  private:
+  void FillRows(const IntegralImage& integral);
+
   int size_ = 0;
   int rows_ = 0;
   int stride_ = 0;

@@ -1,5 +1,5 @@
 // HaarResponseMap (haar_response_map.h): every entry a box inside reads is HaarResponse's
-// response, at every size, up to the int16 limit of the largest box, however the rows are split.
+// response, at every size, up to the int16 limit of the largest box.
 #include "pipeline/features/haar_response_map.h"
 
 #include <gtest/gtest.h>
@@ -63,19 +63,6 @@ TEST(HaarResponseMap, TheLargestBoxOnAFullStepKeepsItsSign) {
   int32_t dx, dy;
   map.At(20, 20, &dx, &dy);
   EXPECT_EQ(dx, -32640);
-}
-
-TEST(HaarResponseMap, RowsFilledInPartsEqualOneReset) {
-  const cv::Mat image = TexturedTestImage(64, 48, 9);
-  const IntegralImage ii(image);
-  HaarResponseMap whole, parts;
-  whole.Reset(ii, 8);
-  parts.Prepare(ii, 8);
-  parts.FillRows(ii, 30, parts.rows());
-  parts.FillRows(ii, 0, 30);
-  for (int y = 4; y <= ii.height() - 4; ++y)
-    for (int x = 4; x <= ii.width() - 4; ++x)
-      ASSERT_EQ(whole.data()[y * whole.stride() + x], parts.data()[y * parts.stride() + x]) << x << ", " << y;
 }
 
 TEST(HaarResponseMap, DescribeSurfRejectsMapsOfAnotherSizeOrImage) {

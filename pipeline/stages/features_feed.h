@@ -17,6 +17,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+
 #include <opencv2/core.hpp>
 
 #include "pipeline/features/frame_features.h"
