@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 
 #include "pipeline/features/corners.h"
+#include "pipeline/features/frame_features.h"
 #include "pipeline/features/matching.h"
 #include "pipeline/features/patch.h"
 #include "pipeline/features/surf.h"
@@ -72,15 +73,7 @@ void BM_CornerSurfDescribe(benchmark::State& state) {
   const std::vector<vf::Corner> corners = vf::DetectCorners(Image(), vf::CornerOptions());
   vf::IntegralImage ii(Image());
   for (auto _ : state) {
-    std::vector<vf::SurfKeypoint> keypoints;
-    keypoints.reserve(corners.size());
-    for (const vf::Corner& c : corners) {
-      vf::SurfKeypoint k;
-      k.x = c.x;
-      k.y = c.y;
-      k.scale = static_cast<float>(2.0 * (1 << c.level));
-      keypoints.push_back(k);
-    }
+    std::vector<vf::SurfKeypoint> keypoints = vf::CornerSurfKeypoints(corners, 2.0);
     benchmark::DoNotOptimize(vf::DescribeSurf(ii, &keypoints, vf::SurfOptions()).data);
   }
   state.counters["corners"] = static_cast<double>(corners.size());
@@ -100,15 +93,7 @@ void BM_CornerSurfDescribeWithMaps(benchmark::State& state) {
       maps[k].Reset(ii, 4 << k);
       set.by_half_size[2 << k] = &maps[k];
     }
-    std::vector<vf::SurfKeypoint> keypoints;
-    keypoints.reserve(corners.size());
-    for (const vf::Corner& c : corners) {
-      vf::SurfKeypoint k;
-      k.x = c.x;
-      k.y = c.y;
-      k.scale = static_cast<float>(2.0 * (1 << c.level));
-      keypoints.push_back(k);
-    }
+    std::vector<vf::SurfKeypoint> keypoints = vf::CornerSurfKeypoints(corners, 2.0);
     benchmark::DoNotOptimize(vf::DescribeSurf(ii, &keypoints, vf::SurfOptions(), &set).data);
   }
   state.counters["corners"] = static_cast<double>(corners.size());

@@ -274,9 +274,7 @@ CameraFeatures ComputeCameraFeatures(const cv::Mat& grey, const FeatureOptions& 
   return c;
 }
 
-cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& corners, double surf_scale,
-                                bool upright, int threads) {
-  if (corners.empty()) return cv::Mat();
+std::vector<SurfKeypoint> CornerSurfKeypoints(const std::vector<Corner>& corners, double surf_scale) {
   std::vector<SurfKeypoint> keypoints;
   keypoints.reserve(corners.size());
   for (const Corner& c : corners) {
@@ -287,6 +285,13 @@ cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& 
     k.size = k.scale * 9.f / 1.2f;
     keypoints.push_back(k);
   }
+  return keypoints;
+}
+
+cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& corners, double surf_scale,
+                                bool upright, int threads) {
+  if (corners.empty()) return cv::Mat();
+  std::vector<SurfKeypoint> keypoints = CornerSurfKeypoints(corners, surf_scale);
   thread_local IntegralImage ii;  // reused, as DetectAndDescribeSurf: a fresh 1.2 MB table an image costs page faults
   ii.Reset(grey);
   SurfOptions surf;

@@ -94,6 +94,9 @@ struct FrameFeatures {
 // `right_camera`: the right image of a pair (corner descriptors only with "both").
 CameraFeatures ComputeCameraFeatures(const cv::Mat& grey, const FeatureOptions& options, bool right_camera = false);
 
+// The SURF keypoints DescribeCornersWithSurf describes: each corner at scale surf_scale x 2^level.
+std::vector<SurfKeypoint> CornerSurfKeypoints(const std::vector<Corner>& corners, double surf_scale);
+
 // 64-d SURF descriptors (oriented, or upright) at corners, one scale per pyramid level:
 // surf_scale x 2^level. Empty for no corners. `threads` > 1 describes slices of the corners on
 // that many threads (at most 8): the same bytes as one thread.

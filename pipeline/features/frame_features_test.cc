@@ -102,15 +102,7 @@ TEST(FrameFeatures, UprightCornerSurfSkipsTheOrientation) {
   ASSERT_EQ(upright.corners.size(), oriented.corners.size());
   ASSERT_EQ(upright.corner_descriptors.rows, oriented.corner_descriptors.rows);
   EXPECT_GT(cv::norm(upright.corner_descriptors, oriented.corner_descriptors, cv::NORM_INF), 0.05);
-  std::vector<SurfKeypoint> keypoints;
-  for (const Corner& c : upright.corners) {
-    SurfKeypoint k;
-    k.x = c.x;
-    k.y = c.y;
-    k.scale = static_cast<float>(2.0 * (1 << c.level));
-    k.size = k.scale * 9.f / 1.2f;
-    keypoints.push_back(k);
-  }
+  std::vector<SurfKeypoint> keypoints = CornerSurfKeypoints(upright.corners, 2.0);
   SurfOptions surf;
   surf.upright = true;
   const cv::Mat expected = DescribeSurf(image, &keypoints, surf);
@@ -140,15 +132,7 @@ TEST(FrameFeatures, CornerDescriptorsOnThreadsAreTheSerialBytes) {
     EXPECT_EQ(std::memcmp(parallel.data, serial.data, serial.total() * serial.elemSize()), 0) << threads;
   }
   // Its Haar response maps give the bits of the integral image's box sums (DescribeSurf without maps).
-  std::vector<SurfKeypoint> keypoints;
-  for (const Corner& corner : c.corners) {
-    SurfKeypoint k;
-    k.x = corner.x;
-    k.y = corner.y;
-    k.scale = static_cast<float>(2.0 * (1 << corner.level));
-    k.size = k.scale * 9.f / 1.2f;
-    keypoints.push_back(k);
-  }
+  std::vector<SurfKeypoint> keypoints = CornerSurfKeypoints(c.corners, 2.0);
   const cv::Mat direct = DescribeSurf(IntegralImage(image), &keypoints, SurfOptions());
   ASSERT_EQ(direct.rows, serial.rows);
   EXPECT_EQ(std::memcmp(direct.data, serial.data, serial.total() * serial.elemSize()), 0);

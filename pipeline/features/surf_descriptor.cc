@@ -133,7 +133,7 @@ inline void HaarInside(const IntegralImage& ii, int x, int y, int size, bool sma
 // OrientationSamples() eight at a time: each sample's column and row index (into the keypoint's
 // 11 box centres) and weight, padded to whole groups with weight 0.
 struct OrientationSampleLanes {
-  static constexpr int kGroups = 14;
+  static constexpr int kGroups = (kSurfOrientationSamples + 7) / 8;
   alignas(32) int column[8 * kGroups], row[8 * kGroups];
   alignas(32) float weight[8 * kGroups];
   // For every 8-bit mask of kept lanes, the lanes in order then the others: a permutation that
@@ -144,7 +144,7 @@ const OrientationSampleLanes& OrientationLanes() {
   static const OrientationSampleLanes lanes = [] {
     OrientationSampleLanes l{};
     const std::vector<OrientationSample>& samples = OrientationSamples();
-    VISMAP_CHECK(samples.size() <= 8 * OrientationSampleLanes::kGroups, "orientation samples exceed the lanes");
+    VISMAP_CHECK(samples.size() == kSurfOrientationSamples, "orientation samples: " << samples.size());
     for (int i = 0; i < 8 * OrientationSampleLanes::kGroups; ++i) {
       const bool real = i < static_cast<int>(samples.size());
       l.column[i] = real ? samples[i].dx + kOrientationRadius - 1 : kOrientationRadius - 1;
@@ -304,6 +304,25 @@ inline void Accumulate(float w, double co, double si, float gx, float gy, float*
 }
 
 #if defined(__SSE2__)
+// One row of four sub-regions' sums (lanes: the sub-regions) stored as the descriptor holds them,
+// each sub-region's four sums (sum dx, sum |dx|, sum dy, sum |dy|) together.
+inline void StoreSubRegionSums(__m128 sum_rx, __m128 sum_abs_rx, __m128 sum_ry, __m128 sum_abs_ry,
+                               float* out) {
+  _MM_TRANSPOSE4_PS(sum_rx, sum_abs_rx, sum_ry, sum_abs_ry);
+  _mm_storeu_ps(out + 0, sum_rx);
+  _mm_storeu_ps(out + 4, sum_abs_rx);
+  _mm_storeu_ps(out + 8, sum_ry);
+  _mm_storeu_ps(out + 12, sum_abs_ry);
+}
+
+// Unit length, as the scalar loop: the double sum of squares in order, one float scale.
+inline void NormalizeDescriptor64(float* out) {
+  double norm2 = 0.0;
+  for (int k = 0; k < 64; ++k) norm2 += static_cast<double>(out[k]) * out[k];
+  const float inv = norm2 > 0.0 ? static_cast<float>(1.0 / std::sqrt(norm2)) : 0.f;
+  for (int k = 0; k < 64; ++k) out[k] *= inv;
+}
+
 // ComputeDescriptor<false> for a keypoint whose Haar boxes are exact (HaarSmall; kInside: its
 // whole window inside the image, no checks), four sub-regions side by side: the k-th sample of
 // each of a row's four sub-regions in the four lanes. Each lane's float sums take the same
@@ -377,17 +396,9 @@ void ComputeDescriptor64(const IntegralImage& ii, const HaarResponseMap* map, co
         sum_abs_ry = _mm_add_ps(sum_abs_ry, _mm_and_ps(ry, abs_mask));
       }
     }
-    // Lanes are the block's four sub-regions; the descriptor holds each one's four sums.
-    _MM_TRANSPOSE4_PS(sum_rx, sum_abs_rx, sum_ry, sum_abs_ry);
-    _mm_storeu_ps(out + 16 * block + 0, sum_rx);
-    _mm_storeu_ps(out + 16 * block + 4, sum_abs_rx);
-    _mm_storeu_ps(out + 16 * block + 8, sum_ry);
-    _mm_storeu_ps(out + 16 * block + 12, sum_abs_ry);
+    StoreSubRegionSums(sum_rx, sum_abs_rx, sum_ry, sum_abs_ry, out + 16 * block);
   }
-  double norm2 = 0.0;
-  for (int k = 0; k < 64; ++k) norm2 += static_cast<double>(out[k]) * out[k];
-  const float inv = norm2 > 0.0 ? static_cast<float>(1.0 / std::sqrt(norm2)) : 0.f;
-  for (int k = 0; k < 64; ++k) out[k] *= inv;
+  NormalizeDescriptor64(out);
 }
 #endif
 
@@ -459,16 +470,9 @@ __attribute__((target("avx2"))) void ComputeDescriptor64MappedAvx2(
         sum_abs_ry = _mm_add_ps(sum_abs_ry, _mm_and_ps(ry, abs_mask));
       }
     }
-    _MM_TRANSPOSE4_PS(sum_rx, sum_abs_rx, sum_ry, sum_abs_ry);
-    _mm_storeu_ps(out + 16 * block + 0, sum_rx);
-    _mm_storeu_ps(out + 16 * block + 4, sum_abs_rx);
-    _mm_storeu_ps(out + 16 * block + 8, sum_ry);
-    _mm_storeu_ps(out + 16 * block + 12, sum_abs_ry);
+    StoreSubRegionSums(sum_rx, sum_abs_rx, sum_ry, sum_abs_ry, out + 16 * block);
   }
-  double norm2 = 0.0;
-  for (int k = 0; k < 64; ++k) norm2 += static_cast<double>(out[k]) * out[k];
-  const float inv = norm2 > 0.0 ? static_cast<float>(1.0 / std::sqrt(norm2)) : 0.f;
-  for (int k = 0; k < 64; ++k) out[k] *= inv;
+  NormalizeDescriptor64(out);
 }
 #endif
 
