@@ -304,16 +304,28 @@ inline void Accumulate(float w, double co, double si, float gx, float gy, float*
 }
 
 #if defined(__SSE2__)
-// One row of four sub-regions' sums (lanes: the sub-regions) stored as the descriptor holds them,
-// each sub-region's four sums (sum dx, sum |dx|, sum dy, sum |dy|) together.
-inline void StoreSubRegionSums(__m128 sum_rx, __m128 sum_abs_rx, __m128 sum_ry, __m128 sum_abs_ry,
-                               float* out) {
-  _MM_TRANSPOSE4_PS(sum_rx, sum_abs_rx, sum_ry, sum_abs_ry);
-  _mm_storeu_ps(out + 0, sum_rx);
-  _mm_storeu_ps(out + 4, sum_abs_rx);
-  _mm_storeu_ps(out + 8, sum_ry);
-  _mm_storeu_ps(out + 12, sum_abs_ry);
-}
+// The running sums of one row of four sub-regions, a sub-region a lane: each sample's weighted
+// response along and across the orientation added as the one-sample loop adds it.
+struct SubRegionSums {
+  __m128 rx = _mm_setzero_ps(), abs_rx = _mm_setzero_ps(), ry = _mm_setzero_ps(), abs_ry = _mm_setzero_ps();
+  void Add(__m128 weight, __m128 along, __m128 across) {
+    const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+    const __m128 wx = _mm_mul_ps(weight, along), wy = _mm_mul_ps(weight, across);
+    rx = _mm_add_ps(rx, wx);
+    abs_rx = _mm_add_ps(abs_rx, _mm_and_ps(wx, abs_mask));
+    ry = _mm_add_ps(ry, wy);
+    abs_ry = _mm_add_ps(abs_ry, _mm_and_ps(wy, abs_mask));
+  }
+  // As the descriptor holds them: each sub-region's (sum dx, sum |dx|, sum dy, sum |dy|) together.
+  void Store(float* out) const {
+    __m128 a = rx, b = abs_rx, c = ry, d = abs_ry;
+    _MM_TRANSPOSE4_PS(a, b, c, d);
+    _mm_storeu_ps(out + 0, a);
+    _mm_storeu_ps(out + 4, b);
+    _mm_storeu_ps(out + 8, c);
+    _mm_storeu_ps(out + 12, d);
+  }
+};
 
 // Unit length, as the scalar loop: the double sum of squares in order, one float scale.
 inline void NormalizeDescriptor64(float* out) {
@@ -343,10 +355,8 @@ void ComputeDescriptor64(const IntegralImage& ii, const HaarResponseMap* map, co
     y_u[k] = static_cast<double>(kp.y) + si_v[k];
   }
   const __m128d co2 = _mm_set1_pd(co), si2 = _mm_set1_pd(si), minus_si2 = _mm_set1_pd(-si);
-  const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
   for (int block = 0; block < 4; ++block) {
-    __m128 sum_rx = _mm_setzero_ps(), sum_abs_rx = _mm_setzero_ps(), sum_ry = _mm_setzero_ps(),
-           sum_abs_ry = _mm_setzero_ps();
+    SubRegionSums sums;
     for (int v = 5 * block; v < 5 * block + 5; ++v) {
       for (int k = 0; k < 5; ++k) {
         int32_t gx[4], gy[4];
@@ -388,15 +398,10 @@ void ComputeDescriptor64(const IntegralImage& ii, const HaarResponseMap* map, co
             _mm_movelh_ps(_mm_cvtpd_ps(_mm_add_pd(_mm_mul_pd(minus_si2, gx_lo), _mm_mul_pd(co2, gy_lo))),
                           _mm_cvtpd_ps(_mm_add_pd(_mm_mul_pd(minus_si2, gx_hi), _mm_mul_pd(co2, gy_hi))));
         const float* w_row = &weights[v * 20];
-        const __m128 w = _mm_setr_ps(w_row[k], w_row[5 + k], w_row[10 + k], w_row[15 + k]);
-        const __m128 rx = _mm_mul_ps(w, along), ry = _mm_mul_ps(w, across);
-        sum_rx = _mm_add_ps(sum_rx, rx);
-        sum_abs_rx = _mm_add_ps(sum_abs_rx, _mm_and_ps(rx, abs_mask));
-        sum_ry = _mm_add_ps(sum_ry, ry);
-        sum_abs_ry = _mm_add_ps(sum_abs_ry, _mm_and_ps(ry, abs_mask));
+        sums.Add(_mm_setr_ps(w_row[k], w_row[5 + k], w_row[10 + k], w_row[15 + k]), along, across);
       }
     }
-    StoreSubRegionSums(sum_rx, sum_abs_rx, sum_ry, sum_abs_ry, out + 16 * block);
+    sums.Store(out + 16 * block);
   }
   NormalizeDescriptor64(out);
 }
@@ -439,11 +444,9 @@ __attribute__((target("avx2"))) void ComputeDescriptor64MappedAvx2(
   const int h = map.size() / 2;
   const __m128i x_low = _mm_set1_epi32(h - 1), x_high = _mm_set1_epi32(width - h + 1);
   const __m128i y_low = _mm_set1_epi32(h - 1), y_high = _mm_set1_epi32(height - h + 1);
-  const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
   const int* table = reinterpret_cast<const int*>(map.data());
   for (int block = 0; block < 4; ++block) {
-    __m128 sum_rx = _mm_setzero_ps(), sum_abs_rx = _mm_setzero_ps(), sum_ry = _mm_setzero_ps(),
-           sum_abs_ry = _mm_setzero_ps();
+    SubRegionSums sums;
     for (int v = 5 * block; v < 5 * block + 5; ++v) {
       const __m256d si_dv = _mm256_set1_pd(si_v[v]), co_dv = _mm256_set1_pd(co_v[v]);
       for (int k = 0; k < 5; ++k) {
@@ -462,15 +465,10 @@ __attribute__((target("avx2"))) void ComputeDescriptor64MappedAvx2(
         const __m128 along = _mm256_cvtpd_ps(_mm256_add_pd(_mm256_mul_pd(co4, gx), _mm256_mul_pd(si4, gy)));
         const __m128 across =
             _mm256_cvtpd_ps(_mm256_add_pd(_mm256_mul_pd(minus_si4, gx), _mm256_mul_pd(co4, gy)));
-        const __m128 w = _mm_loadu_ps(&weights[(v * 5 + k) * 4]);
-        const __m128 rx = _mm_mul_ps(w, along), ry = _mm_mul_ps(w, across);
-        sum_rx = _mm_add_ps(sum_rx, rx);
-        sum_abs_rx = _mm_add_ps(sum_abs_rx, _mm_and_ps(rx, abs_mask));
-        sum_ry = _mm_add_ps(sum_ry, ry);
-        sum_abs_ry = _mm_add_ps(sum_abs_ry, _mm_and_ps(ry, abs_mask));
+        sums.Add(_mm_loadu_ps(&weights[(v * 5 + k) * 4]), along, across);
       }
     }
-    StoreSubRegionSums(sum_rx, sum_abs_rx, sum_ry, sum_abs_ry, out + 16 * block);
+    sums.Store(out + 16 * block);
   }
   NormalizeDescriptor64(out);
 }
