@@ -61,13 +61,13 @@ std::vector<std::pair<std::string, std::string>> Files(const std::string& run, c
 }
 
 // A helper producer (features_stage.cc: the workers after the first, beside the tracker) waits
-// while the producers are `window` or more frames ahead of the tracker, and is released by the
+// while the producers are half the feed (4 of 8) or more frames ahead of the tracker, and is released by the
 // tracker's takes, or with false by a detached or failed feed.
 TEST(FeaturesFeed, AHelperWaitsUntilTheProducersAreBehind) {
   stages::FeaturesFeed feed(8);
   std::atomic<int> next{6};  // the producers have taken frames 0..5
   std::atomic<int> released{-1};
-  std::thread helper([&] { released = feed.WaitUntilBehind([&] { return next.load(); }, 4) ? 1 : 0; });
+  std::thread helper([&] { released = feed.WaitUntilBehind([&] { return next.load(); }) ? 1 : 0; });
   for (int i = 0; i < 3; ++i) feed.Put(i, stages::FeedFrame());
   feed.Take(0);
   feed.Take(1);  // 6 frames taken by producers, 2 by the tracker: 4 ahead, not behind
@@ -80,7 +80,7 @@ TEST(FeaturesFeed, AHelperWaitsUntilTheProducersAreBehind) {
   for (bool fail : {false, true}) {
     stages::FeaturesFeed stopped(8);
     std::atomic<int> result{-1};
-    std::thread waiting([&] { result = stopped.WaitUntilBehind([] { return 100; }, 4) ? 1 : 0; });
+    std::thread waiting([&] { result = stopped.WaitUntilBehind([] { return 100; }) ? 1 : 0; });
     if (fail) {
       stopped.Fail(std::make_exception_ptr(std::runtime_error("producer failed")));
     } else {

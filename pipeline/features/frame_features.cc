@@ -135,8 +135,7 @@ CameraFeatures GetCamera(ByteReader* r, size_t payload_size, const std::string& 
 // outnumber a quarter of the image's pixels (a map entry costs a fraction of a sample's nine
 // table reads; fewer samples read the table directly). The same bits either way.
 HaarResponseMaps PrepareHaarMaps(const IntegralImage& ii, const std::vector<SurfKeypoint>& keypoints,
-                                 bool upright,
-                                 std::array<HaarResponseMap, HaarResponseMap::kMaxSize / 2 + 1>* storage) {
+                                 bool upright, HaarResponseMapStorage* storage) {
   std::array<int64_t, HaarResponseMap::kMaxSize / 2 + 1> samples{};
   auto count = [&samples](int size, int n) {
     if (size <= HaarResponseMap::kMaxSize) samples[size / 2] += n;
@@ -297,7 +296,7 @@ cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& 
   SurfOptions surf;
   surf.upright = upright;
   threads = std::clamp(threads, 1, 8);
-  thread_local std::array<HaarResponseMap, HaarResponseMap::kMaxSize / 2 + 1> map_storage;
+  thread_local HaarResponseMapStorage map_storage;
   const HaarResponseMaps maps = PrepareHaarMaps(ii, keypoints, upright, &map_storage);
   if (threads == 1 || keypoints.size() < 64) return DescribeSurf(ii, &keypoints, surf, &maps);
   // Each descriptor depends on its keypoint and the integral image only: chunks of keypoints

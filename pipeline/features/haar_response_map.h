@@ -53,6 +53,9 @@ class HaarResponseMap {
   std::vector<uint32_t> data_;
 };
 
+// One map per even size 2..kMaxSize, indexed by half the size (HaarResponseMaps' order).
+using HaarResponseMapStorage = std::array<HaarResponseMap, HaarResponseMap::kMaxSize / 2 + 1>;
+
 // The maps a describing call may read, by box size (none: the integral image itself); each made
 // from the integral image the call describes on (DescribeSurf checks the size and dimensions).
 struct HaarResponseMaps {

@@ -219,33 +219,33 @@ VISMAP_AVX2_CLONES float AssignOrientation(const IntegralImage& ii, const SurfKe
   std::array<float, kMaxSamples + 8> response_x, response_y;  // + 8: the AVX2 form's last store
   int n = 0;
 #if defined(VISMAP_AVX2_DISPATCH)
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  const bool lanes = map != nullptr && inside && avx2 && maps->avx2;
+  const bool lanes = map != nullptr && inside && maps->avx2 && CpuHasAvx2();
   if (lanes) n = WeightedOrientationResponsesAvx2(*map, column.data(), row.data(), response_x.data(), response_y.data());
 #else
   const bool lanes = false;
 #endif
-  for (const OrientationSample& sample : OrientationSamples()) {
-    if (lanes) break;
-    const int x = column[sample.dx + kOrientationRadius - 1];
-    const int y = row[sample.dy + kOrientationRadius - 1];
-    float dx, dy;
-    if (map != nullptr && (inside || ii.BoxInside(x - h, y - h, haar, haar))) {
-      int32_t gx, gy;
-      map->At(x, y, &gx, &gy);  // HaarSmall's integers: the same floats
-      dx = static_cast<float>(gx);
-      dy = static_cast<float>(gy);
-    } else if (inside) {
-      HaarInside(ii, x, y, haar, small, &dx, &dy);
-    } else if (!HaarResponse(ii, x, y, haar, &dx, &dy)) {
-      continue;
+  if (!lanes) {  // one sample at a time: no map, a box outside, or no AVX2
+    for (const OrientationSample& sample : OrientationSamples()) {
+      const int x = column[sample.dx + kOrientationRadius - 1];
+      const int y = row[sample.dy + kOrientationRadius - 1];
+      float dx, dy;
+      if (map != nullptr && (inside || ii.BoxInside(x - h, y - h, haar, haar))) {
+        int32_t gx, gy;
+        map->At(x, y, &gx, &gy);  // HaarSmall's integers: the same floats
+        dx = static_cast<float>(gx);
+        dy = static_cast<float>(gy);
+      } else if (inside) {
+        HaarInside(ii, x, y, haar, small, &dx, &dy);
+      } else if (!HaarResponse(ii, x, y, haar, &dx, &dy)) {
+        continue;
+      }
+      dx *= sample.weight;
+      dy *= sample.weight;
+      if (dx == 0.f && dy == 0.f) continue;
+      response_x[n] = dx;
+      response_y[n] = dy;
+      ++n;
     }
-    dx *= sample.weight;
-    dy *= sample.weight;
-    if (dx == 0.f && dy == 0.f) continue;
-    response_x[n] = dx;
-    response_y[n] = dy;
-    ++n;
   }
   std::array<int, kMaxSamples> bins;
   OrientationBins(response_x.data(), response_y.data(), n, bins.data());
@@ -503,8 +503,7 @@ void ComputeDescriptor(const IntegralImage& ii, const HaarResponseMaps* maps, co
     const HaarResponseMap* map = maps != nullptr ? maps->Find(haar) : nullptr;
     if (map != nullptr) {
 #if defined(VISMAP_AVX2_DISPATCH)
-      static const bool avx2 = __builtin_cpu_supports("avx2");
-      if (avx2 && maps->avx2) {
+      if (maps->avx2 && CpuHasAvx2()) {
         ComputeDescriptor64MappedAvx2(*map, ii.width(), ii.height(), kp, co, si, co_d, si_d, out);
         return;
       }

@@ -164,7 +164,7 @@ TEST(SurfDescriptorReference, HaarResponseMapsGiveTheStraightforwardOnesBitForBi
   image(cv::Rect(400, 260, 140, 140)).setTo(200);
   for (int x = 300; x < 380; ++x) image(cv::Rect(x, 20, 1, 100)).setTo(x - 200);
   const IntegralImage ii(image);
-  std::array<HaarResponseMap, HaarResponseMap::kMaxSize / 2 + 1> storage;
+  HaarResponseMapStorage storage;
   HaarResponseMaps maps;
   for (int half = 1; half <= HaarResponseMap::kMaxSize / 2; ++half) {
     storage[half].Reset(ii, 2 * half);

@@ -26,6 +26,14 @@
 
 namespace vismap::features {
 
+#if defined(VISMAP_AVX2_DISPATCH)
+// Whether this CPU runs the AVX2 paths (asked once).
+inline bool CpuHasAvx2() {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  return avx2;
+}
+#endif
+
 constexpr int kOrientationBins = 72;
 // The polynomial's bin is taken only farther than this (in bins) from a boundary.
 constexpr double kOrientationBinMargin = 1e-4;
@@ -181,8 +189,7 @@ __attribute__((target("avx2"))) inline void OrientationBinsAvx2(const float* dx,
 // OrientationBinsAvx2 where the CPU has AVX2, OrientationBinsSse2 otherwise: the same bins.
 inline void OrientationBins(const float* dx, const float* dy, int n, int* bins) {
 #if defined(VISMAP_AVX2_DISPATCH)
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2) {
+  if (CpuHasAvx2()) {
     OrientationBinsAvx2(dx, dy, n, bins);
     return;
   }

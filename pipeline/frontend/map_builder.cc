@@ -4,8 +4,8 @@
 #include <cmath>
 #include <exception>
 #include <set>
-#include <thread>
 
+#include "pipeline/core/parallel_slices.h"
 #include "pipeline/core/robust.h"
 #include "pipeline/features/frame_features.h"
 #include "pipeline/features/patch.h"
@@ -22,17 +22,25 @@ bool HasCornerDescriptors(const StereoFrame& frame, int side, double surf_scale)
          frame.corner_descriptors[side].rows == static_cast<int>(frame.corners[side].size());
 }
 
+// Descriptors made here, kept in the frame for its next reader (unless it holds another scale's).
+void KeepCornerDescriptors(const StereoFrame& frame, int side, double surf_scale, const cv::Mat& described) {
+  if (frame.corner_surf_scale != 0.0 && frame.corner_surf_scale != surf_scale) return;
+  frame.corner_descriptors[side] = described;
+  frame.corner_surf_scale = surf_scale;
+}
+
+cv::Mat DescribeSide(const StereoFrame& frame, int side, double surf_scale, int threads) {
+  return features::DescribeCornersWithSurf(frame.image[side], frame.corners[side], surf_scale,
+                                           frame.corner_surf_upright, threads);
+}
+
 }  // namespace
 
 cv::Mat DescribeCorners(const StereoFrame& frame, int side, double surf_scale) {
   // Precomputed by the features stage at the same scale: the same descriptors, read.
   if (HasCornerDescriptors(frame, side, surf_scale)) return frame.corner_descriptors[side];
-  const cv::Mat described = features::DescribeCornersWithSurf(
-      frame.image[side], frame.corners[side], surf_scale, frame.corner_surf_upright, frame.threads);
-  if (frame.corner_surf_scale == 0.0 || frame.corner_surf_scale == surf_scale) {
-    frame.corner_descriptors[side] = described;  // kept for the frame's next reader
-    frame.corner_surf_scale = surf_scale;
-  }
+  const cv::Mat described = DescribeSide(frame, side, surf_scale, frame.threads);
+  KeepCornerDescriptors(frame, side, surf_scale, described);
   return described;
 }
 
@@ -49,29 +57,20 @@ KeyframeFeatures DescribeKeyframe(const StereoFrame& frame, bool with_descriptor
   // Each image on its own thread, integral image and Haar maps included, so nothing one thread
   // writes is read by the other: bicocca's keyframes in `vismap track` describe in 5.9 ms, against
   // 7.9 with each image's corners shared between the two threads and 9.5 on one.
-  std::exception_ptr failure;
-  std::thread right([&] {
-    try {
-      out.descriptors[1] = features::DescribeCornersWithSurf(frame.image[1], frame.corners[1], surf_scale,
-                                                             frame.corner_surf_upright, 1);
-    } catch (...) {
-      failure = std::current_exception();
+  std::exception_ptr failure[2];
+  ForSlices(2, 2, 1, [&](size_t begin, size_t end) {
+    for (size_t side = begin; side < end; ++side) {
+      try {
+        out.descriptors[side] = DescribeSide(frame, static_cast<int>(side), surf_scale, 1);
+      } catch (...) {
+        failure[side] = std::current_exception();
+      }
     }
   });
-  try {
-    out.descriptors[0] = features::DescribeCornersWithSurf(frame.image[0], frame.corners[0], surf_scale,
-                                                           frame.corner_surf_upright, 1);
-  } catch (...) {
-    right.join();
-    throw;
+  for (int side = 0; side < 2; ++side) {  // the left's error first, as the serial loop
+    if (failure[side]) std::rethrow_exception(failure[side]);
   }
-  right.join();
-  if (failure) std::rethrow_exception(failure);
-  if (frame.corner_surf_scale == 0.0 || frame.corner_surf_scale == surf_scale) {
-    for (int side = 0; side < 2; ++side)
-      frame.corner_descriptors[side] = out.descriptors[side];  // kept, as DescribeCorners
-    frame.corner_surf_scale = surf_scale;
-  }
+  for (int side = 0; side < 2; ++side) KeepCornerDescriptors(frame, side, surf_scale, out.descriptors[side]);
   return out;
 }
 

@@ -14,7 +14,8 @@ bool FeaturesFeed::WaitForRoom(int i) {
   return !detached_ && !cancelled_;
 }
 
-bool FeaturesFeed::WaitUntilBehind(const std::function<int()>& next_index, int window) {
+bool FeaturesFeed::WaitUntilBehind(const std::function<int()>& next_index) {
+  const int window = std::max(1, max_ahead_ / 2);
   std::unique_lock<std::mutex> lock(mutex_);
   changed_.wait(lock,
                 [&] { return detached_ || cancelled_ || failure_ || next_index() < next_take_ + window; });

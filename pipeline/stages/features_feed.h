@@ -38,13 +38,12 @@ class FeaturesFeed {
   // Producer: blocks until frame i may be computed; false when the consumer has detached or
   // cancelled (then frame i is not wanted in memory; a detached feed still returns at once).
   bool WaitForRoom(int i);
-  // A helper producer: blocks while the producers are `window` or more frames ahead of the
-  // consumer, i.e. until next_index() (the next frame any producer will take) < the next frame
-  // taken + window; false when the feed is detached, cancelled or failed. next_index is read
-  // under the feed's lock each time the consumer takes a frame.
-  bool WaitUntilBehind(const std::function<int()>& next_index, int window);
+  // A helper producer: blocks while the producers are half of max_ahead or more frames ahead of
+  // the consumer, i.e. until next_index() (the next frame any producer will take) < the next
+  // frame taken + max_ahead / 2; false when the feed is detached, cancelled or failed.
+  // next_index is read under the feed's lock each time the consumer takes a frame.
+  bool WaitUntilBehind(const std::function<int()>& next_index);
   bool Wanted() const;  // false after Detach or Cancel
-  int max_ahead() const { return max_ahead_; }
   void Put(int i, FeedFrame frame);
   void Fail(std::exception_ptr error);  // the producer failed: Take rethrows it
   void Cancel();                        // the consumer failed: the producer stops

@@ -176,11 +176,9 @@ FeaturesStageSummary RunFeaturesStage(const std::string& descriptor, const std::
   // fewer than half the feed's frames ahead of the tracker (a variant whose features cost less
   // than its tracking needs one worker, and the second core is the tracker's at its keyframes).
   // Which worker computes which frame changes no byte.
-  const int helper_window = feed ? std::max(1, feed->max_ahead() / 2) : 0;
   auto worker = [&](int worker_index) {
     while (!stop) {
-      if (feed && worker_index > 0 && !feed->WaitUntilBehind([&] { return next.load(); }, helper_window))
-        return;
+      if (feed && worker_index > 0 && !feed->WaitUntilBehind([&] { return next.load(); })) return;
       const int k = next.fetch_add(1);
       if (k >= static_cast<int>(visit.size())) return;
       if (!feed && options.stop_after >= 0 && k >= options.stop_after) {
