@@ -108,5 +108,29 @@ TEST(FrontendKitti, TwoRunsGiveIdenticalTrajectories) {
   }
 }
 
+// Every KITTI frame is a keyframe, so from the third on each frame's keyframe inputs (its right
+// image and corners, both sides' descriptors with surf_ptam_fast) are made beside the tracker
+// while it tracks the frame before (keyframe_inputs_ahead.h): the bytes of the one-thread run,
+// which makes them at the keyframe.
+TEST(FrontendKitti, KeyframeInputsMadeAheadGiveTheOneThreadBytes) {
+  VISMAP_REAL_DATA(slice, "kitti/sequences/01_frames_000000-000050");
+  std::string outputs[2];
+  for (int threads : {1, 2}) {
+    RunInputs in = SliceRun(std::string(VISMAP_SOURCE_DIR) + "/pipeline/variants/surf_ptam_fast.json",
+                            testing::ScratchDir("frontend_kitti_ahead_" + std::to_string(threads)));
+    in.threads = threads;
+    in.max_frames = 12;
+    RunPipeline(in);
+    const Manifest track = ReadManifest(in.out_dir + "/local_ba", "local_ba", kLocalBaFormatVersion);
+    EXPECT_EQ(track.counts.at("keyframes"), 12) << threads;
+    outputs[threads - 1] = Slurp(in.out_dir + "/local_ba/trajectory_frames.tum") +
+                           Slurp(in.out_dir + "/keyframes/trajectory_frames.tum") +
+                           Slurp(in.out_dir + "/keyframes/keyframes.bin") +
+                           Slurp(in.out_dir + "/local_ba/map.bin");
+  }
+  EXPECT_GT(outputs[0].size(), 100000u);
+  EXPECT_TRUE(outputs[1] == outputs[0]);
+}
+
 }  // namespace
 }  // namespace vismap

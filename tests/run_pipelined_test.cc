@@ -19,6 +19,7 @@
 #include "pipeline/core/errors.h"
 #include "pipeline/stages/features_feed.h"
 #include "pipeline/stages/features_stage.h"
+#include "pipeline/stages/keyframe_inputs_ahead.h"
 #include "pipeline/stages/run_stage.h"
 #include "pipeline/stages/track_stage.h"
 #include "tests/test_data.h"
@@ -89,6 +90,37 @@ TEST(FeaturesFeed, AHelperWaitsUntilTheProducersAreBehind) {
     waiting.join();
     EXPECT_EQ(result.load(), 0) << (fail ? "failed" : "detached");
   }
+}
+
+// The next frame's keyframe inputs made beside the tracker (keyframe_inputs_ahead.h): prepared
+// when they can be, and when loading the right image fails the frame comes back as given — its
+// loader still there for a keyframe to meet the same error — with nothing thrown ahead.
+TEST(KeyframeInputsAhead, APreparationThatFailsGivesTheFrameBack) {
+  cv::Mat right(48, 64, CV_8UC1, cv::Scalar(9));
+  frontend::StereoFrame good;
+  good.index = 3;
+  good.image[0] = cv::Mat(48, 64, CV_8UC1, cv::Scalar(5));
+  good.load_right_image = [right] { return right; };
+  frontend::StereoFrame bad = good;
+  bad.index = 4;
+  bad.load_right_image = []() -> cv::Mat { throw InputError("frame 4: right image unreadable"); };
+
+  stages::KeyframeInputsAhead ahead(false, 1.0);
+  EXPECT_FALSE(ahead.started());
+  ahead.Start(good);
+  EXPECT_TRUE(ahead.started());
+  const frontend::StereoFrame prepared = ahead.Finish();
+  EXPECT_FALSE(ahead.started());
+  EXPECT_EQ(prepared.index, 3);
+  ASSERT_FALSE(prepared.image[1].empty());
+  EXPECT_EQ(prepared.image[1].data, right.data);
+
+  ahead.Start(bad);
+  const frontend::StereoFrame given = ahead.Finish();
+  EXPECT_EQ(given.index, 4);
+  EXPECT_TRUE(given.image[1].empty());
+  ASSERT_TRUE(given.load_right_image);
+  EXPECT_THROW(given.load_right_image(), InputError);
 }
 
 TEST(RunPipelined, SameBytesAsSequentialAndOnlyMaxFrames) {

@@ -44,6 +44,19 @@ cv::Mat DescribeCorners(const StereoFrame& frame, int side, double surf_scale) {
   return described;
 }
 
+void PrepareKeyframeInputs(StereoFrame* frame, bool with_descriptors, double surf_scale, int threads) {
+  StereoFrame storage;
+  if (&WithRightImage(*frame, &storage) == &storage) {
+    frame->image[1] = storage.image[1];
+    frame->corners[1] = std::move(storage.corners[1]);
+  }
+  if (!with_descriptors) return;
+  for (int side = 0; side < 2; ++side) {
+    if (!HasCornerDescriptors(*frame, side, surf_scale))
+      KeepCornerDescriptors(*frame, side, surf_scale, DescribeSide(*frame, side, surf_scale, threads));
+  }
+}
+
 KeyframeFeatures DescribeKeyframe(const StereoFrame& frame, bool with_descriptors, double surf_scale) {
   KeyframeFeatures out;
   for (int side = 0; side < 2; ++side) out.pixels[side] = CornerPixels(frame.corners[side]);

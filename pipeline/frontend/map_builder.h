@@ -30,6 +30,13 @@ KeyframeFeatures DescribeKeyframe(const StereoFrame& frame, bool with_descriptor
 // assigned: the features stage's when it computed them at this scale, computed here otherwise
 // (and kept in the frame's corner_descriptors, so the next call reads them).
 cv::Mat DescribeCorners(const StereoFrame& frame, int side, double surf_scale);
+// What a keyframe of `frame` reads that depends on the frame alone, made ahead (e.g. on another
+// thread while the frame before it is tracked): the right image and corners when the frame makes
+// them lazily (WithRightImage), and with `with_descriptors` both images' corner descriptors at
+// surf_scale, kept in the frame as DescribeCorners keeps them. These are the values the keyframe
+// would make itself, so the bytes are the same whether or not the frame becomes one; `threads`
+// split the describing exactly. Throws what loading or describing throws.
+void PrepareKeyframeInputs(StereoFrame* frame, bool with_descriptors, double surf_scale, int threads);
 
 struct NewPointsSummary {
   int candidates = 0;  // left keypoints outside every occupied n x n neighbourhood

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <opencv2/imgproc.hpp>
+
+#include "pipeline/features/frame_features.h"
 #include "pipeline/frontend/test_scene.h"
 
 namespace vismap::frontend {
@@ -59,6 +63,69 @@ TEST_F(Reobservation, AppearanceFollowsTheNewestKeyframe) {
   ASSERT_EQ(p.patch.size(), 64u);
   EXPECT_EQ(p.patch[0], static_cast<uint8_t>((341 + 2 * 223) % 251));
   EXPECT_EQ(p.patch[63], static_cast<uint8_t>((348 + 2 * 230) % 251));
+}
+
+bool SameBits(const cv::Mat& a, const cv::Mat& b) {
+  return a.size == b.size && a.type() == b.type() && a.isContinuous() && b.isContinuous() &&
+         std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
+}
+
+// A frame's keyframe inputs made ahead (PrepareKeyframeInputs, issue 12) are what the keyframe
+// makes itself: the lazily loaded right image and its corners, and both sides' descriptors, bit
+// for bit, with the loaders called once.
+TEST(PrepareKeyframeInputs, MakesWhatTheKeyframeWouldMake) {
+  cv::Mat images[2] = {cv::Mat(240, 320, CV_8UC1), cv::Mat(240, 320, CV_8UC1)};
+  cv::RNG rng(7);
+  for (cv::Mat& image : images) {
+    rng.fill(image, cv::RNG::UNIFORM, 0, 256);
+    cv::GaussianBlur(image, image, cv::Size(5, 5), 1.5);  // corners at several levels
+  }
+  const features::CornerOptions corner_options;
+  constexpr double kScale = 1.5;
+  int loads = 0, detections = 0;
+  StereoFrame given;
+  given.image[0] = images[0];
+  given.corners[0] = features::DetectCorners(images[0], corner_options);
+  given.load_right_image = [&] {
+    ++loads;
+    return images[1].clone();
+  };
+  given.detect_right_corners = [&](const cv::Mat& right) {
+    ++detections;
+    return features::DetectCorners(right, corner_options);
+  };
+  ASSERT_GT(given.corners[0].size(), 50u);
+
+  StereoFrame storage;
+  const KeyframeFeatures itself = DescribeKeyframe(WithRightImage(given, &storage), true, kScale);
+  loads = detections = 0;
+  StereoFrame prepared = given;
+  PrepareKeyframeInputs(&prepared, true, kScale, 2);
+  EXPECT_EQ(loads, 1);
+  EXPECT_EQ(detections, 1);
+  EXPECT_EQ(prepared.corner_surf_scale, kScale);
+  StereoFrame unused;
+  EXPECT_EQ(&WithRightImage(prepared, &unused), &prepared);  // nothing left to load
+  EXPECT_EQ(cv::norm(prepared.image[1], images[1], cv::NORM_INF), 0.0);
+  const KeyframeFeatures ahead = DescribeKeyframe(prepared, true, kScale);
+  EXPECT_EQ(loads, 1);  // read from the frame, not made again
+  for (int side = 0; side < 2; ++side) {
+    EXPECT_EQ(ahead.pixels[side], itself.pixels[side]) << side;
+    ASSERT_GT(ahead.descriptors[side].rows, 50) << side;
+    EXPECT_TRUE(SameBits(ahead.descriptors[side], itself.descriptors[side])) << side;
+    EXPECT_TRUE(
+        SameBits(prepared.corner_descriptors[side],
+                 features::DescribeCornersWithSurf(prepared.image[side], prepared.corners[side], kScale)))
+        << side;
+  }
+
+  // Without descriptors (Stereo PTAM) only the right image and corners are made.
+  StereoFrame patches_only = given;
+  PrepareKeyframeInputs(&patches_only, false, kScale, 1);
+  EXPECT_FALSE(patches_only.image[1].empty());
+  EXPECT_EQ(patches_only.corners[1].size(), prepared.corners[1].size());
+  EXPECT_TRUE(patches_only.corner_descriptors[0].empty());
+  EXPECT_TRUE(patches_only.corner_descriptors[1].empty());
 }
 
 }  // namespace

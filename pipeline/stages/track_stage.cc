@@ -20,6 +20,7 @@
 #include "pipeline/stages/features_prefetch.h"
 #include "pipeline/stages/features_stage.h"
 #include "pipeline/stages/input_hash.h"
+#include "pipeline/stages/keyframe_inputs_ahead.h"
 #include "pipeline/stages/loops_stage.h"
 #include "pipeline/stages/track_outputs.h"
 
@@ -202,8 +203,8 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   stages::FeaturesFeed* const feed = in.features_feed ? in.features_feed
                                      : prefetch       ? &prefetch->feed()
                                                       : nullptr;
-  Progress progress("track", n);
-  for (int i = 0; i < n; ++i) {
+  // Frame i as the tracker takes it: from the feed, from features/frames/ or detected here.
+  auto make_frame = [&](int i) {
     Stopwatch watch;
     frontend::StereoFrame frame;
     frame.index = frames[i].index;
@@ -252,7 +253,23 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     frame.corner_surf_upright = in.variant.features.corner_surf_upright;  // how missing descriptors are made
     frame.threads = tracker_threads;
     totals.corners += watch.Seconds();
+    return frame;
+  };
+  // In a run of keyframes (the last two frames), the next frame's keyframe inputs are made beside
+  // the tracker while it works on the current one (keyframe_inputs_ahead.h). On the KITTI slice
+  // every frame is a keyframe; bicocca's keyframes never follow one another and icg's once, so
+  // there it makes nothing. (After every keyframe instead, bicocca's 1,500 frames took 10.6-10.9 s
+  // against 9.1-9.6: the tracker waited for the next frame's preparation that it never used.)
+  // The same bytes either way.
+  stages::KeyframeInputsAhead ahead(in.variant.track.map_points.source == "surf",
+                                    in.variant.track.map_points.surf_scale);
+  int keyframe_run = 0;  // the last frames that were keyframes, in a row
+  Progress progress("track", n);
+  for (int i = 0; i < n; ++i) {
+    frontend::StereoFrame frame = ahead.started() ? ahead.Finish() : make_frame(i);
+    if (keyframe_run >= 2 && tracker_threads > 1 && i + 1 < n) ahead.Start(make_frame(i + 1));
     const frontend::FrameResult& r = tracker.ProcessFrame(frame);
+    keyframe_run = r.keyframe ? keyframe_run + 1 : 0;
     totals.predict += r.time.predict;
     totals.associate += r.time.associate;
     totals.refine += r.time.refine;
