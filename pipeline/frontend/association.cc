@@ -27,16 +27,22 @@ std::vector<ProjectedPoint> ProjectPoints(const Map& map, const std::vector<MapP
 }
 
 PointGrid::PointGrid(const std::vector<Eigen::Vector2d>& points, int width, int height, int cell)
-    : points_(points),
-      cell_(cell),
+    : cell_(cell),
       cols_(std::max(1, (width + cell - 1) / cell)),
       rows_(std::max(1, (height + cell - 1) / cell)),
-      cells_(static_cast<size_t>(cols_) * rows_) {
-  for (size_t i = 0; i < points_.size(); ++i) {
-    const int cx = std::clamp(static_cast<int>(points_[i].x() / cell_), 0, cols_ - 1);
-    const int cy = std::clamp(static_cast<int>(points_[i].y() / cell_), 0, rows_ - 1);
-    cells_[static_cast<size_t>(cy) * cols_ + cx].push_back(static_cast<int>(i));
+      cell_begin_(static_cast<size_t>(cols_) * rows_ + 1, 0) {
+  // A counting sort by cell, stable: within a cell the points stay in index order.
+  std::vector<int> cell_of(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    const int cx = std::clamp(static_cast<int>(points[i].x() / cell_), 0, cols_ - 1);
+    const int cy = std::clamp(static_cast<int>(points[i].y() / cell_), 0, rows_ - 1);
+    cell_of[i] = cy * cols_ + cx;
+    ++cell_begin_[cell_of[i] + 1];
   }
+  for (size_t c = 1; c < cell_begin_.size(); ++c) cell_begin_[c] += cell_begin_[c - 1];
+  entries_.resize(points.size());
+  std::vector<int> fill(cell_begin_.begin(), cell_begin_.end() - 1);
+  for (size_t i = 0; i < points.size(); ++i) entries_[fill[cell_of[i]]++] = {points[i], static_cast<int>(i)};
 }
 
 std::vector<int> PointGrid::Near(const Eigen::Vector2d& c, double radius) const {

@@ -37,9 +37,15 @@ class PointGrid {
   void ForEachNear(const Eigen::Vector2d& centre, double radius, Visit&& visit) const;
 
  private:
-  std::vector<Eigen::Vector2d> points_;
+  // The points by cell (row-major cells, ascending index within a cell), each with its index:
+  // a row of cells is one contiguous range, read in order.
+  struct Entry {
+    Eigen::Vector2d point;
+    int index;
+  };
   int cell_, cols_, rows_;
-  std::vector<std::vector<int>> cells_;
+  std::vector<int> cell_begin_;  // cell c's entries are [cell_begin_[c], cell_begin_[c + 1])
+  std::vector<Entry> entries_;
 };
 
 template <typename Visit>
@@ -50,10 +56,10 @@ void PointGrid::ForEachNear(const Eigen::Vector2d& c, double radius, Visit&& vis
   const int y1 = std::clamp(static_cast<int>(std::floor((c.y() + radius) / cell_)), 0, rows_ - 1);
   const double r2 = radius * radius;
   for (int y = y0; y <= y1; ++y) {
-    for (int x = x0; x <= x1; ++x) {
-      for (int i : cells_[static_cast<size_t>(y) * cols_ + x]) {
-        if ((points_[i] - c).squaredNorm() <= r2) visit(i);
-      }
+    const size_t row = static_cast<size_t>(y) * cols_;
+    const Entry* end = entries_.data() + cell_begin_[row + x1 + 1];
+    for (const Entry* e = entries_.data() + cell_begin_[row + x0]; e != end; ++e) {
+      if ((e->point - c).squaredNorm() <= r2) visit(e->index);
     }
   }
 }

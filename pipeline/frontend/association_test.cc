@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -80,6 +81,48 @@ std::vector<Association> Reference(const SurfScene& s, double radius, double max
   }
   *claims = all.size();
   return UniqueByFeature(all);
+}
+
+// PointGrid's queries against the definition: every point within the radius (on it included),
+// points and centres outside the image too (border cells hold what lies beyond), each visited once,
+// and within one cell in index order.
+TEST(PointGrid, NearIsEveryPointWithinTheRadius) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> x(-40.0, 680.0), y(-40.0, 520.0), r(0.0, 120.0);
+  std::vector<Eigen::Vector2d> points;
+  for (int i = 0; i < 3000; ++i) points.emplace_back(x(rng), y(rng));
+  for (int i = 0; i < 50; ++i) points.push_back(points[i]);  // duplicates
+  points.emplace_back(100.0, 100.0);
+  const PointGrid grid(points, 640, 480);
+  for (int q = 0; q < 300; ++q) {
+    const Eigen::Vector2d centre = q == 0 ? Eigen::Vector2d(100.0, 110.0) : Eigen::Vector2d(x(rng), y(rng));
+    const double radius = q == 0 ? 10.0 : r(rng);  // q 0: a point exactly on the circle
+    std::vector<int> expected;
+    for (int i = 0; i < static_cast<int>(points.size()); ++i)
+      if ((points[i] - centre).squaredNorm() <= radius * radius) expected.push_back(i);
+    if (q == 0) {
+      ASSERT_FALSE(expected.empty());
+    }
+    EXPECT_EQ(grid.Near(centre, radius), expected) << q;
+    std::vector<int> visited;
+    grid.ForEachNear(centre, radius, [&](int i) { visited.push_back(i); });
+    std::vector<int> sorted = visited;
+    std::sort(sorted.begin(), sorted.end());
+    EXPECT_EQ(sorted, expected) << q;
+    for (size_t k = 1; k < visited.size(); ++k) {
+      const Eigen::Vector2d& a = points[visited[k - 1]];
+      const Eigen::Vector2d& b = points[visited[k]];
+      auto cell = [](const Eigen::Vector2d& p) {
+        return std::make_pair(std::clamp(static_cast<int>(p.y() / 16), 0, 29),
+                              std::clamp(static_cast<int>(p.x() / 16), 0, 39));
+      };
+      if (cell(a) == cell(b)) {
+        EXPECT_LT(visited[k - 1], visited[k]) << q;  // index order within a cell
+      } else {
+        EXPECT_LT(cell(a), cell(b)) << q;  // cells row by row
+      }
+    }
+  }
 }
 
 TEST(AssociateBySurf, OnThreadsGivesTheDefinitionsAssociations) {
