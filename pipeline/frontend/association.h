@@ -57,9 +57,9 @@ void PointGrid::ForEachNear(const Eigen::Vector2d& c, double radius, Visit&& vis
   const double r2 = radius * radius;
   for (int y = y0; y <= y1; ++y) {
     const size_t row = static_cast<size_t>(y) * cols_;
-    const Entry* end = entries_.data() + cell_begin_[row + x1 + 1];
-    for (const Entry* e = entries_.data() + cell_begin_[row + x0]; e != end; ++e) {
-      if ((e->point - c).squaredNorm() <= r2) visit(e->index);
+    for (int k = cell_begin_[row + x0], end = cell_begin_[row + x1 + 1]; k < end; ++k) {
+      const Entry& e = entries_[k];
+      if ((e.point - c).squaredNorm() <= r2) visit(e.index);
     }
   }
 }

@@ -3,8 +3,8 @@
 // slice at 1 m a frame: every frame), KeyframeInputsAhead makes the next frame's on a thread of its
 // own while the tracker works on the current one (issue 12). PrepareKeyframeInputs gives the values
 // the keyframe would make itself, so the bytes are the same whether or not the frame becomes one
-// (run_pipelined_test); a preparation that fails is dropped, and the keyframe, if it is one, meets
-// the error where it would have.
+// (FrontendKitti.KeyframeInputsMadeAheadGiveTheOneThreadBytes); a preparation that fails is
+// dropped, and the keyframe, if it is one, meets the error where it would have.
 //
 //   KeyframeInputsAhead ahead(with_descriptors, surf_scale);
 //   ahead.Start(std::move(next));       // the frame after the one about to be tracked
