@@ -7,7 +7,7 @@ PYTHON := /usr/bin/python3
 VISMAP := $(BUILD)/vismap
 export VISMAP_DATA ?= $(abspath ../shared/datasets)
 
-.PHONY: all deps configure build test demo bench format lint sanitize fuzz reproduce baselines clean
+.PHONY: all deps configure build test demo bench format lint sanitize tsan fuzz reproduce baselines clean
 
 all: build
 
@@ -40,6 +40,14 @@ sanitize:
 	cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVISMAP_SANITIZE=ON -DVISMAP_BUILD_BENCHMARKS=OFF
 	cmake --build build-sanitize -j $(JOBS)
 	cd build-sanitize && ASAN_OPTIONS=detect_leaks=0 ctest --output-on-failure -j $(JOBS)
+
+# ThreadSanitizer build; the tests that run threads of ours run under it (a report fails them).
+TSAN_TESTS = Thread|RunPipelined|FeaturesFeed|KeyframeInputs|DeferredLocalBa
+tsan:
+	@bash scripts/install_deps.sh --check || bash scripts/install_deps.sh
+	cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVISMAP_TSAN=ON -DVISMAP_BUILD_BENCHMARKS=OFF
+	cmake --build build-tsan -j $(JOBS)
+	cd build-tsan && TSAN_OPTIONS="suppressions=$(CURDIR)/tests/tsan.supp" ctest --output-on-failure -j $(JOBS) -R '$(TSAN_TESTS)'
 
 # libFuzzer harnesses of tests/fuzz (clang: the optional `fuzz` package group of
 # scripts/install_deps.sh), each run for FUZZ_SECONDS (docs/fuzzing.md).
@@ -74,4 +82,4 @@ baselines: build
 	$(PYTHON) scripts/check_baselines.py $(BASELINES_RUNS)/report/metrics.csv results/baselines/ci_study.json --write
 
 clean:
-	rm -rf $(BUILD) build-sanitize build-fuzz
+	rm -rf $(BUILD) build-sanitize build-tsan build-fuzz

@@ -3,6 +3,7 @@
 #include <cstdint>
 
 #include "pipeline/core/errors.h"
+#include "pipeline/features/surf_orientation_bin.h"  // VISMAP_AVX2_CLONES
 
 namespace vismap::features {
 
@@ -20,9 +21,7 @@ void HaarResponseMap::Reset(const IntegralImage& integral, int size) {
 }
 
 // Compiled for AVX2 and for any x86-64, the copy picked at load (integer operations: the same values).
-#if defined(__x86_64__) && defined(__GNUC__)
-__attribute__((target_clones("avx2", "default")))
-#endif
+VISMAP_AVX2_CLONES
 void HaarResponseMap::FillRows(const IntegralImage& integral) {
   const int h = size_ / 2;
   const int width = integral.width(), height = integral.height();

@@ -24,11 +24,7 @@
 // loads (target_clones): the AVX2 one sums the 72 windows four at a time (and OrientationBins
 // picks OrientationBinsAvx2). AVX2 without FMA, nothing reassociated: the same roundings, so the
 // same bits (SurfDescriptorReference.*; corner SURF benchmark 4.28 -> 4.0 ms over the bins alone).
-#if defined(VISMAP_AVX2_DISPATCH)
-#define VISMAP_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define VISMAP_AVX2_CLONES
-#endif
+// VISMAP_AVX2_CLONES: surf_orientation_bin.h.
 
 namespace vismap::features {
 namespace {

@@ -23,6 +23,14 @@
 #include <immintrin.h>
 #define VISMAP_AVX2_DISPATCH 1  // AVX2 paths picked at run time (OrientationBinsAvx2, surf_descriptor.cc)
 #endif
+// A function compiled for AVX2 and for any x86-64, the copy picked when the program loads
+// (target_clones). Left out under ThreadSanitizer (VISMAP_NO_TARGET_CLONES, `make tsan`): the
+// clones' resolver runs instrumented before the sanitizer's runtime is up, and crashes.
+#if defined(VISMAP_AVX2_DISPATCH) && !defined(VISMAP_NO_TARGET_CLONES)
+#define VISMAP_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define VISMAP_AVX2_CLONES
+#endif
 
 namespace vismap::features {
 
