@@ -34,14 +34,19 @@ cv::Mat DescribeSide(const StereoFrame& frame, int side, double surf_scale, int 
                                            frame.corner_surf_upright, threads);
 }
 
+// DescribeCorners on `threads` threads.
+cv::Mat DescribeCornersOn(const StereoFrame& frame, int side, double surf_scale, int threads) {
+  // Precomputed by the features stage at the same scale: the same descriptors, read.
+  if (HasCornerDescriptors(frame, side, surf_scale)) return frame.corner_descriptors[side];
+  const cv::Mat described = DescribeSide(frame, side, surf_scale, threads);
+  KeepCornerDescriptors(frame, side, surf_scale, described);
+  return described;
+}
+
 }  // namespace
 
 cv::Mat DescribeCorners(const StereoFrame& frame, int side, double surf_scale) {
-  // Precomputed by the features stage at the same scale: the same descriptors, read.
-  if (HasCornerDescriptors(frame, side, surf_scale)) return frame.corner_descriptors[side];
-  const cv::Mat described = DescribeSide(frame, side, surf_scale, frame.threads);
-  KeepCornerDescriptors(frame, side, surf_scale, described);
-  return described;
+  return DescribeCornersOn(frame, side, surf_scale, frame.threads);
 }
 
 void PrepareKeyframeInputs(StereoFrame* frame, bool with_descriptors, double surf_scale, int threads) {
@@ -51,10 +56,7 @@ void PrepareKeyframeInputs(StereoFrame* frame, bool with_descriptors, double sur
     frame->corners[1] = std::move(storage.corners[1]);
   }
   if (!with_descriptors) return;
-  for (int side = 0; side < 2; ++side) {
-    if (!HasCornerDescriptors(*frame, side, surf_scale))
-      KeepCornerDescriptors(*frame, side, surf_scale, DescribeSide(*frame, side, surf_scale, threads));
-  }
+  for (int side = 0; side < 2; ++side) DescribeCornersOn(*frame, side, surf_scale, threads);
 }
 
 KeyframeFeatures DescribeKeyframe(const StereoFrame& frame, bool with_descriptors, double surf_scale) {
@@ -106,7 +108,7 @@ NewPointsSummary CreateStereoPoints(const StereoFrame& frame, const KeyframeFeat
   NewPointsSummary summary;
   const StereoRig& rig = map->rig();
   const bool use_descriptors =
-      options.source == "surf" && !features.descriptors[0].empty() && !features.descriptors[1].empty();
+      options.described() && !features.descriptors[0].empty() && !features.descriptors[1].empty();
   // n x n suppression around every keypoint already represented by a map point (§5.3).
   const PointGrid occupied(occupied_left, rig.left.width, rig.left.height);
   const double half = 0.5 * options.suppression_px;

@@ -100,7 +100,7 @@ bool Tracker::StartMap(const StereoFrame& given, const Rigid3d& world_from_predi
   kf.frame_index = frame.index;
   kf.timestamp = frame.timestamp;
   kf.world_from_left = world_from_left;
-  const bool descriptors = options_.map_points.source == "surf";
+  const bool descriptors = options_.map_points.described();
   const KeyframeFeatures features = DescribeKeyframe(frame, descriptors, options_.map_points.surf_scale);
   const int min_points = 2 * options_.quality.min_inliers_tracked;
   // Check the pair before committing a keyframe: a black or textureless pair yields nothing.
@@ -314,7 +314,7 @@ void Tracker::AddKeyframe(const StereoFrame& given, const std::vector<Associatio
   kf.world_from_left = result->world_from_left;
   const KeyframeId id = map_.AddKeyframe(kf);
   result->tracked_world_from_left = result->world_from_left;
-  const bool descriptors = options_.map_points.source == "surf";
+  const bool descriptors = options_.map_points.described();
   const KeyframeFeatures features = DescribeKeyframe(frame, descriptors, options_.map_points.surf_scale);
   // A loop is closed before the keyframe re-observes and makes points: at its corrected pose
   // the old place's points are re-observed instead of being made again (map reuse).

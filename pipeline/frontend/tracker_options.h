@@ -50,6 +50,8 @@ struct MapPointOptions {
   // PTAM, §5.3); "corners": from corners matched by patches along the epipolar line
   // (Stereo PTAM, §6.3).
   std::string source = "surf";
+  // Keyframes carry SURF descriptors at their corners (new points and re-observation read them).
+  bool described() const { return source == "surf"; }
   int suppression_px = 8;   // keypoints within n x n of an existing observation are skipped
   double surf_scale = 2.0;  // SURF scale s of descriptors at level-0 corners (x 2^level)
   int max_new_points_per_keyframe = 600;

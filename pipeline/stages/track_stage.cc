@@ -258,10 +258,10 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   // In a run of keyframes (the last two frames), the next frame's keyframe inputs are made beside
   // the tracker while it works on the current one (keyframe_inputs_ahead.h). On the KITTI slice
   // every frame is a keyframe; bicocca's keyframes never follow one another and icg's twice in a
-  // row once, so there it makes nothing, or one frame. (After every keyframe instead, bicocca's 1,500 frames
-  // took 10.6-10.9 s against 9.1-9.6: the tracker waited for the next frame's preparation that it never
-  // used.) The same bytes either way.
-  stages::KeyframeInputsAhead ahead(in.variant.track.map_points.source == "surf",
+  // row once, so there it makes nothing, or one frame. (After every keyframe instead, bicocca's
+  // 1,500 frames took 10.6-10.9 s against 9.1-9.6: the tracker waited for the next frame's
+  // preparation that it never used.) The same bytes either way.
+  stages::KeyframeInputsAhead ahead(in.variant.track.map_points.described(),
                                     in.variant.track.map_points.surf_scale);
   int keyframe_run = 0;  // the last frames that were keyframes, in a row
   Progress progress("track", n);
