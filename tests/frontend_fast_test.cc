@@ -11,6 +11,7 @@
 
 #include "datasets/synth/synth.h"
 #include "pipeline/core/artifact.h"
+#include "pipeline/core/log.h"
 #include "pipeline/stages/features_stage.h"
 #include "pipeline/stages/run_stage.h"
 #include "pipeline/stages/track_stage.h"
@@ -88,8 +89,18 @@ TEST(FrontendFast, RightCornersDetectedAtKeyframesGiveTheSameBytes) {
   const std::string every = in.out_dir;
   in.variant_path = VariantPath("surf_ptam_fast.json");
   in.out_dir = testing::ScratchDir("fast_right_keyframes");
-  const Json m = RunPipeline(in);  // features beside the tracker: the feed's path
+  in.threads = 2;  // features beside the tracker: the feed's path; the right images made ahead
+  const Verbosity verbosity = GetVerbosity();
+  SetVerbosity(Verbosity::kVerbose);
+  ::testing::internal::CaptureStderr();
+  const Json m = RunPipeline(in);
+  const std::string log = ::testing::internal::GetCapturedStderr();
+  SetVerbosity(verbosity);
   const std::string keyframes = in.out_dir;
+  // Keyframes the motion model foresaw had their right image's part made beside the tracker
+  // (keyframe_inputs_ahead.h), and still the bytes below. (How many depends on timing: the first
+  // one always starts.)
+  EXPECT_NE(log.find("track: keyframe inputs made ahead for "), std::string::npos) << log;
   const char* files[] = {"local_ba/trajectory_frames.tum", "local_ba/map.bin", "keyframes/keyframes.bin"};
   for (const char* file : files) {
     EXPECT_EQ(ReadFileBytes(keyframes + "/" + file), ReadFileBytes(every + "/" + file)) << file;

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -92,10 +93,12 @@ TEST(FeaturesFeed, AHelperWaitsUntilTheProducersAreBehind) {
   }
 }
 
-// The next frame's keyframe inputs made beside the tracker (keyframe_inputs_ahead.h): prepared
-// when they can be, and when loading the right image fails the frame comes back as given — its
-// loader still there for a keyframe to meet the same error — with nothing thrown ahead.
-TEST(KeyframeInputsAhead, APreparationThatFailsGivesTheFrameBack) {
+// A frame's keyframe inputs made beside the tracker (keyframe_inputs_ahead.h): taken in when
+// they could be made; when loading the right image fails, nothing is thrown ahead and the frame's
+// own loader is still there for a keyframe to meet the same error; a frame that never becomes a
+// keyframe never waits; one preparation runs at a time; the right image's part made from its
+// loaders alone, before the frame, is attached to that frame only.
+TEST(KeyframeInputsAhead, TakenWhenMadeDroppedWhenFailedOneAtATime) {
   cv::Mat right(48, 64, CV_8UC1, cv::Scalar(9));
   frontend::StereoFrame good;
   good.index = 3;
@@ -106,21 +109,63 @@ TEST(KeyframeInputsAhead, APreparationThatFailsGivesTheFrameBack) {
   bad.load_right_image = []() -> cv::Mat { throw InputError("frame 4: right image unreadable"); };
 
   stages::KeyframeInputsAhead ahead(false, 1.0);
-  EXPECT_FALSE(ahead.started());
-  ahead.Start(good);
-  EXPECT_TRUE(ahead.started());
-  const frontend::StereoFrame prepared = ahead.Finish();
-  EXPECT_FALSE(ahead.started());
+  EXPECT_FALSE(ahead.busy());
+  frontend::StereoFrame prepared = good;
+  EXPECT_FALSE(ahead.Attach(3, &prepared));  // nothing started
+  ahead.Start(3, good);
+  EXPECT_FALSE(ahead.Attach(2, &prepared));  // another frame's
+  ASSERT_TRUE(ahead.Attach(3, &prepared));
+  ASSERT_TRUE(prepared.take_keyframe_inputs);
+  EXPECT_TRUE(prepared.image[1].empty());  // the tracker's frame is not written from the other thread
+  stages::TakeKeyframeInputs(&prepared);
+  EXPECT_FALSE(prepared.take_keyframe_inputs);
   EXPECT_EQ(prepared.index, 3);
   ASSERT_FALSE(prepared.image[1].empty());
   EXPECT_EQ(prepared.image[1].data, right.data);
+  EXPECT_EQ(ahead.taken(), 1);
 
-  ahead.Start(bad);
-  const frontend::StereoFrame given = ahead.Finish();
-  EXPECT_EQ(given.index, 4);
-  EXPECT_TRUE(given.image[1].empty());
-  ASSERT_TRUE(given.load_right_image);
-  EXPECT_THROW(given.load_right_image(), InputError);
+  ahead.Start(4, bad);
+  frontend::StereoFrame given = bad;
+  ASSERT_TRUE(ahead.Attach(4, &given));
+  frontend::StereoFrame storage;
+  EXPECT_THROW(frontend::WithRightImage(given, &storage), InputError);  // the keyframe's own load
+  EXPECT_EQ(ahead.started(), 2);
+  EXPECT_EQ(ahead.taken(), 1);
+
+  // A preparation held up in loading: busy, and a second Start refused, until it ends.
+  std::promise<void> release;
+  std::shared_future<void> released = release.get_future().share();
+  frontend::StereoFrame slow = good;
+  slow.load_right_image = [right, released] {
+    released.wait();
+    return right;
+  };
+  ahead.Start(5, slow);
+  {
+    frontend::StereoFrame not_a_keyframe = slow;
+    ASSERT_TRUE(ahead.Attach(5, &not_a_keyframe));
+  }  // dropped without waiting
+  EXPECT_TRUE(ahead.busy());
+  EXPECT_THROW(ahead.Start(6, good), std::exception);
+  release.set_value();
+  while (ahead.busy()) std::this_thread::yield();
+
+  // The right image's loader alone, before the frame: the frame made later takes the image in.
+  frontend::StereoFrame loaders;
+  loaders.index = 7;
+  loaders.load_right_image = good.load_right_image;
+  ahead.Start(7, loaders);
+  frontend::StereoFrame seventh = good;
+  seventh.index = 7;
+  ASSERT_TRUE(ahead.Attach(7, &seventh));
+  frontend::StereoFrame taken_storage;
+  const frontend::StereoFrame& keyframe = frontend::WithRightImage(seventh, &taken_storage);
+  EXPECT_EQ(&keyframe, &taken_storage);
+  EXPECT_EQ(keyframe.image[1].data, right.data);
+  EXPECT_EQ(keyframe.image[0].data, good.image[0].data);  // the frame's own left image
+  EXPECT_FALSE(keyframe.take_keyframe_inputs);
+  EXPECT_EQ(ahead.started(), 4);
+  EXPECT_EQ(ahead.taken(), 2);
 }
 
 TEST(RunPipelined, SameBytesAsSequentialAndOnlyMaxFrames) {

@@ -32,17 +32,23 @@ struct StereoFrame {
   // When set and corners[1] is empty: detects the right corners in the right image, as the
   // features stage would have (features "right_camera": "keyframes"): keyframes only again.
   std::function<std::vector<features::Corner>(const cv::Mat& right)> detect_right_corners;
+  // When set: the keyframe inputs being made ahead on another thread (keyframe_inputs_ahead.h).
+  // WithRightImage calls it on its copy: it waits for them and moves in what the copy lacks.
+  std::function<void(StereoFrame* copy)> take_keyframe_inputs;
 };
 
-// `frame` itself when its right image and corners are there (or cannot be made); otherwise a
-// copy in `storage` (image headers shared) with the right image loaded and its corners detected.
+// `frame` itself when its right image and corners are there (or cannot be made) and nothing is
+// made ahead; otherwise a copy in `storage` (image headers shared) with what was made ahead taken
+// in, then the right image loaded and its corners detected where they are still missing.
 inline const StereoFrame& WithRightImage(const StereoFrame& frame, StereoFrame* storage) {
   const bool load = frame.image[1].empty() && frame.load_right_image;
   const bool detect = frame.corners[1].empty() && frame.detect_right_corners;
-  if (!load && !detect) return frame;
+  if (!load && !detect && !frame.take_keyframe_inputs) return frame;
   *storage = frame;
-  if (load) storage->image[1] = frame.load_right_image();
-  if (detect && !storage->image[1].empty())
+  storage->take_keyframe_inputs = nullptr;
+  if (frame.take_keyframe_inputs) frame.take_keyframe_inputs(storage);
+  if (storage->image[1].empty() && frame.load_right_image) storage->image[1] = frame.load_right_image();
+  if (storage->corners[1].empty() && frame.detect_right_corners && !storage->image[1].empty())
     storage->corners[1] = frame.detect_right_corners(storage->image[1]);
   return *storage;
 }

@@ -34,8 +34,9 @@ cv::Mat DescribeSide(const StereoFrame& frame, int side, double surf_scale, int 
                                            frame.corner_surf_upright, threads);
 }
 
-// DescribeCorners on `threads` threads.
-cv::Mat DescribeCornersOn(const StereoFrame& frame, int side, double surf_scale, int threads) {
+}  // namespace
+
+cv::Mat DescribeCorners(const StereoFrame& frame, int side, double surf_scale, int threads) {
   // Precomputed by the features stage at the same scale: the same descriptors, read.
   if (HasCornerDescriptors(frame, side, surf_scale)) return frame.corner_descriptors[side];
   const cv::Mat described = DescribeSide(frame, side, surf_scale, threads);
@@ -43,20 +44,31 @@ cv::Mat DescribeCornersOn(const StereoFrame& frame, int side, double surf_scale,
   return described;
 }
 
-}  // namespace
-
 cv::Mat DescribeCorners(const StereoFrame& frame, int side, double surf_scale) {
-  return DescribeCornersOn(frame, side, surf_scale, frame.threads);
+  return DescribeCorners(frame, side, surf_scale, frame.threads);
 }
 
-void PrepareKeyframeInputs(StereoFrame* frame, bool with_descriptors, double surf_scale, int threads) {
+void PrepareRightKeyframeInputs(StereoFrame* frame, bool with_descriptors, double surf_scale, int threads) {
   StereoFrame storage;
   if (&WithRightImage(*frame, &storage) == &storage) {
     frame->image[1] = storage.image[1];
     frame->corners[1] = std::move(storage.corners[1]);
   }
-  if (!with_descriptors) return;
-  for (int side = 0; side < 2; ++side) DescribeCornersOn(*frame, side, surf_scale, threads);
+  if (with_descriptors) DescribeCorners(*frame, 1, surf_scale, threads);
+}
+
+void PrepareKeyframeInputs(StereoFrame* frame, bool with_descriptors, double surf_scale, int threads) {
+  PrepareRightKeyframeInputs(frame, with_descriptors, surf_scale, threads);
+  if (with_descriptors) DescribeCorners(*frame, 0, surf_scale, threads);
+}
+
+void TakePreparedKeyframeInputs(StereoFrame* prepared, StereoFrame* frame, double surf_scale) {
+  if (frame->image[1].empty()) frame->image[1] = prepared->image[1];
+  for (int side = 0; side < 2; ++side) {  // before the corners move: the check counts them
+    if (!HasCornerDescriptors(*frame, side, surf_scale) && HasCornerDescriptors(*prepared, side, surf_scale))
+      KeepCornerDescriptors(*frame, side, surf_scale, prepared->corner_descriptors[side]);
+  }
+  if (frame->corners[1].empty()) frame->corners[1] = std::move(prepared->corners[1]);
 }
 
 KeyframeFeatures DescribeKeyframe(const StereoFrame& frame, bool with_descriptors, double surf_scale) {

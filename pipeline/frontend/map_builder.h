@@ -30,6 +30,8 @@ KeyframeFeatures DescribeKeyframe(const StereoFrame& frame, bool with_descriptor
 // assigned: the features stage's when it computed them at this scale, computed here otherwise
 // (and kept in the frame's corner_descriptors, so the next call reads them).
 cv::Mat DescribeCorners(const StereoFrame& frame, int side, double surf_scale);
+// The same on `threads` threads (the same bytes for any count) instead of the frame's.
+cv::Mat DescribeCorners(const StereoFrame& frame, int side, double surf_scale, int threads);
 // What a keyframe of `frame` reads that depends on the frame alone, made ahead (e.g. on another
 // thread while the frame before it is tracked): the right image and corners when the frame makes
 // them lazily (WithRightImage), and with `with_descriptors` both images' corner descriptors at
@@ -37,6 +39,12 @@ cv::Mat DescribeCorners(const StereoFrame& frame, int side, double surf_scale);
 // would make itself, so the bytes are the same whether or not the frame becomes one; `threads`
 // split the describing exactly. Throws what loading or describing throws.
 void PrepareKeyframeInputs(StereoFrame* frame, bool with_descriptors, double surf_scale, int threads);
+// Its right image's part: the image, its corners, with `with_descriptors` their descriptors (the
+// left's are DescribeCorners(*frame, 0, surf_scale, threads)).
+void PrepareRightKeyframeInputs(StereoFrame* frame, bool with_descriptors, double surf_scale, int threads);
+// Moves into `frame` what PrepareKeyframeInputs made in `prepared`, a copy of the same frame, and
+// `frame` still lacks: the right image, the right corners, each side's descriptors at surf_scale.
+void TakePreparedKeyframeInputs(StereoFrame* prepared, StereoFrame* frame, double surf_scale);
 
 struct NewPointsSummary {
   int candidates = 0;  // left keypoints outside every occupied n x n neighbourhood

@@ -126,6 +126,36 @@ TEST(PrepareKeyframeInputs, MakesWhatTheKeyframeWouldMake) {
   EXPECT_EQ(patches_only.corners[1].size(), prepared.corners[1].size());
   EXPECT_TRUE(patches_only.corner_descriptors[0].empty());
   EXPECT_TRUE(patches_only.corner_descriptors[1].empty());
+
+  // The right image's part made from the loaders alone, before the frame, then taken in by the
+  // frame (TakePreparedKeyframeInputs): the keyframe's features bit for bit, nothing made twice,
+  // the frame's own left image and corners untouched, no left descriptors where none were made.
+  StereoFrame loaders;
+  loaders.load_right_image = given.load_right_image;
+  loaders.detect_right_corners = given.detect_right_corners;
+  loads = detections = 0;
+  PrepareRightKeyframeInputs(&loaders, true, kScale, 1);
+  StereoFrame later = given;
+  later.load_right_image = []() -> cv::Mat {
+    ADD_FAILURE() << "loaded again";
+    return {};
+  };
+  later.detect_right_corners = [](const cv::Mat&) {
+    ADD_FAILURE() << "detected again";
+    return std::vector<features::Corner>();
+  };
+  TakePreparedKeyframeInputs(&loaders, &later, kScale);
+  EXPECT_EQ(loads, 1);
+  EXPECT_EQ(detections, 1);
+  EXPECT_EQ(later.image[0].data, given.image[0].data);
+  EXPECT_EQ(later.corners[0].size(), given.corners[0].size());
+  EXPECT_TRUE(later.corner_descriptors[0].empty());
+  StereoFrame later_storage;
+  const KeyframeFeatures taken = DescribeKeyframe(WithRightImage(later, &later_storage), true, kScale);
+  for (int side = 0; side < 2; ++side) {
+    EXPECT_EQ(taken.pixels[side], itself.pixels[side]) << side;
+    EXPECT_TRUE(SameBits(taken.descriptors[side], itself.descriptors[side])) << side;
+  }
 }
 
 }  // namespace

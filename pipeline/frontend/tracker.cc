@@ -75,6 +75,18 @@ void Tracker::NearestKeyframe(const Rigid3d& world_from_left, double* distance_m
   }
 }
 
+bool Tracker::KeyframeLikelyAt(double previous_timestamp, double timestamp) const {
+  if (!have_map_ || !motion_.has_pose() || map_.keyframes().empty()) return false;
+  const KeyframePolicyOptions& k = options_.keyframes;
+  const auto due = [&](double t) {
+    double distance = 0.0, rotation = 0.0;
+    NearestKeyframe(motion_.Predict(t), &distance, &rotation);
+    return distance >= k.navigation_distance_m ||
+           (k.navigation_rotation_deg > 0.0 && rotation >= k.navigation_rotation_deg);
+  };
+  return due(timestamp) && !due(previous_timestamp);
+}
+
 // Keeps the keyframe's keypoints (both images) and left descriptors for re-observation.
 void Tracker::StoreKeyframeFeatures(KeyframeId id, const KeyframeFeatures& features) {
   Keyframe& stored = map_.mutable_keyframe(id);

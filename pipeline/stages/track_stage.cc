@@ -1,8 +1,10 @@
 #include "pipeline/stages/track_stage.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include "datasets/dataset.h"
@@ -203,6 +205,27 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   stages::FeaturesFeed* const feed = in.features_feed ? in.features_feed
                                      : prefetch       ? &prefetch->feed()
                                                       : nullptr;
+  // With right_camera "keyframes" the features stage skips the right image: a keyframe loads it
+  // and detects its corners (frame.h).
+  const bool right_at_keyframes = in.variant.features.right_camera_keyframes_only && have_features;
+  const auto set_right_loader = [images = dataset.get()](int i, frontend::StereoFrame* frame) {
+    frame->load_right_image = [images, i] {
+      cv::Mat right;
+      images->LoadImage(i, 1, &right);
+      return right;
+    };
+  };
+  const auto set_right_detector = [&right_corner_options](frontend::StereoFrame* frame) {
+    frame->detect_right_corners = [&right_corner_options](const cv::Mat& right) {
+      return features::ComputeCameraFeatures(right, right_corner_options, true).corners;
+    };
+  };
+  // How descriptors the frame lacks are made, and where its features' are kept.
+  const auto set_describing = [&](frontend::StereoFrame* frame) {
+    if (have_features) frame->corner_surf_scale = in.variant.features.corner_surf_scale;
+    frame->corner_surf_upright = in.variant.features.corner_surf_upright;
+    frame->threads = tracker_threads;
+  };
   // Frame i as the tracker takes it: from the feed, from features/frames/ or detected here.
   auto make_frame = [&](int i) {
     Stopwatch watch;
@@ -226,48 +249,65 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
       totals.load_images += watch.Seconds();
       watch.Restart();
     }
-    if (frame.image[1].empty()) {
-      const StereoDataset* images = dataset.get();
-      frame.load_right_image = [images, i] {
-        cv::Mat right;
-        images->LoadImage(i, 1, &right);
-        return right;
-      };
-    }
-    if (in.variant.features.right_camera_keyframes_only && have_features) {  // a feed is features too
-      frame.detect_right_corners = [&right_corner_options](const cv::Mat& right) {
-        return features::ComputeCameraFeatures(right, right_corner_options, true).corners;
-      };
-    }
+    if (frame.image[1].empty()) set_right_loader(i, &frame);
+    if (right_at_keyframes) set_right_detector(&frame);
     if (have_features) {
       frame.corners[0] = std::move(f.left.corners);
       frame.corners[1] = std::move(f.right.corners);
       frame.corner_descriptors[0] = f.left.corner_descriptors;
       frame.corner_descriptors[1] = f.right.corner_descriptors;
-      frame.corner_surf_scale = in.variant.features.corner_surf_scale;
     } else {
       for (int side = 0; side < 2; ++side) {
         frame.corners[side] = features::DetectCorners(frame.image[side], in.variant.features.corners);
       }
     }
-    frame.corner_surf_upright = in.variant.features.corner_surf_upright;  // how missing descriptors are made
-    frame.threads = tracker_threads;
+    set_describing(&frame);
     totals.corners += watch.Seconds();
     return frame;
   };
-  // In a run of keyframes (the last two frames), the next frame's keyframe inputs are made beside
-  // the tracker while it works on the current one (keyframe_inputs_ahead.h). On the KITTI slice
-  // every frame is a keyframe; bicocca's keyframes never follow one another and icg's twice in a
-  // row once, so there it makes nothing, or one frame. (After every keyframe instead, bicocca's
-  // 1,500 frames took 10.6-10.9 s against 9.1-9.6: the tracker waited for the next frame's
-  // preparation that it never used.) The same bytes either way.
+  // Frame i's right image as a keyframe reads it, before the frame itself (whose left image and
+  // corners come from the features stage in order), for making it ahead.
+  auto make_right_loaders = [&](int i) {
+    frontend::StereoFrame frame;
+    frame.index = frames[i].index;
+    frame.timestamp = frames[i].timestamp;
+    set_right_loader(i, &frame);
+    set_right_detector(&frame);
+    set_describing(&frame);
+    return frame;
+  };
+  // A frame's keyframe inputs are made beside the tracker, while it works on the frames before,
+  // where the frame is likely to be a keyframe (keyframe_inputs_ahead.h). In a run of keyframes
+  // (the last two frames; every frame on the KITTI slice) the next frame is made and prepared
+  // whole, and takes them before it is tracked, since its coarse pass reads the descriptors too.
+  // Elsewhere the right image's part is made for the first of the next kForecastFrames that the
+  // motion model puts at the keyframe distance (bicocca, icg), and only a keyframe waits for it,
+  // so a wrong guess costs the tracker nothing. (Waiting at every frame prepared after a keyframe
+  // made bicocca's 1,500 frames take 10.6-10.9 s against 9.1-9.6.) The same bytes either way.
+  // Bicocca's first 1,500 frames: map building 13.0 ms a keyframe at 2, 11.3 at 4, 10.2 at 8.
+  constexpr int kForecastFrames = 4;
   stages::KeyframeInputsAhead ahead(in.variant.track.map_points.described(),
                                     in.variant.track.map_points.surf_scale);
-  int keyframe_run = 0;  // the last frames that were keyframes, in a row
+  std::optional<frontend::StereoFrame> next;  // frame i, made in a run of keyframes
+  int keyframe_run = 0;                       // the last frames that were keyframes, in a row
   Progress progress("track", n);
   for (int i = 0; i < n; ++i) {
-    frontend::StereoFrame frame = ahead.started() ? ahead.Finish() : make_frame(i);
-    if (keyframe_run >= 2 && tracker_threads > 1 && i + 1 < n) ahead.Start(make_frame(i + 1));
+    const bool made_in_run = next.has_value();
+    frontend::StereoFrame frame = made_in_run ? std::move(*next) : make_frame(i);
+    next.reset();
+    if (ahead.Attach(i, &frame) && made_in_run) stages::TakeKeyframeInputs(&frame);
+    if (tracker_threads > 1 && i + 1 < n && !ahead.busy()) {
+      if (keyframe_run >= 2) {
+        next = make_frame(i + 1);
+        ahead.Start(i + 1, *next);
+      } else if (right_at_keyframes) {
+        for (int j = i + 1; j <= std::min(i + kForecastFrames, n - 1); ++j) {
+          if (!tracker.KeyframeLikelyAt(frames[j - 1].timestamp, frames[j].timestamp)) continue;
+          if (j > ahead.running_index()) ahead.Start(j, make_right_loaders(j));
+          break;
+        }
+      }
+    }
     const frontend::FrameResult& r = tracker.ProcessFrame(frame);
     keyframe_run = r.keyframe ? keyframe_run + 1 : 0;
     totals.predict += r.time.predict;
@@ -284,6 +324,9 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     progress.Tick();
   }
   totals.local_ba += tracker.FinishPendingWork();
+  if (ahead.started())
+    LogVerbose("track: keyframe inputs made ahead for " + std::to_string(ahead.started()) +
+               " frames, taken by " + std::to_string(ahead.taken()));
   if (prefetch) prefetch->Finish();
   progress.Done();
 
