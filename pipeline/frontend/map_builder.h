@@ -42,8 +42,9 @@ void PrepareKeyframeInputs(StereoFrame* frame, bool with_descriptors, double sur
 // Its right image's part: the image, its corners, with `with_descriptors` their descriptors (the
 // left's are DescribeCorners(*frame, 0, surf_scale, threads)).
 void PrepareRightKeyframeInputs(StereoFrame* frame, bool with_descriptors, double surf_scale, int threads);
-// Moves into `frame` what PrepareKeyframeInputs made in `prepared`, a copy of the same frame, and
-// `frame` still lacks: the right image, the right corners, each side's descriptors at surf_scale.
+// Moves into `frame` what PrepareKeyframeInputs or PrepareRightKeyframeInputs made in `prepared`
+// (a copy of the same frame, or of its right image's loaders alone) and `frame` still lacks: the
+// right image, the right corners, each side's descriptors at surf_scale.
 void TakePreparedKeyframeInputs(StereoFrame* prepared, StereoFrame* frame, double surf_scale);
 
 struct NewPointsSummary {
