@@ -1,10 +1,12 @@
 #include "pipeline/loop/loop_detector.h"
 
 #include <algorithm>
+#include <exception>
 #include <sstream>
 
 #include "pipeline/core/errors.h"
 #include "pipeline/core/log.h"
+#include "pipeline/core/parallel_slices.h"
 
 namespace vismap::loop {
 
@@ -106,6 +108,7 @@ LoopQueryResult LoopDetector::Evaluate(const frontend::Map& map, const QueryImag
   const int64_t newest_admitted = order - 1 - options_.skip_latest;
   const std::vector<DatabaseHit> hits = database_.Query(
       query.words, options_.neighbours, [&](int64_t id) { return order_of_.at(id) <= newest_admitted; });
+  std::vector<char> verify;
   for (const DatabaseHit& hit : hits) {
     LoopCandidate c;
     c.keyframe = frontend::KeyframeId(hit.id);
@@ -113,10 +116,25 @@ LoopQueryResult LoopDetector::Evaluate(const frontend::Map& map, const QueryImag
     c.recent = order - order_of_.at(hit.id) < options_.recent_keyframes;
     if (c.recent && options_.recent_frames > 0 && map.HasKeyframe(c.keyframe))
       c.recent = frame_index - map.keyframe(c.keyframe).frame_index < options_.recent_frames;
-    if (hit.score >= options_.min_score && map.HasKeyframe(c.keyframe)) {
-      c.verification = VerifyAgainstKeyframe(*tree_, map, c.keyframe, query, options_.verification);
-    }
+    verify.push_back(hit.score >= options_.min_score && map.HasKeyframe(c.keyframe));
     result.candidates.push_back(std::move(c));
+  }
+  // The verifications (SURF matching and P3P-RANSAC, most of a query's time) are independent:
+  // each candidate's on a thread, into its slot; the first failure in candidate order rethrown.
+  std::vector<std::exception_ptr> failure(result.candidates.size());
+  ForSlices(result.candidates.size(), threads_, 1, [&](size_t begin, size_t end) {
+    for (size_t k = begin; k < end; ++k) {
+      if (!verify[k]) continue;
+      try {
+        result.candidates[k].verification =
+            VerifyAgainstKeyframe(*tree_, map, result.candidates[k].keyframe, query, options_.verification);
+      } catch (...) {
+        failure[k] = std::current_exception();
+      }
+    }
+  });
+  for (const std::exception_ptr& f : failure) {
+    if (f) std::rethrow_exception(f);
   }
   ApplyHeuristics(map, centre, &result);
   return result;

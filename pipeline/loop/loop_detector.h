@@ -27,6 +27,7 @@
 // keyframe, without inserting anything.
 #pragma once
 
+#include <algorithm>
 #include <map>
 #include <string>
 #include <vector>
@@ -97,6 +98,10 @@ class LoopDetector {
   // separation are kept. `tree` must outlive the detector.
   void Retrain(const VocabularyTree* tree, const frontend::Map& map);
 
+  // Candidates verified on up to `threads` threads, each into its own slot: the same results for
+  // any count (each RANSAC seeds its own thread's generator, coarse_pose.cc).
+  void set_threads(int threads) { threads_ = std::max(1, threads); }
+
   const std::vector<AcceptedLoop>& accepted_loops() const { return accepted_; }
   const KeyframeDatabase& database() const { return database_; }
   const LoopDetectorOptions& options() const { return options_; }
@@ -114,6 +119,7 @@ class LoopDetector {
   std::map<int64_t, int64_t> order_of_;  // keyframe id -> insertion index
   int64_t last_loop_order_ = -1;
   frontend::KeyframeId last_loop_query_;  // the last accepted loop's query keyframe
+  int threads_ = 1;
 };
 
 }  // namespace vismap::loop

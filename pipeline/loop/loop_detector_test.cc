@@ -146,6 +146,52 @@ TEST(LoopDetector, DeterministicResults) {
   }
 }
 
+// The candidates verified on threads (set_threads, the track stage's thread count): every
+// candidate, verification and accepted loop bit for bit those of one thread.
+TEST(LoopDetector, VerificationOnThreadsGivesTheOneThreadResults) {
+  const testing::LoopScene scene = testing::MakeLoopScene(40, Rigid3d(), 4);
+  const VocabularyTree tree = TrainOnMap(scene.map);
+  auto run = [&](int threads) {
+    LoopDetector detector(&tree, LoopDetectorOptions());
+    detector.set_threads(threads);
+    std::vector<LoopQueryResult> results;
+    for (const auto& [id, kf] : scene.map.keyframes()) results.push_back(detector.AddKeyframe(scene.map, id));
+    return results;
+  };
+  const std::vector<LoopQueryResult> one = run(1);
+  int verified = 0, accepted = 0;
+  for (int threads : {2, 3, 8}) {
+    const std::vector<LoopQueryResult> many = run(threads);
+    ASSERT_EQ(many.size(), one.size());
+    for (size_t i = 0; i < one.size(); ++i) {
+      EXPECT_EQ(many[i].verdict, one[i].verdict) << threads << " " << i;
+      EXPECT_EQ(many[i].accepted, one[i].accepted);
+      if (one[i].accepted) {
+        EXPECT_EQ(many[i].loop.match, one[i].loop.match);
+        EXPECT_EQ(many[i].loop.inliers, one[i].loop.inliers);
+        EXPECT_EQ(many[i].loop.match_from_query.translation, one[i].loop.match_from_query.translation);
+        EXPECT_EQ(many[i].loop.match_from_query.rotation.coeffs(),
+                  one[i].loop.match_from_query.rotation.coeffs());
+        accepted += threads == 2;
+      }
+      ASSERT_EQ(many[i].candidates.size(), one[i].candidates.size());
+      for (size_t j = 0; j < one[i].candidates.size(); ++j) {
+        const Verification& a = one[i].candidates[j].verification;
+        const Verification& b = many[i].candidates[j].verification;
+        EXPECT_EQ(many[i].candidates[j].keyframe, one[i].candidates[j].keyframe);
+        EXPECT_EQ(b.verified, a.verified);
+        EXPECT_EQ(b.matches, a.matches);
+        EXPECT_EQ(b.inliers, a.inliers);
+        EXPECT_EQ(b.cam_from_world.translation, a.cam_from_world.translation);
+        EXPECT_EQ(b.inlier_matches, a.inlier_matches);
+        verified += threads == 2 && a.verified;
+      }
+    }
+  }
+  EXPECT_GT(verified, 10);  // the verifications ran, on more than one candidate a query
+  EXPECT_GT(accepted, 0);
+}
+
 // The online use (tracker_loop_closer.h): keyframes inserted unqueried before a tree existed,
 // and a retraining midway, give the later queries exactly the results of the offline run
 // when the tree is the same (a second, identically trained tree object).

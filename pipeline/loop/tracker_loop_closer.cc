@@ -15,6 +15,11 @@ TrackerLoopCloser::TrackerLoopCloser(LoopClosingOptions options) : options_(std:
   }
 }
 
+void TrackerLoopCloser::set_threads(int threads) {
+  threads_ = threads;
+  if (detector_) detector_->set_threads(threads);
+}
+
 std::string TrackerLoopCloser::vocabulary_source() const {
   return options_.vocabulary_source == "file" ? options_.vocabulary_file
                                               : "trained online on the run's keyframes";
@@ -25,6 +30,7 @@ void TrackerLoopCloser::Train(const frontend::Map& map) {
   auto tree = std::make_unique<VocabularyTree>(TrainOnKeyframes(map, options_.tree));
   if (!detector_) {
     detector_ = std::make_unique<LoopDetector>(tree.get(), options_.detector);
+    detector_->set_threads(threads_);
     for (frontend::KeyframeId id : pending_) detector_->Insert(map, id);
     summary_.unqueried = static_cast<int>(pending_.size());
     pending_.clear();

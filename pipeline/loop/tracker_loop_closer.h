@@ -53,6 +53,9 @@ class TrackerLoopCloser final : public frontend::LoopClosingHook {
                                        const std::vector<Eigen::Vector2d>& left_pixels,
                                        const cv::Mat& left_descriptors) override;
 
+  // Loop candidates verified on up to `threads` threads (LoopDetector::set_threads): the same bytes.
+  void set_threads(int threads);
+
   // One result per queried keyframe, in creation order (the loops stage's `results`).
   const std::vector<LoopQueryResult>& results() const { return results_; }
   const std::vector<AcceptedLoop>& accepted_loops() const { return loops_; }
@@ -71,6 +74,7 @@ class TrackerLoopCloser final : public frontend::LoopClosingHook {
   std::vector<LoopQueryResult> results_;
   std::vector<AcceptedLoop> loops_;
   TrackerLoopCloserSummary summary_;
+  int threads_ = 1;
 };
 
 }  // namespace vismap::loop

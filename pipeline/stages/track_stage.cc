@@ -186,6 +186,7 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   std::unique_ptr<loop::TrackerLoopCloser> loop_closer;
   if (OnlineLoops(in.variant)) {
     loop_closer = std::make_unique<loop::TrackerLoopCloser>(loops);
+    loop_closer->set_threads(tracker_threads);
     tracker.SetLoopClosingHook(loop_closer.get(), loops.online.map_reuse);
   }
   LogInfo("track: " + fusion_run.mode);
