@@ -67,6 +67,18 @@ TEST(LoopsStage, FindsTheLoopDeterministicallyAndResumes) {
   EXPECT_EQ(Bytes(dir + "/candidates.csv"), csv);
   EXPECT_EQ(Bytes(dir + "/loops.json"), json);
   EXPECT_EQ(Bytes(dir + "/nn_matrix.png"), png);
+  // Candidates verified on one thread and on three: the same bytes; the thread count is not
+  // part of the manifest, so another count finds the stage up to date.
+  for (int threads : {1, 3}) {
+    in.threads = threads;
+    EXPECT_FALSE(RunLoopsStage(in).skipped);
+    EXPECT_EQ(Bytes(dir + "/candidates.csv"), csv) << threads;
+    EXPECT_EQ(Bytes(dir + "/loops.json"), json) << threads;
+  }
+  in.force = false;
+  in.threads = 2;
+  EXPECT_TRUE(RunLoopsStage(in).skipped);
+  in.threads = 0;
 
   // Other options: redone without --force; a K_B demand no revisit meets accepts nothing.
   in.force = false;

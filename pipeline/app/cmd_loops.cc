@@ -14,6 +14,7 @@ namespace {
 struct LoopsArgs {
   std::string run, variant = "pipeline/variants/surf_ptam_loops.json", vocabulary;
   bool force = false;
+  int threads = 0;
 };
 
 void Register(CLI::App& app) {
@@ -34,6 +35,9 @@ void Register(CLI::App& app) {
       "Variant whose \"loops\" object sets the options (default pipeline/variants/surf_ptam_loops.json)");
   sub->add_option("--vocabulary", args->vocabulary,
                   "Vocabulary file (overrides the variant's vocabulary source)");
+  sub->add_option("--threads", args->threads,
+                  "Threads for verifying loop candidates (0: all cores; same bytes)")
+      ->check(CLI::Range(0, 256));
   sub->add_flag("--force", args->force, "Recompute even when the manifest matches");
   sub->callback([args] {
     const Variant variant = LoadVariant(args->variant);
@@ -42,6 +46,7 @@ void Register(CLI::App& app) {
     in.options = variant.loops;
     in.vocabulary_file = args->vocabulary;
     in.force = args->force;
+    in.threads = args->threads;
     const LoopsStageResult r = RunLoopsStage(in);
     std::printf("%s %s: %lld candidates, %lld verified, %lld accepted loops\n",
                 r.skipped ? "up to date:" : "wrote", r.dir.c_str(),

@@ -1,7 +1,9 @@
 #include "pipeline/stages/loops_stage.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
+#include <thread>
 
 #include "datasets/dataset.h"
 #include "pipeline/core/artifact.h"
@@ -147,6 +149,8 @@ LoopsStageResult RunLoopsStage(const LoopsStageInputs& in) {
 
   watch.Restart();
   loop::LoopDetector detector(&tree, options.detector);
+  detector.set_threads(in.threads > 0 ? in.threads
+                                      : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   std::vector<loop::LoopQueryResult> results;
   Progress progress("loops", static_cast<int64_t>(map.keyframes().size()), "keyframes");
   for (const auto& [id, kf] : map.keyframes()) {

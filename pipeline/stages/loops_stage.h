@@ -38,6 +38,7 @@ struct LoopsStageInputs {
   loop::LoopClosingOptions options;
   std::string vocabulary_file;  // overrides the options' vocabulary (source "file") when not empty
   bool force = false;
+  int threads = 0;  // candidates verified on this many (0: all cores); the same bytes
 };
 
 struct LoopsStageResult {

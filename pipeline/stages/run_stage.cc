@@ -114,6 +114,7 @@ Json RunPipeline(const RunInputs& in) {
       loops.run_dir = in.out_dir;
       loops.options = variant.loops;
       loops.force = in.force;
+      loops.threads = in.threads;
       stages["loops"] = RunLoopsStage(loops).skipped ? "skipped (manifest matches)" : "done";
     }
 
