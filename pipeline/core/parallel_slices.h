@@ -15,6 +15,11 @@
 
 namespace vismap {
 
+// A stage's thread count: `threads` when positive, else every core (the CLI's `--threads 0`).
+inline int ThreadsOrAllCores(int threads) {
+  return threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
 // The number of slices ForSlices and SliceWorkers::Run cut [0, n) into.
 inline size_t SliceCount(size_t n, int threads, size_t min_per_thread) {
   return std::max<size_t>(1, std::min<size_t>(std::max(threads, 1), n / std::max<size_t>(1, min_per_thread)));

@@ -15,6 +15,7 @@
 #include "pipeline/core/hash.h"
 #include "pipeline/core/log.h"
 #include "pipeline/core/output_folder.h"
+#include "pipeline/core/parallel_slices.h"
 #include "pipeline/core/version.h"
 #include "pipeline/stages/features_feed.h"
 #include "pipeline/stages/input_hash.h"
@@ -148,9 +149,8 @@ FeaturesStageSummary RunFeaturesStage(const std::string& descriptor, const std::
     for (int i = 0; i < n; ++i) visit[i] = i;
   }
 
-  const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int threads = std::max(1, std::min(options.threads > 0 ? options.threads : hardware,
-                                           static_cast<int>(std::max<size_t>(1, visit.size()))));
+  const int threads = std::max(
+      1, std::min(ThreadsOrAllCores(options.threads), static_cast<int>(std::max<size_t>(1, visit.size()))));
   const int previous_cv_threads = cv::getNumThreads();
   cv::setNumThreads(1);  // parallel over frames, not inside OpenCV: no oversubscription
   std::atomic<int> next{0};
@@ -265,7 +265,7 @@ FeaturesStageSummary RunFeaturesStage(const std::string& descriptor, const std::
   manifest.counts["corners"] = corner_total;
   // The workers asked for, not those a resume with few frames left needed: a resumed run's
   // manifest equals an uninterrupted one's (the kill -9 test compares them).
-  manifest.counts["threads"] = options.threads > 0 ? options.threads : hardware;
+  manifest.counts["threads"] = ThreadsOrAllCores(options.threads);
   manifest.timings_s["total"] = summary.seconds;
   manifest.timings_s["mean_frame"] = summary.mean_frame_ms / 1e3;
   manifest.extra["config"] = options.features.ToJson();

@@ -3,13 +3,13 @@
 #include <algorithm>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
-#include <thread>
 
 #include "datasets/dataset.h"
 #include "pipeline/core/artifact.h"
 #include "pipeline/core/errors.h"
 #include "pipeline/core/hash.h"
 #include "pipeline/core/log.h"
+#include "pipeline/core/parallel_slices.h"
 #include "pipeline/core/version.h"
 #include "pipeline/loop/loop_detector.h"
 #include "pipeline/loop/relocalizer.h"
@@ -149,8 +149,7 @@ LoopsStageResult RunLoopsStage(const LoopsStageInputs& in) {
 
   watch.Restart();
   loop::LoopDetector detector(&tree, options.detector);
-  detector.set_threads(in.threads > 0 ? in.threads
-                                      : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  detector.set_threads(ThreadsOrAllCores(in.threads));
   std::vector<loop::LoopQueryResult> results;
   Progress progress("loops", static_cast<int64_t>(map.keyframes().size()), "keyframes");
   for (const auto& [id, kf] : map.keyframes()) {

@@ -5,13 +5,13 @@
 #include <map>
 #include <memory>
 #include <optional>
-#include <thread>
 
 #include "datasets/dataset.h"
 #include "pipeline/core/artifact.h"
 #include "pipeline/core/errors.h"
 #include "pipeline/core/hash.h"
 #include "pipeline/core/log.h"
+#include "pipeline/core/parallel_slices.h"
 #include "pipeline/core/version.h"
 #include "pipeline/frontend/tracker.h"
 #include "pipeline/fusion/fusion_run.h"
@@ -173,8 +173,7 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
                               " was made with another configuration or input; recomputing");
   }
   frontend::Tracker tracker(RigOf(dataset->calibration()), in.variant.track);
-  const int tracker_threads =
-      in.threads > 0 ? in.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int tracker_threads = ThreadsOrAllCores(in.threads);
   const fusion::FusionRun fusion_run =
       fusion::PrepareFusion(in.variant.fusion, *dataset, n, in.dataset_descriptor);
   if (fusion_run.hook) tracker.SetHook(fusion_run.hook.get());
