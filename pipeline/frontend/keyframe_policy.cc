@@ -66,6 +66,11 @@ bool KeyframePolicyOptions::Check(std::string* error) const {
   return true;
 }
 
+bool NavigationKeyframeDue(double distance_m, double rotation_deg, const KeyframePolicyOptions& options) {
+  return distance_m >= options.navigation_distance_m ||
+         (options.navigation_rotation_deg > 0.0 && rotation_deg >= options.navigation_rotation_deg);
+}
+
 KeyframeDecision DecideKeyframe(const std::vector<Eigen::Vector2d>& found_pixels,
                                 const std::vector<Eigen::Vector2d>& keypoints, int width, int height,
                                 double distance_m, double rotation_deg, const KeyframePolicyOptions& options) {
@@ -78,8 +83,7 @@ KeyframeDecision DecideKeyframe(const std::vector<Eigen::Vector2d>& found_pixels
     d.add = distance_m >= options.min_exploration_distance_m || rotation_deg >= options.min_exploration_rotation_deg;
   } else {
     d.state = RobotState::kNavigation;
-    d.add = distance_m >= options.navigation_distance_m ||
-            (options.navigation_rotation_deg > 0.0 && rotation_deg >= options.navigation_rotation_deg);
+    d.add = NavigationKeyframeDue(distance_m, rotation_deg, options);
   }
   return d;
 }

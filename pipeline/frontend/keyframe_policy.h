@@ -47,6 +47,11 @@ struct KeyframeDecision {
 // found_pixels: the map points found in the current image; keypoints: all its keypoints;
 // distance_m: from the current camera centre to the nearest keyframe's; rotation_deg: the
 // rotation between the current camera and that keyframe.
+// The navigation state's rule: a keyframe at navigation_distance_m from the nearest keyframe, or
+// at navigation_rotation_deg from it (when that is > 0). DecideKeyframe's navigation branch, the
+// odometry fallback's keyframes and the track stage's forecast (Tracker::KeyframeDueAt).
+bool NavigationKeyframeDue(double distance_m, double rotation_deg, const KeyframePolicyOptions& options);
+
 KeyframeDecision DecideKeyframe(const std::vector<Eigen::Vector2d>& found_pixels,
                                 const std::vector<Eigen::Vector2d>& keypoints, int width, int height,
                                 double distance_m, double rotation_deg, const KeyframePolicyOptions& options);

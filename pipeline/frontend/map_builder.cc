@@ -57,11 +57,6 @@ void PrepareRightKeyframeInputs(StereoFrame* frame, bool with_descriptors, doubl
   if (with_descriptors) DescribeCorners(*frame, 1, surf_scale, threads);
 }
 
-void PrepareKeyframeInputs(StereoFrame* frame, bool with_descriptors, double surf_scale, int threads) {
-  PrepareRightKeyframeInputs(frame, with_descriptors, surf_scale, threads);
-  if (with_descriptors) DescribeCorners(*frame, 0, surf_scale, threads);
-}
-
 void TakePreparedKeyframeInputs(StereoFrame* prepared, StereoFrame* frame, double surf_scale) {
   if (frame->image[1].empty()) frame->image[1] = prepared->image[1];
   for (int side = 0; side < 2; ++side) {  // before the corners move: the check counts them

@@ -32,19 +32,17 @@ KeyframeFeatures DescribeKeyframe(const StereoFrame& frame, bool with_descriptor
 cv::Mat DescribeCorners(const StereoFrame& frame, int side, double surf_scale);
 // The same on `threads` threads (the same bytes for any count) instead of the frame's.
 cv::Mat DescribeCorners(const StereoFrame& frame, int side, double surf_scale, int threads);
-// What a keyframe of `frame` reads that depends on the frame alone, made ahead (e.g. on another
-// thread while the frame before it is tracked): the right image and corners when the frame makes
-// them lazily (WithRightImage), and with `with_descriptors` both images' corner descriptors at
-// surf_scale, kept in the frame as DescribeCorners keeps them. These are the values the keyframe
-// would make itself, so the bytes are the same whether or not the frame becomes one; `threads`
-// split the describing exactly. Throws what loading or describing throws.
-void PrepareKeyframeInputs(StereoFrame* frame, bool with_descriptors, double surf_scale, int threads);
-// Its right image's part: the image, its corners, with `with_descriptors` their descriptors (the
-// left's are DescribeCorners(*frame, 0, surf_scale, threads)).
+// The right image's part of what a keyframe of `frame` reads that depends on the frame alone,
+// made ahead (e.g. on another thread while the frames before it are tracked): the right image and
+// corners when the frame makes them lazily (WithRightImage), and with `with_descriptors` their
+// descriptors at surf_scale, kept in the frame as DescribeCorners keeps them. With the left's,
+// DescribeCorners(*frame, 0, surf_scale, threads), these are the values the keyframe would make
+// itself, so the bytes are the same whether or not the frame becomes one; `threads` split the
+// describing exactly. Throws what loading or describing throws.
 void PrepareRightKeyframeInputs(StereoFrame* frame, bool with_descriptors, double surf_scale, int threads);
-// Moves into `frame` what PrepareKeyframeInputs or PrepareRightKeyframeInputs made in `prepared`
-// (a copy of the same frame, or of its right image's loaders alone) and `frame` still lacks: the
-// right image, the right corners, each side's descriptors at surf_scale.
+// Moves into `frame` what PrepareRightKeyframeInputs (and DescribeCorners for the left) made in
+// `prepared` (a copy of the same frame, or of its right image's loaders alone) and `frame` still
+// lacks: the right image, the right corners, each side's descriptors at surf_scale.
 void TakePreparedKeyframeInputs(StereoFrame* prepared, StereoFrame* frame, double surf_scale);
 
 struct NewPointsSummary {

@@ -70,9 +70,9 @@ bool SameBits(const cv::Mat& a, const cv::Mat& b) {
          std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
 }
 
-// A frame's keyframe inputs made ahead (PrepareKeyframeInputs, issue 12) are what the keyframe
-// makes itself: the lazily loaded right image and its corners, and both sides' descriptors, bit
-// for bit, with the loaders called once.
+// A frame's keyframe inputs made ahead (PrepareRightKeyframeInputs and the left's DescribeCorners,
+// issue 12) are what the keyframe makes itself: the lazily loaded right image and its corners, and
+// both sides' descriptors, bit for bit, with the loaders called once.
 TEST(PrepareKeyframeInputs, MakesWhatTheKeyframeWouldMake) {
   cv::Mat images[2] = {cv::Mat(240, 320, CV_8UC1), cv::Mat(240, 320, CV_8UC1)};
   cv::RNG rng(7);
@@ -100,7 +100,8 @@ TEST(PrepareKeyframeInputs, MakesWhatTheKeyframeWouldMake) {
   const KeyframeFeatures itself = DescribeKeyframe(WithRightImage(given, &storage), true, kScale);
   loads = detections = 0;
   StereoFrame prepared = given;
-  PrepareKeyframeInputs(&prepared, true, kScale, 2);
+  PrepareRightKeyframeInputs(&prepared, true, kScale, 2);
+  DescribeCorners(prepared, 0, kScale, 2);  // the left's, as KeyframeInputsAhead's worker
   EXPECT_EQ(loads, 1);
   EXPECT_EQ(detections, 1);
   EXPECT_EQ(prepared.corner_surf_scale, kScale);
@@ -121,7 +122,7 @@ TEST(PrepareKeyframeInputs, MakesWhatTheKeyframeWouldMake) {
 
   // Without descriptors (Stereo PTAM) only the right image and corners are made.
   StereoFrame patches_only = given;
-  PrepareKeyframeInputs(&patches_only, false, kScale, 1);
+  PrepareRightKeyframeInputs(&patches_only, false, kScale, 1);
   EXPECT_FALSE(patches_only.image[1].empty());
   EXPECT_EQ(patches_only.corners[1].size(), prepared.corners[1].size());
   EXPECT_TRUE(patches_only.corner_descriptors[0].empty());

@@ -75,16 +75,11 @@ void Tracker::NearestKeyframe(const Rigid3d& world_from_left, double* distance_m
   }
 }
 
-bool Tracker::KeyframeLikelyAt(double previous_timestamp, double timestamp) const {
+bool Tracker::KeyframeDueAt(double timestamp) const {
   if (!have_map_ || !motion_.has_pose() || map_.keyframes().empty()) return false;
-  const KeyframePolicyOptions& k = options_.keyframes;
-  const auto due = [&](double t) {
-    double distance = 0.0, rotation = 0.0;
-    NearestKeyframe(motion_.Predict(t), &distance, &rotation);
-    return distance >= k.navigation_distance_m ||
-           (k.navigation_rotation_deg > 0.0 && rotation >= k.navigation_rotation_deg);
-  };
-  return due(timestamp) && !due(previous_timestamp);
+  double distance = 0.0, rotation = 0.0;
+  NearestKeyframe(motion_.Predict(timestamp), &distance, &rotation);
+  return NavigationKeyframeDue(distance, rotation, options_.keyframes);
 }
 
 // Keeps the keyframe's keypoints (both images) and left descriptors for re-observation.
@@ -527,10 +522,7 @@ const FrameResult& Tracker::FinishOnHookPose(const StereoFrame& frame,
   motion_.Update(frame.timestamp, result.world_from_left);
   double distance = 0.0, rotation = 0.0;
   NearestKeyframe(result.world_from_left, &distance, &rotation);
-  const KeyframePolicyOptions& k = options_.keyframes;
-  if (distance >= k.navigation_distance_m ||
-      (k.navigation_rotation_deg > 0 && rotation >= k.navigation_rotation_deg))
-    AddKeyframe(frame, inliers, &result);
+  if (NavigationKeyframeDue(distance, rotation, options_.keyframes)) AddKeyframe(frame, inliers, &result);
   return Finish(result);
 }
 

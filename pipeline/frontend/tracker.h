@@ -102,11 +102,10 @@ class Tracker {
   }
 
   const FrameResult& ProcessFrame(const StereoFrame& frame);
-  // Whether the frame at `timestamp` is likely to be a keyframe by distance or rotation while the
-  // frame before it, at `previous_timestamp`, is not: the motion model's poses at the two against
-  // their nearest keyframes (the navigation rule of DecideKeyframe). A guess, for making a frame's
-  // keyframe inputs ahead (keyframe_inputs_ahead.h); it decides nothing.
-  bool KeyframeLikelyAt(double previous_timestamp, double timestamp) const;
+  // Whether a frame at `timestamp` would be a keyframe by distance or rotation: the motion
+  // model's pose then against its nearest keyframe (NavigationKeyframeDue). A guess, for making a
+  // frame's keyframe inputs ahead (keyframe_inputs_ahead.h); it decides nothing.
+  bool KeyframeDueAt(double timestamp) const;
   // With track.local_ba.defer_frames > 0 the last keyframe's local BA may still be solving
   // beside the tracker: this waits for it and applies it. Call after the last frame, before
   // reading map(), results() or local_ba_summaries(); harmless otherwise. Returns the seconds

@@ -2,12 +2,13 @@
 // only when it makes the keyframe (frame.h, map_builder.h). KeyframeInputsAhead makes them for a
 // frame that is likely to become one, on a thread of its own, while the tracker works on the
 // frames before it (issue 12): on the KITTI slice at 1 m a frame every frame is a keyframe; on
-// bicocca and icg the motion model says when the next one is due (Tracker::KeyframeLikelyAt).
+// bicocca and icg the motion model says when the next one is due (Tracker::KeyframeDueAt).
 //
 // The right image's part (image, corners, descriptors) comes first; the left descriptors are made
 // by whichever comes first, the worker after that part or a keyframe that arrives before (instead
-// of waiting idle). PrepareKeyframeInputs gives the values the keyframe would make itself, so the
-// bytes are the same whether or not the frame becomes one, and whenever the preparation ends
+// of waiting idle). PrepareRightKeyframeInputs and DescribeCorners give the values the keyframe
+// would make itself, so the bytes are the same whether or not the frame becomes one, and whenever
+// the preparation ends
 // (FrontendKitti.KeyframeInputsMadeAheadGiveTheOneThreadBytes,
 // FrontendFast.RightCornersDetectedAtKeyframesGiveTheSameBytes). A preparation that fails is
 // dropped, and the keyframe, if it is one, meets the error where it would have.

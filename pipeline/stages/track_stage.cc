@@ -300,11 +300,16 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
       if (keyframe_run >= 2) {
         next = make_frame(i + 1);
         ahead.Start(i + 1, *next);
-      } else if (right_at_keyframes) {
+      } else if (right_at_keyframes && ahead.running_index() <= i) {  // none made ahead still to come
+        // The first of the next frames where a keyframe becomes due (not already at the one before).
+        bool due_before = tracker.KeyframeDueAt(frames[i].timestamp);
         for (int j = i + 1; j <= std::min(i + kForecastFrames, n - 1); ++j) {
-          if (!tracker.KeyframeLikelyAt(frames[j - 1].timestamp, frames[j].timestamp)) continue;
-          if (j > ahead.running_index()) ahead.Start(j, make_right_loaders(j));
-          break;
+          const bool due = tracker.KeyframeDueAt(frames[j].timestamp);
+          if (due && !due_before) {
+            ahead.Start(j, make_right_loaders(j));
+            break;
+          }
+          due_before = due;
         }
       }
     }
