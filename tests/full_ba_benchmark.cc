@@ -7,7 +7,7 @@
 // (ITERATIVE_SCHUR with the Schur-Jacobi preconditioner measured 63 s CPU for the first, 13x
 // SPARSE_SCHUR's 4.9 s, side by side under load: not used.)
 // Counters: cameras, points, observations, BA iterations, final cost (1/2 sum of squared
-// pixels), the mean keyframe position error after [m]. Times are CPU times of one run.
+// pixels), the mean keyframe position error after [m]. Times are wall times of one run.
 #include <benchmark/benchmark.h>
 
 #include <string>
@@ -32,7 +32,7 @@ testing::DriftedLoopOptions ThesisSize() {
   return o;
 }
 
-void Run(benchmark::State& state, bool pose_graph, const std::string& solver = "sparse_schur") {
+void Run(benchmark::State& state, bool pose_graph, const std::string& solver, int threads) {
   FullBaOptions ba_options;
   ba_options.linear_solver = solver;
   const testing::DriftedLoopOptions o = ThesisSize();
@@ -45,7 +45,7 @@ void Run(benchmark::State& state, bool pose_graph, const std::string& solver = "
     testing::KeyframeErrors(s, &mean_before, &last_before);
     state.ResumeTiming();
     if (pose_graph) InitializeByPoseGraph({s.loop}, PoseGraphOptions(), &s.map);
-    const frontend::LocalBaSummary ba = RunFullBundleAdjustment(ba_options, {}, &s.map);
+    const frontend::LocalBaSummary ba = RunFullBundleAdjustment(ba_options, {}, &s.map, threads);
     state.PauseTiming();
     double mean_after = 0, last_after = 0;
     testing::KeyframeErrors(s, &mean_after, &last_after);
@@ -62,10 +62,34 @@ void Run(benchmark::State& state, bool pose_graph, const std::string& solver = "
   }
 }
 
-void BM_PoseGraphThenFullBa(benchmark::State& state) { Run(state, true); }
-void BM_FullBaFromDrift(benchmark::State& state) { Run(state, false); }
-BENCHMARK(BM_PoseGraphThenFullBa)->Iterations(1)->Unit(benchmark::kSecond);
-BENCHMARK(BM_FullBaFromDrift)->Iterations(1)->Unit(benchmark::kSecond);
+// Each with Ceres's SPARSE_SCHUR (one thread) and our schur_lm (its reduced system sparse on
+// CHOLMOD) on one and two threads; wall time, since schur_lm's evaluations run on the threads.
+void BM_PoseGraphThenFullBa(benchmark::State& state, const std::string& solver, int threads) {
+  Run(state, true, solver, threads);
+}
+void BM_FullBaFromDrift(benchmark::State& state, const std::string& solver, int threads) {
+  Run(state, false, solver, threads);
+}
+BENCHMARK_CAPTURE(BM_PoseGraphThenFullBa, ceres_sparse_schur, std::string("sparse_schur"), 1)
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kSecond);
+BENCHMARK_CAPTURE(BM_PoseGraphThenFullBa, schur_lm_1_thread, std::string("schur_lm"), 1)
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kSecond);
+BENCHMARK_CAPTURE(BM_PoseGraphThenFullBa, schur_lm_2_threads, std::string("schur_lm"), 2)
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kSecond);
+BENCHMARK_CAPTURE(BM_FullBaFromDrift, ceres_sparse_schur, std::string("sparse_schur"), 1)
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kSecond);
+BENCHMARK_CAPTURE(BM_FullBaFromDrift, schur_lm_2_threads, std::string("schur_lm"), 2)
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kSecond);
 
 }  // namespace
 }  // namespace vismap::loop

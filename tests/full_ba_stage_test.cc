@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 
 #include "evaluation/trajectory_io.h"
 #include "pipeline/core/artifact.h"
@@ -28,9 +29,13 @@ namespace fs = std::filesystem;
 
 // Writes RUN/local_ba (map.bin, frame_anchors.csv with every keyframe a frame, manifest with
 // the ground truth) and RUN/loop_candidates/loops.json; returns the number of duplicates.
-int MakeRun(const std::string& run) {
+// `edit` may change the map before it is written; `written` receives it.
+int MakeRun(const std::string& run, const std::function<void(frontend::Map*)>& edit = {},
+            frontend::Map* written = nullptr) {
   loop::testing::DriftedLoop s;
   loop::testing::MakeDriftedLoop(loop::testing::DriftedLoopOptions(), &s);
+  if (edit) edit(&s.map);
+  if (written) *written = s.map;
   fs::create_directories(run + "/local_ba");
   fs::create_directories(run + "/loop_candidates");
   WriteMapBinary(run + "/local_ba/map.bin", s.map);
@@ -188,6 +193,59 @@ TEST(FullBaStage, SameBytesTwice) {
   EXPECT_EQ(map1, vismap::testing::Slurp(run + "/full_ba/map.bin"));
   EXPECT_EQ(tum1, vismap::testing::Slurp(run + "/full_ba/trajectory_frames.tum"));
   EXPECT_FALSE(map1.empty());
+}
+
+// `vismap run` hands the track stage's map to the ba stage (MapAsStored) instead of its
+// reading local_ba/map.bin back: the same map as read, so the same bytes. The map is edited as
+// a tracker leaves one: removed points (ids no longer dense, which reading re-assigns), a
+// synthetic point, one without a source keyframe, a pose whose quaternion is off unit length in
+// the last bits (reading normalizes it again).
+TEST(FullBaStage, TheMapHandedOverGivesTheBytesOfTheMapRead) {
+  const auto edit = [](frontend::Map* map) {
+    std::vector<frontend::MapPointId> ids;
+    for (const auto& [id, p] : map->points()) ids.push_back(id);
+    for (size_t i = 0; i < ids.size(); i += 7) map->RemovePoint(ids[i]);
+    frontend::MapPoint& synthetic = map->mutable_point(ids[1]);
+    synthetic.synthetic = true;
+    map->mutable_point(ids[2]).source_keyframe = frontend::KeyframeId();
+    const frontend::KeyframeId second = std::next(map->keyframes().begin())->first;
+    map->mutable_keyframe(second).world_from_left.rotation.coeffs() *= 1.0 + 4e-16;
+  };
+  const std::string run = testing::ScratchDir("run");
+  frontend::Map written(frontend::testing::MakeRig(false));
+  MakeRun(run, edit, &written);
+  ASSERT_LT(written.points().size(), static_cast<size_t>(written.points().rbegin()->first.value + 1));
+
+  // The map itself: what map.bin holds, and the undistorted pixels map.bin does not hold.
+  const frontend::Map read = ReadMapBinary(run + "/local_ba/map.bin");
+  const frontend::Map handed = MapAsStored(written);
+  const std::string dir = testing::ScratchDir("maps");
+  WriteMapBinary(dir + "/read.bin", read);
+  WriteMapBinary(dir + "/handed.bin", handed);
+  EXPECT_TRUE(vismap::testing::Slurp(dir + "/handed.bin") == vismap::testing::Slurp(dir + "/read.bin"));
+  ASSERT_EQ(handed.points().size(), read.points().size());
+  for (auto a = handed.points().begin(), b = read.points().begin(); a != handed.points().end(); ++a, ++b) {
+    ASSERT_EQ(a->first, b->first);
+    ASSERT_EQ(a->second.observations.size(), b->second.observations.size());
+    for (size_t k = 0; k < a->second.observations.size(); ++k)
+      EXPECT_EQ(a->second.observations[k].ideal_pixel, b->second.observations[k].ideal_pixel);
+  }
+  EXPECT_EQ(handed.num_observations(), read.num_observations());
+
+  // The stage: from the file, then forced with the map handed over.
+  FullBaStageInputs in;
+  in.run_dir = run;
+  RunFullBaStage(in);
+  const char* files[] = {"trajectory_frames.tum", "trajectory_keyframes.tum", "map.ply", "map.bin",
+                         "loop_correction.csv",   "last_camera.png"};
+  std::map<std::string, std::string> from_file;
+  for (const char* f : files) from_file[f] = vismap::testing::Slurp(run + "/full_ba/" + f);
+  const Json counts = ReadManifest(run + "/full_ba", "full_ba", 1).ToJson()["counts"];
+  in.force = true;
+  RunFullBaStage(in, MapAsStored(written));
+  for (const char* f : files) EXPECT_TRUE(vismap::testing::Slurp(run + "/full_ba/" + f) == from_file[f]) << f;
+  EXPECT_EQ(ReadManifest(run + "/full_ba", "full_ba", 1).ToJson()["counts"], counts);
+  EXPECT_GT(counts["merged_duplicates"].get<int64_t>(), 0);
 }
 
 TEST(FullBaStage, BadInputIsOneLine) {

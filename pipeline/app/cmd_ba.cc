@@ -12,6 +12,7 @@ namespace {
 struct BaArgs {
   std::string run, variant;
   bool force = false;
+  int threads = 0;
 };
 
 void Register(CLI::App& app) {
@@ -31,10 +32,14 @@ void Register(CLI::App& app) {
   sub->add_option("--variant", args->variant,
                   "Variant file whose \"full_ba\" object sets the options (else defaults)");
   sub->add_flag("--force", args->force, "Recompute even when the manifest matches");
+  sub->add_option("--threads", args->threads,
+                  "Threads of the schur_lm solver's evaluations (0: all cores; the same bytes for any count)")
+      ->check(CLI::Range(0, 256));
   sub->callback([args] {
     FullBaStageInputs in;
     in.run_dir = args->run;
     in.force = args->force;
+    in.threads = args->threads;
     if (!args->variant.empty()) {
       const Variant variant = LoadVariant(args->variant);
       in.options = variant.full_ba;

@@ -55,8 +55,9 @@ struct LocalBaOptions {
   int min_observations = 2;  // points with fewer after outlier removal are deleted
   // Tukey's loss (Eq. 3.26) when true; plain least squares (Eq. 3.9) when false.
   bool robust = true;
-  // "schur_lm" (our Levenberg-Marquardt with the dense Schur complement, stereo_ba_solver.h:
-  // Ceres's DENSE_SCHUR iterations at a third of the time, docs/performance.md), or Ceres with
+  // "schur_lm" (our Levenberg-Marquardt with the Schur complement, stereo_ba_solver.h: Ceres's
+  // DENSE_SCHUR iterations at a third of the time on a window, its SPARSE_SCHUR ones at half on
+  // the whole map, docs/performance.md), or Ceres with
   // "dense_schur" (a window's few cameras), "sparse_schur" (SuiteSparse; the whole map) or
   // "iterative_schur" (conjugate gradients with the Schur-Jacobi preconditioner).
   std::string linear_solver = "schur_lm";

@@ -3,12 +3,15 @@
 #include <ceres/product_manifold.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/CholmodSupport>
 #include <Eigen/LU>
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <memory>
+#include <utility>
 
 #include "pipeline/core/parallel_slices.h"
 
@@ -41,7 +44,40 @@ struct Structure {
   // The terms of each point and of each free slot, ascending: [begin[j], begin[j + 1]).
   std::vector<int> point_terms, point_terms_begin;
   std::vector<int> slot_terms, slot_terms_begin;
+  // With more than kMaxDenseReducedPoses free poses (full BA) the reduced system is block
+  // sparse: its lower off-diagonal blocks (row slot > column slot) that a point or a factor
+  // couples, and the block of each coupling in the order Step adds them (-1: a diagonal block).
+  bool sparse_reduced = false;
+  std::vector<std::pair<int, int>> off_blocks;
+  std::vector<int> factor_block;  // per factor with two free poses, in factor order
+  std::vector<int> pair_block;    // per point, each (a, b > a) of its W entries, in loop order
 };
+
+// Free poses up to which the reduced system is a dense matrix (every local BA window); above,
+// a sparse one (the full BA's hundreds of keyframes, where a dense Cholesky costs seconds).
+constexpr int kMaxDenseReducedPoses = 64;
+
+void BuildSparseReducedPattern(const StereoBaProblem& p, Structure* s) {
+  s->sparse_reduced = true;
+  std::map<std::pair<int, int>, int> index;
+  auto block = [&](int sa, int sb) {
+    if (sa == sb) return -1;
+    const std::pair<int, int> key = sa > sb ? std::make_pair(sa, sb) : std::make_pair(sb, sa);
+    const auto [at, added] = index.emplace(key, static_cast<int>(s->off_blocks.size()));
+    if (added) s->off_blocks.push_back(key);
+    return at->second;
+  };
+  for (const StereoBaPoseFactor& f : p.factors) {
+    const int sa = s->free_slot[f.a], sb = s->free_slot[f.b];
+    if (sa >= 0 && sb >= 0) s->factor_block.push_back(block(sa, sb));
+  }
+  for (size_t j = 0; j < p.points.size(); ++j) {
+    if (!s->point_active[j]) continue;
+    for (int a = s->point_begin[j]; a < s->point_begin[j + 1]; ++a)
+      for (int b = a + 1; b < s->point_begin[j + 1]; ++b)
+        s->pair_block.push_back(block(s->w_slot[a], s->w_slot[b]));
+  }
+}
 
 Structure BuildStructure(const StereoBaProblem& p) {
   Structure s;
@@ -89,8 +125,62 @@ Structure BuildStructure(const StereoBaProblem& p) {
     if (slot >= 0) s.slot_terms[slot_fill[slot]++] = static_cast<int>(t);
   }
   for (const StereoBaPoseFactor& f : p.factors) s.pose_active[f.a] = s.pose_active[f.b] = true;
+  if (s.num_free > kMaxDenseReducedPoses) BuildSparseReducedPattern(p, &s);
   return s;
 }
+
+// The reduced camera system S (Eq. 3.21) as one dense matrix: a local BA window's.
+struct DenseReduced {
+  Eigen::MatrixXd m;
+  explicit DenseReduced(int nf) : m(Eigen::MatrixXd::Zero(6 * nf, 6 * nf)) {}
+  Eigen::Block<Eigen::MatrixXd, 6, 6> Diagonal(int i) { return m.block<6, 6>(6 * i, 6 * i); }
+  // (block: the sparse form's index, unused here.) Off the diagonal only the lower blocks are
+  // summed: each contribution to block (a, b) goes transposed to (b, a) in the same order, so
+  // the upper blocks are the lower ones' transposes to the last bit, copied once after the sums.
+  void AddPair(int sa, int sb, int /*block*/, const Matrix6d& c) {
+    if (sa > sb) {
+      m.block<6, 6>(6 * sa, 6 * sb) += c;
+    } else {
+      m.block<6, 6>(6 * sb, 6 * sa) += c.transpose();
+    }
+  }
+};
+
+// S as its 6x6 blocks: the diagonal ones and Structure::off_blocks, each summed in the order
+// the dense matrix's is (the same block values to the last bit).
+struct SparseReduced {
+  std::vector<Matrix6d> diagonal, off;
+  SparseReduced(int nf, size_t off_blocks)
+      : diagonal(nf, Matrix6d::Zero()), off(off_blocks, Matrix6d::Zero()) {}
+  Matrix6d& Diagonal(int i) { return diagonal[i]; }
+  void AddPair(int sa, int sb, int block, const Matrix6d& c) {
+    if (block < 0) {
+      diagonal[sb] += c.transpose();  // sa == sb: where the dense form adds it
+    } else if (sa > sb) {
+      off[block] += c;
+    } else {
+      off[block] += c.transpose();
+    }
+  }
+  // The lower triangle as a sparse matrix, every block's entries present (zeros too), so the
+  // pattern is the same at every step.
+  Eigen::SparseMatrix<double> Lower(const std::vector<std::pair<int, int>>& off_blocks) const {
+    const int n = 6 * static_cast<int>(diagonal.size());
+    std::vector<Eigen::Triplet<double>> entries;
+    entries.reserve(21 * diagonal.size() + 36 * off.size());
+    for (size_t i = 0; i < diagonal.size(); ++i)
+      for (int c = 0; c < 6; ++c)
+        for (int r = c; r < 6; ++r)
+          entries.emplace_back(6 * static_cast<int>(i) + r, 6 * static_cast<int>(i) + c, diagonal[i](r, c));
+    for (size_t k = 0; k < off.size(); ++k)
+      for (int c = 0; c < 6; ++c)
+        for (int r = 0; r < 6; ++r)
+          entries.emplace_back(6 * off_blocks[k].first + r, 6 * off_blocks[k].second + c, off[k](r, c));
+    Eigen::SparseMatrix<double> lower(n, n);
+    lower.setFromTriplets(entries.begin(), entries.end());
+    return lower;
+  }
+};
 
 // Terms (or points) a thread at least: below, one thread is faster than waking another.
 constexpr size_t kMinTermsPerThread = 1000;
@@ -157,6 +247,9 @@ class Solver {
   // The damped step (J^T J + D / radius) delta = -J^T r by the Schur complement; false when
   // the reduced system is not positive definite or the step not finite.
   bool Step(double radius, std::vector<Vector6d>* d_pose, std::vector<Eigen::Vector3d>* d_point) const;
+  // The damped reduced system and its right-hand side (and v_inverse_, wv_).
+  template <typename Reduced>
+  void Reduce(double radius, Reduced* reduced, Eigen::VectorXd* rhs) const;
   double ModelCostChange(const std::vector<Vector6d>& d_pose, const std::vector<Eigen::Vector3d>& d_point) const;
   State Plus(const State& x, const std::vector<Vector6d>& d_pose, const std::vector<Eigen::Vector3d>& d_point) const;
   double GradientMaxNorm() const;
@@ -178,6 +271,14 @@ class Solver {
   mutable std::vector<double> term_scratch_;  // per-term values of one pass, summed in order
   mutable std::vector<Eigen::Matrix3d> rotation_scratch_;  // each pose's rotation matrix in one pass
   std::unique_ptr<SliceWorkers> workers_;                  // with threads > 1 and enough terms
+  // The sparse reduced system's supernodal Cholesky (CHOLMOD, as Ceres's sparse_schur), its
+  // ordering and symbolic factor found once.
+  using SparseLlt = Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower>;
+  mutable std::unique_ptr<SparseLlt> sparse_llt_;
+  // Per W entry W V^-1, and per point the damped V^-1, of the last Step (kept: a full BA's are
+  // tens of MB, allocated and faulted in again at every step otherwise).
+  mutable std::vector<Matrix63d> wv_;
+  mutable std::vector<Eigen::Matrix3d> v_inverse_;
 
   // Each pose quaternion's toRotationMatrix(), once for all of its terms.
   const std::vector<Eigen::Matrix3d>& Rotations(const State& x) const {
@@ -317,36 +418,77 @@ void Solver::Linearize() {
 }
 
 bool Solver::Step(double radius, std::vector<Vector6d>* d_pose, std::vector<Eigen::Vector3d>* d_point) const {
+  const int nf = s_.num_free;
+  Eigen::VectorXd rhs(6 * nf);
+  Eigen::VectorXd pose_step;
+  if (nf > 0 && s_.sparse_reduced) {
+    SparseReduced reduced(nf, s_.off_blocks.size());
+    Reduce(radius, &reduced, &rhs);
+    const Eigen::SparseMatrix<double> lower = reduced.Lower(s_.off_blocks);
+    if (!sparse_llt_) {
+      sparse_llt_ = std::make_unique<SparseLlt>();
+      sparse_llt_->analyzePattern(lower);  // the pattern (and its AMD ordering) of every step
+    }
+    sparse_llt_->factorize(lower);
+    if (sparse_llt_->info() != Eigen::Success) return false;
+    pose_step = sparse_llt_->solve(rhs);
+  } else {
+    DenseReduced reduced(nf);
+    Reduce(radius, &reduced, &rhs);
+    for (int i = 0; i < nf; ++i)
+      for (int j = i + 1; j < nf; ++j)
+        reduced.m.block<6, 6>(6 * i, 6 * j) = reduced.m.block<6, 6>(6 * j, 6 * i).transpose();
+    if (nf > 0) {
+      const Eigen::LLT<Eigen::MatrixXd> llt(reduced.m);
+      if (llt.info() != Eigen::Success) return false;
+      pose_step = llt.solve(rhs);
+    }
+  }
+  if (nf > 0 && !pose_step.allFinite()) return false;
+  d_pose->resize(nf);
+  for (int i = 0; i < nf; ++i) (*d_pose)[i] = pose_step.segment<6>(6 * i);
+  // Back-substitution: delta_point = V^-1 (-g_point - W^T delta_pose).
+  const Linearization& l = lin_;
+  const size_t nq = p_.points.size();
+  d_point->assign(nq, Eigen::Vector3d::Zero());
+  std::vector<char> finite(nq, 1);
+  Slices(nq, [&](size_t begin, size_t end) {
+    for (size_t j = begin; j < end; ++j) {
+      if (!s_.point_active[j]) continue;
+      Eigen::Vector3d b = -l.g_point[j];
+      for (int a = s_.point_begin[j]; a < s_.point_begin[j + 1]; ++a)
+        b -= l.w[a].transpose() * (*d_pose)[s_.w_slot[a]];
+      (*d_point)[j] = v_inverse_[j] * b;
+      finite[j] = (*d_point)[j].allFinite();
+    }
+  });
+  return std::all_of(finite.begin(), finite.end(), [](char f) { return f != 0; });
+}
+
+template <typename Reduced>
+void Solver::Reduce(double radius, Reduced* reduced, Eigen::VectorXd* rhs) const {
   const Linearization& l = lin_;
   const int nf = s_.num_free;
   const size_t nq = p_.points.size();
-  Eigen::MatrixXd reduced = Eigen::MatrixXd::Zero(6 * nf, 6 * nf);
-  Eigen::VectorXd rhs(6 * nf);
   for (int i = 0; i < nf; ++i) {
-    reduced.block<6, 6>(6 * i, 6 * i) = l.u[i];
-    reduced.block<6, 6>(6 * i, 6 * i).diagonal() += l.d_pose[i] / radius;
-    rhs.segment<6>(6 * i) = -l.g_pose[i];
+    reduced->Diagonal(i) = l.u[i];
+    reduced->Diagonal(i).diagonal() += l.d_pose[i] / radius;
+    rhs->segment<6>(6 * i) = -l.g_pose[i];
   }
-  // Off the diagonal only the lower blocks are summed: each contribution to block (a, b) goes
-  // transposed to (b, a) in the same order, so the upper blocks are the lower ones' transposes
-  // to the last bit, copied once after the sums.
-  auto add_pair = [&reduced](int sa, int sb, const Matrix6d& m) {
-    if (sa > sb) {
-      reduced.block<6, 6>(6 * sa, 6 * sb) += m;
-    } else {
-      reduced.block<6, 6>(6 * sb, 6 * sa) += m.transpose();
-    }
-  };
+  int pair = 0;  // the couplings in Structure's order (factor_block, then pair_block)
   for (size_t k = 0; k < p_.factors.size(); ++k) {
     const int sa = s_.free_slot[p_.factors[k].a], sb = s_.free_slot[p_.factors[k].b];
     if (sa < 0 || sb < 0) continue;
-    add_pair(sa, sb, l.factor_ja[k].transpose() * l.factor_jb[k]);
+    reduced->AddPair(sa, sb, s_.sparse_reduced ? s_.factor_block[pair++] : -1,
+                     l.factor_ja[k].transpose() * l.factor_jb[k]);
   }
   // Eliminate each point: S -= W V^-1 W^T, rhs -= W V^-1 (-g_point) (Eq. 3.21). Each point's
   // V^-1 and W V^-1 first (a function of that point alone, on the threads), then the sums
   // into the reduced system serially in point order.
-  std::vector<Eigen::Matrix3d> v_inverse(nq);
-  std::vector<Matrix63d> wv(s_.w_slot.size());
+  std::vector<Eigen::Matrix3d>& v_inverse = v_inverse_;
+  std::vector<Matrix63d>& wv = wv_;
+  v_inverse.resize(nq);  // an inactive point's entries are neither written nor read
+  wv.resize(s_.w_slot.size());
   Slices(nq, [&](size_t begin, size_t end) {
     for (size_t j = begin; j < end; ++j) {
       if (!s_.point_active[j]) continue;
@@ -356,42 +498,19 @@ bool Solver::Step(double radius, std::vector<Vector6d>* d_pose, std::vector<Eige
       for (int a = s_.point_begin[j]; a < s_.point_begin[j + 1]; ++a) wv[a] = l.w[a] * v_inverse[j];
     }
   });
+  pair = 0;
   for (size_t j = 0; j < nq; ++j) {
     if (!s_.point_active[j]) continue;
     const int begin = s_.point_begin[j], end = s_.point_begin[j + 1];
-    for (int a = begin; a < end; ++a) rhs.segment<6>(6 * s_.w_slot[a]) += wv[a] * l.g_point[j];
+    for (int a = begin; a < end; ++a) rhs->segment<6>(6 * s_.w_slot[a]) += wv[a] * l.g_point[j];
     for (int a = begin; a < end; ++a) {
       const int sa = s_.w_slot[a];
-      reduced.block<6, 6>(6 * sa, 6 * sa) -= wv[a] * l.w[a].transpose();
-      for (int b = a + 1; b < end; ++b) add_pair(sa, s_.w_slot[b], -(wv[a] * l.w[b].transpose()));
+      reduced->Diagonal(sa) -= wv[a] * l.w[a].transpose();
+      for (int b = a + 1; b < end; ++b)
+        reduced->AddPair(sa, s_.w_slot[b], s_.sparse_reduced ? s_.pair_block[pair++] : -1,
+                         -(wv[a] * l.w[b].transpose()));
     }
   }
-  for (int i = 0; i < nf; ++i)
-    for (int j = i + 1; j < nf; ++j)
-      reduced.block<6, 6>(6 * i, 6 * j) = reduced.block<6, 6>(6 * j, 6 * i).transpose();
-  Eigen::VectorXd pose_step;
-  if (nf > 0) {
-    const Eigen::LLT<Eigen::MatrixXd> llt(reduced);
-    if (llt.info() != Eigen::Success) return false;
-    pose_step = llt.solve(rhs);
-    if (!pose_step.allFinite()) return false;
-  }
-  d_pose->resize(nf);
-  for (int i = 0; i < nf; ++i) (*d_pose)[i] = pose_step.segment<6>(6 * i);
-  // Back-substitution: delta_point = V^-1 (-g_point - W^T delta_pose).
-  d_point->assign(nq, Eigen::Vector3d::Zero());
-  std::vector<char> finite(nq, 1);
-  Slices(nq, [&](size_t begin, size_t end) {
-    for (size_t j = begin; j < end; ++j) {
-      if (!s_.point_active[j]) continue;
-      Eigen::Vector3d b = -l.g_point[j];
-      for (int a = s_.point_begin[j]; a < s_.point_begin[j + 1]; ++a)
-        b -= l.w[a].transpose() * (*d_pose)[s_.w_slot[a]];
-      (*d_point)[j] = v_inverse[j] * b;
-      finite[j] = (*d_point)[j].allFinite();
-    }
-  });
-  return std::all_of(finite.begin(), finite.end(), [](char f) { return f != 0; });
 }
 
 double Solver::ModelCostChange(const std::vector<Vector6d>& d_pose,

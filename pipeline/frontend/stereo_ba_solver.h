@@ -1,6 +1,9 @@
 // Levenberg-Marquardt with the Schur complement for the stereo bundle adjustment of local BA
 // (local_ba.h; thesis §3.3.2, Eq. 3.19-3.21: the points are eliminated and the reduced camera
-// system is solved, then the points are back-substituted).
+// system is solved, then the points are back-substituted). Up to 64 free poses (a local BA
+// window) the reduced system is a dense matrix (Eigen's LLT, as DENSE_SCHUR); above (the full
+// BA's hundreds of keyframes) its 6x6 blocks form a sparse matrix factored by CHOLMOD's
+// supernodal Cholesky, as Ceres's SPARSE_SCHUR does with SuiteSparse.
 //
 // The same algorithm as Ceres's trust-region minimizer with LEVENBERG_MARQUARDT, DENSE_SCHUR
 // and no Jacobi scaling, which local BA used before (Ceres 2.1, trust_region_minimizer.cc and

@@ -120,6 +120,9 @@ class Tracker {
   Rigid3d AnchoredPose(const FrameResult& result) const;
 
   const Map& map() const { return map_; }
+  // Moves the map out, for a later stage in the same process; the tracker is done with then
+  // (call FinishPendingWork first).
+  Map TakeMap() { return std::move(map_); }
   const std::vector<FrameResult>& results() const { return results_; }
   const std::vector<LocalBaSummary>& local_ba_summaries() const { return ba_summaries_; }
   // The keyframes whose pose defines a gauge (the first, and each re-initialization).

@@ -34,10 +34,10 @@ frontend::LocalBaConfig SelectWholeMap(const frontend::Map& map) {
 
 frontend::LocalBaSummary RunFullBundleAdjustment(const FullBaOptions& options,
                                                  const std::vector<frontend::RelativePoseFactor>& factors,
-                                                 frontend::Map* map) {
+                                                 frontend::Map* map, int threads) {
   frontend::LocalBaConfig config = SelectWholeMap(*map);
   config.relative_pose_factors = factors;
-  return frontend::RunLocalBundleAdjustment(config, options.ToAdjusterOptions(), map);
+  return frontend::RunLocalBundleAdjustment(config, options.ToAdjusterOptions(), map, threads);
 }
 
 }  // namespace vismap::loop

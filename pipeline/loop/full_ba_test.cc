@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <set>
 
@@ -118,6 +120,61 @@ TEST(FullBa, IsDeterministic) {
     for (const auto& [id, p] : s.map.points()) poses[run].push_back(p.position_in_world.x());
   }
   EXPECT_EQ(poses[0], poses[1]);
+}
+
+// Our Levenberg-Marquardt (schur_lm) on the full BA: with 120 keyframes its reduced system is
+// the sparse one (CHOLMOD), above the dense form's 64 poses. It takes Ceres's sparse_schur
+// iterations up to rounding, relative-pose factors included (true relative poses of every
+// fifth keyframe pair, which couple poses no point couples), and the same bytes on 1 and 3
+// threads.
+TEST(FullBa, SchurLmFollowsCeresSparseSchur) {
+  struct Result {
+    std::vector<double> values;
+    frontend::LocalBaSummary summary;
+  };
+  const auto run = [](const std::string& solver, int threads) {
+    testing::DriftedLoop s;
+    testing::MakeDriftedLoop(testing::DriftedLoopOptions(), &s);
+    MergeLoopDuplicates(s.loop, DuplicateMergeOptions(), &s.map);
+    InitializeByPoseGraph({s.loop}, PoseGraphOptions(), &s.map);
+    std::vector<frontend::RelativePoseFactor> factors;
+    for (int i = 0; i + 7 < static_cast<int>(s.map.keyframes().size()); i += 5) {
+      frontend::RelativePoseFactor f;
+      f.a = KeyframeId(i);
+      f.b = KeyframeId(i + 7);
+      f.a_from_b = s.true_world_from_left[i].Inverse() * s.true_world_from_left[i + 7];
+      f.sqrt_information = 100.0 * frontend::RelativePoseFactor().sqrt_information;
+      factors.push_back(f);
+    }
+    FullBaOptions options;
+    options.linear_solver = solver;
+    Result r;
+    r.summary = RunFullBundleAdjustment(options, factors, &s.map, threads);
+    for (const auto& [id, kf] : s.map.keyframes()) {
+      for (int k = 0; k < 3; ++k) r.values.push_back(kf.world_from_left.translation[k]);
+      for (int k = 0; k < 4; ++k) r.values.push_back(kf.world_from_left.rotation.coeffs()[k]);
+    }
+    for (const auto& [id, p] : s.map.points())
+      for (int k = 0; k < 3; ++k) r.values.push_back(p.position_in_world[k]);
+    return r;
+  };
+  const Result ceres = run("sparse_schur", 1);
+  const Result ours = run("schur_lm", 1);
+  ASSERT_TRUE(ceres.summary.success);
+  ASSERT_TRUE(ours.summary.success);
+  EXPECT_GT(ceres.summary.relative_pose_factors, 20);
+  EXPECT_EQ(ours.summary.iterations, ceres.summary.iterations);
+  EXPECT_NEAR(ours.summary.final_cost, ceres.summary.final_cost, 1e-9 * ceres.summary.final_cost);
+  ASSERT_EQ(ours.values.size(), ceres.values.size());
+  double max_difference = 0.0;
+  for (size_t i = 0; i < ours.values.size(); ++i)
+    max_difference = std::max(max_difference, std::abs(ours.values[i] - ceres.values[i]));
+  std::printf("schur_lm against sparse_schur: %d iterations each, cost %.9g vs %.9g, max difference %.3g\n",
+              ours.summary.iterations, ours.summary.final_cost, ceres.summary.final_cost, max_difference);
+  // Rounding only: the two factorizations differ in their last bits, which a few iterations
+  // carry no further than 1e-9 (metres, unit quaternions).
+  EXPECT_LT(max_difference, 1e-9);
+  EXPECT_EQ(run("schur_lm", 3).values, ours.values);
 }
 
 // Two points seen in the same image are two features: never merged, even with equal

@@ -9,6 +9,7 @@
 #include "pipeline/core/errors.h"
 #include "pipeline/core/hash.h"
 #include "pipeline/core/log.h"
+#include "pipeline/core/parallel_slices.h"
 #include "pipeline/core/version.h"
 #include "pipeline/fusion/fusion_run.h"
 #include "pipeline/loop/loop_types.h"
@@ -64,7 +65,8 @@ void FullBaStageOptions::FromJson(const Json& j, const std::string& source) {
   JsonFields b = top.Object("ba");
   b.Read("max_iterations", &ba.max_iterations);
   b.Read("function_tolerance", &ba.function_tolerance);
-  b.ReadChoice("linear_solver", {"sparse_schur", "iterative_schur", "dense_schur"}, &ba.linear_solver);
+  b.ReadChoice("linear_solver", {"sparse_schur", "schur_lm", "iterative_schur", "dense_schur"},
+               &ba.linear_solver);
   b.Read("robust", &ba.robust);
   b.Read("remove_outliers", &ba.remove_outliers);
   b.Read("odometry_factors", &odometry_factors);
@@ -107,7 +109,7 @@ Trajectory KeyframesOf(const frontend::Map& map) {
 
 }  // namespace
 
-FullBaStageResult RunFullBaStage(const FullBaStageInputs& in) {
+FullBaStageResult RunFullBaStage(const FullBaStageInputs& in, std::optional<frontend::Map> local_ba_map) {
   const Stopwatch total;
   FullBaStageResult out;
   out.dir = in.run_dir + "/full_ba";
@@ -157,7 +159,8 @@ FullBaStageResult RunFullBaStage(const FullBaStageInputs& in) {
   }
 
   const std::vector<loop::AcceptedLoop> loops = loop::ReadLoopsFile(loops_path);
-  frontend::Map map = ReadMapBinary(local_ba_dir + "/map.bin");
+  frontend::Map map = local_ba_map ? std::move(*local_ba_map) : ReadMapBinary(local_ba_dir + "/map.bin");
+  local_ba_map.reset();
   const std::vector<FrameAnchor> anchors = ReadFrameAnchors(local_ba_dir + "/frame_anchors.csv");
   for (size_t i = 0; i < loops.size(); ++i) {
     for (frontend::KeyframeId id : {loops[i].query, loops[i].match}) {
@@ -212,7 +215,8 @@ FullBaStageResult RunFullBaStage(const FullBaStageInputs& in) {
   const double pose_graph_s = watch.Seconds();
   watch.Restart();
   frontend::LocalBaSummary ba;
-  if (!loops.empty()) ba = loop::RunFullBundleAdjustment(in.options.ba, factors, &map);
+  if (!loops.empty())
+    ba = loop::RunFullBundleAdjustment(in.options.ba, factors, &map, ThreadsOrAllCores(in.threads));
   const double full_ba_s = watch.Seconds();
   if (!loops.empty() && !ba.success)
     LogWarning("ba: the full BA did not converge to a usable solution; poses as before it");
@@ -277,8 +281,11 @@ FullBaStageResult RunFullBaStage(const FullBaStageInputs& in) {
   return out;
 }
 
-std::string RunFullBaStep(const FullBaStageInputs& in, bool enabled, Json* stages) {
-  if (enabled) (*stages)["ba"] = RunFullBaStage(in).skipped ? "skipped (manifest matches)" : "done";
+std::string RunFullBaStep(const FullBaStageInputs& in, bool enabled, Json* stages,
+                          std::optional<frontend::Map> local_ba_map) {
+  if (enabled)
+    (*stages)["ba"] =
+        RunFullBaStage(in, std::move(local_ba_map)).skipped ? "skipped (manifest matches)" : "done";
   return in.run_dir + (enabled ? "/full_ba" : "/local_ba");
 }
 

@@ -18,6 +18,7 @@
 // thread throughout).
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "evaluation/eval_stage.h"
@@ -52,6 +53,7 @@ struct FullBaStageInputs {
   EvalOptions eval;
   Json eval_json = Json::object();
   std::string align_override;
+  int threads = 0;  // the schur_lm solver's evaluations on this many (0: all cores); the same bytes
 };
 
 struct FullBaStageResult {
@@ -60,12 +62,16 @@ struct FullBaStageResult {
   Json counts;
 };
 
-FullBaStageResult RunFullBaStage(const FullBaStageInputs& in);
+// `local_ba_map`: RUN/local_ba/map.bin's map already in memory (`vismap run` hands over the
+// track stage's, TrackStageResult::map), else the stage reads the file.
+FullBaStageResult RunFullBaStage(const FullBaStageInputs& in,
+                                 std::optional<frontend::Map> local_ba_map = std::nullopt);
 
 // For `vismap run` after the loops stage: runs the stage when `enabled` (the variant has a
 // "full_ba" object), records it in `stages`, and returns the folder whose
 // trajectory_frames.tum is the run's result: RUN/full_ba when the stage ran, else
 // RUN/local_ba (a full_ba/ left by another variant is not this run's result).
-std::string RunFullBaStep(const FullBaStageInputs& in, bool enabled, Json* stages);
+std::string RunFullBaStep(const FullBaStageInputs& in, bool enabled, Json* stages,
+                          std::optional<frontend::Map> local_ba_map = std::nullopt);
 
 }  // namespace vismap

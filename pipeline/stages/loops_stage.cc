@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
 
 #include "datasets/dataset.h"
 #include "pipeline/core/artifact.h"
@@ -93,7 +94,7 @@ std::map<std::string, int64_t> WriteLoopCandidates(const std::string& dir, const
   return counts;
 }
 
-LoopsStageResult RunLoopsStage(const LoopsStageInputs& in) {
+LoopsStageResult RunLoopsStage(const LoopsStageInputs& in, const frontend::Map* local_ba_map) {
   const Stopwatch total;
   LoopsStageResult out;
   out.dir = in.run_dir + "/loop_candidates";
@@ -127,7 +128,9 @@ LoopsStageResult RunLoopsStage(const LoopsStageInputs& in) {
     return out;
   }
 
-  const frontend::Map map = ReadMapBinary(map_path);
+  std::optional<frontend::Map> read;
+  if (!local_ba_map) read = ReadMapBinary(map_path);
+  const frontend::Map& map = local_ba_map ? *local_ba_map : *read;
   if (map.keyframes().empty())
     ThrowInputError(map_path, 0, "the map has no keyframes (nothing to detect loops in)");
   bool have_descriptors = false;

@@ -48,7 +48,9 @@ struct LoopsStageResult {
   Json ground_truth;  // ground_truth.json's content (null without ground truth)
 };
 
-LoopsStageResult RunLoopsStage(const LoopsStageInputs& inputs);
+// `local_ba_map`: RUN/local_ba/map.bin's map already in memory (`vismap run` hands over the
+// track stage's, TrackStageResult::map), else the stage reads the file.
+LoopsStageResult RunLoopsStage(const LoopsStageInputs& inputs, const frontend::Map* local_ba_map = nullptr);
 
 // What the stage (or the track stage's online loop closing) hands to WriteLoopCandidates.
 constexpr int kLoopCandidatesVersion = 1;

@@ -95,6 +95,7 @@ Json RunPipeline(const RunInputs& in) {
     track.force = in.force;
     track.max_frames = in.max_frames;
     track.threads = in.threads;
+    track.keep_map = variant.full_ba_given || variant.loops.enabled;
     TrackStageResult tracked;
     if (in.threads == 1 || stages::FeaturesStageUpToDate(in.dataset_descriptor, in.out_dir, features)) {
       const stages::FeaturesStageSummary extracted = RunFeaturesStage(in.dataset_descriptor, in.out_dir, features);
@@ -115,7 +116,9 @@ Json RunPipeline(const RunInputs& in) {
       loops.options = variant.loops;
       loops.force = in.force;
       loops.threads = in.threads;
-      stages["loops"] = RunLoopsStage(loops).skipped ? "skipped (manifest matches)" : "done";
+      stages["loops"] = RunLoopsStage(loops, tracked.map ? &*tracked.map : nullptr).skipped
+                            ? "skipped (manifest matches)"
+                            : "done";
     }
 
     FullBaStageInputs full_ba;
@@ -125,7 +128,10 @@ Json RunPipeline(const RunInputs& in) {
     full_ba.eval = variant.eval;
     full_ba.eval_json = variant.eval_json;
     full_ba.align_override = in.align;
-    const std::string result_dir = RunFullBaStep(full_ba, variant.full_ba_given, &stages);
+    full_ba.threads = in.threads;
+    const std::string result_dir =
+        RunFullBaStep(full_ba, variant.full_ba_given, &stages, std::move(tracked.map));
+    tracked.map.reset();
 
     const std::unique_ptr<StereoDataset> dataset = OpenDataset(in.dataset_descriptor, in.segment);
     Json metrics;

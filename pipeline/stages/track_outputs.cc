@@ -307,6 +307,59 @@ frontend::Map ReadMapBinary(const std::string& path) {
   return map;
 }
 
+frontend::Map MapAsStored(frontend::Map map) {
+  ByteWriter w;
+  PutCamera(&w, map.rig().left);
+  PutCamera(&w, map.rig().right);
+  PutPose(&w, map.rig().right_from_left);
+  ByteReader r(w.bytes(), "map");
+  frontend::StereoRig rig;
+  rig.left = GetCamera(&r);
+  rig.right = GetCamera(&r);
+  rig.right_from_left = GetPose(&r);
+  frontend::Map stored(rig);
+  std::map<frontend::KeyframeId, frontend::KeyframeId> keyframe_ids;
+  std::vector<frontend::KeyframeId> old_keyframes;
+  for (const auto& [id, kf] : map.keyframes()) old_keyframes.push_back(id);
+  for (frontend::KeyframeId id : old_keyframes) {
+    frontend::Keyframe& old = map.mutable_keyframe(id);
+    frontend::Keyframe kf;
+    kf.frame_index = old.frame_index;
+    kf.timestamp = old.timestamp;
+    // As GetPose builds it: the stored quaternion normalized again.
+    kf.world_from_left = Rigid3d(old.world_from_left.rotation, old.world_from_left.translation);
+    for (int side = 0; side < 2; ++side) {
+      kf.features[side].keypoints = std::move(old.features[side].keypoints);
+      kf.features[side].descriptors = std::move(old.features[side].descriptors);
+      kf.features[side].descriptor_size = old.features[side].descriptor_size;
+    }
+    keyframe_ids[id] = stored.AddKeyframe(std::move(kf));
+  }
+  std::vector<frontend::MapPointId> old_points;
+  old_points.reserve(map.points().size());
+  for (const auto& [id, p] : map.points()) old_points.push_back(id);
+  for (frontend::MapPointId id : old_points) {
+    frontend::MapPoint& old = map.mutable_point(id);
+    frontend::MapPoint p;
+    p.position_in_world = old.position_in_world;
+    const auto source = keyframe_ids.find(old.source_keyframe);
+    if (source != keyframe_ids.end()) p.source_keyframe = source->second;
+    p.descriptor = std::move(old.descriptor);
+    p.patch = std::move(old.patch);
+    p.observations.reserve(old.observations.size());
+    for (const frontend::Observation& seen : old.observations) {
+      frontend::Observation o;  // ideal_pixel is set again by AddPoint, as on reading
+      o.keyframe = keyframe_ids.at(seen.keyframe);
+      o.camera = seen.camera;
+      o.pixel = seen.pixel;
+      p.observations.push_back(o);
+    }
+    p.synthetic = old.synthetic;
+    stored.AddPoint(std::move(p));
+  }
+  return stored;
+}
+
 void WriteKeyframesBinary(const std::string& path, const frontend::Tracker& tracker) {
   BinaryArtifactWriter out(path, "VMKEYFR1", kKeyframesBinaryVersion);
   ByteWriter& w = out.payload();

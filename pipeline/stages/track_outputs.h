@@ -41,6 +41,11 @@ void WriteKeyframesBinary(const std::string& path, const frontend::Tracker& trac
 std::vector<TrackedKeyframe> ReadKeyframesBinary(const std::string& path);  // InputError naming the file
 // Reads back a map written by WriteMapBinary (for tests and later stages).
 frontend::Map ReadMapBinary(const std::string& path);
+// The map as ReadMapBinary returns it after WriteMapBinary(map), without the bytes: ids
+// re-assigned densely in the stored order, the rig and the poses as read back, only what
+// map.bin holds. `vismap run` hands the track stage's map to the loops and ba stages so
+// instead of their reading local_ba/map.bin back (issue 12: 2.6 s of bicocca's whole path).
+frontend::Map MapAsStored(frontend::Map map);
 
 // local_ba/frame_anchors.csv: every frame with a pose, its reference keyframe and its pose in
 // that keyframe (FrameResult::reference_from_left), so a later stage that moves keyframes

@@ -465,6 +465,7 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
     staging.Commit();
   }
   if (loop_closer) WriteOnlineLoopCandidates(in, *loop_closer, tracker.map(), dataset.get(), out.local_ba_dir);
+  if (in.keep_map) out.map = MapAsStored(tracker.TakeMap());
   out.counts = Json(counts);
   LogInfo("track: " + std::to_string(n) + " frames, " + std::to_string(counts["keyframes"]) + " keyframes, " +
           std::to_string(counts["map_points"]) + " map points, " + std::to_string(lost.size()) +

@@ -14,9 +14,11 @@
 // manifests match (configuration, dataset, version) is skipped unless forced.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "pipeline/core/config.h"
+#include "pipeline/frontend/map.h"
 #include "pipeline/stages/variant.h"
 
 namespace vismap {
@@ -38,6 +40,9 @@ struct TrackStageInputs {
   // RUN/features/), and the content hash of the manifest it will write.
   stages::FeaturesFeed* features_feed = nullptr;
   std::string features_manifest_hash;
+  // `vismap run` before the loops and ba stages: return local_ba/map.bin's map in the result
+  // too, so they need not read it back.
+  bool keep_map = false;
 };
 
 // local_ba/'s format version (its manifest's), for stages that read it. 2: frame_anchors.csv.
@@ -48,6 +53,9 @@ struct TrackStageResult {
   std::string keyframes_dir;
   std::string local_ba_dir;
   Json counts;  // the manifest counts
+  // With keep_map, when the stage ran: the map it wrote to local_ba/map.bin, as
+  // ReadMapBinary returns it (MapAsStored, track_outputs.h).
+  std::optional<frontend::Map> map;
 };
 
 TrackStageResult RunTrackStage(const TrackStageInputs& inputs);
