@@ -42,7 +42,7 @@ sanitize:
 	cd build-sanitize && ASAN_OPTIONS=detect_leaks=0 ctest --output-on-failure -j $(JOBS)
 
 # ThreadSanitizer build; the tests that run threads of ours run under it (a report fails them).
-TSAN_TESTS = Thread|RunPipelined|FeaturesFeed|KeyframeInputs|DeferredLocalBa|FrontendFast.RightCorners
+TSAN_TESTS = Thread|RunPipelined|FeaturesFeed|KeyframeInputs|DeferredLocalBa|FrontendFast.RightCorners|FullBa
 tsan:
 	@bash scripts/install_deps.sh --check || bash scripts/install_deps.sh
 	cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVISMAP_TSAN=ON -DVISMAP_BUILD_BENCHMARKS=OFF
