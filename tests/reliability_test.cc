@@ -251,6 +251,26 @@ TEST_F(Reliability, OverflowingNumbersInJsonNameFileAndLine) {
   EXPECT_TRUE(std::regex_search(err, std::regex("variant.json:[0-9]+: "))) << err;
 }
 
+// vismap starts again with glibc.malloc.hugetlb=1 (main.cc) unless VISMAP_HUGETLB=0 or the
+// user's GLIBC_TUNABLES already choose; the verbose log says when the heap has it.
+TEST_F(Reliability, HugePagesUnlessTurnedOff) {
+  const auto log = [&](const std::string& environment) {
+    const std::string err = dir_ + "/err.txt";
+    std::system((environment + " " + vismap::testing::VismapBinary() + " -v dataset-info " + dir_ +
+                 "/none.json 2>" + err)
+                    .c_str());
+    return vismap::testing::Slurp(err);
+  };
+  const std::string line = "memory: the heap on transparent huge pages";
+  EXPECT_NE(log("env -u VISMAP_HUGETLB -u GLIBC_TUNABLES").find(line), std::string::npos);
+  EXPECT_NE(log("env -u VISMAP_HUGETLB GLIBC_TUNABLES=glibc.malloc.arena_max=2").find(line),
+            std::string::npos);
+  EXPECT_EQ(log("env VISMAP_HUGETLB=0 -u GLIBC_TUNABLES").find(line), std::string::npos);
+  EXPECT_EQ(log("env -u VISMAP_HUGETLB GLIBC_TUNABLES=glibc.malloc.hugetlb=0").find(line), std::string::npos);
+  // Still the command's own one-line error after the second start.
+  EXPECT_NE(log("env -u VISMAP_HUGETLB").find("none.json"), std::string::npos);
+}
+
 TEST_F(Reliability, CommandLineErrorsAreOneLineExit2) {
   const std::string data = Synth(dir_ + "/data");
   for (const std::string& args :

@@ -1,10 +1,13 @@
 // The vismap executable: one binary, CLI11 subcommands.
-#include <CLI/CLI.hpp>
 #include <malloc.h>
+#include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
+#include <string>
 
 #include "pipeline/app/commands.h"
 #include "pipeline/core/errors.h"
@@ -27,9 +30,26 @@ std::string OneLine(std::string text) {
     text.replace(at, 1, "; ");
   return text;
 }
+
+// Transparent huge pages for the heap and large blocks: glibc's glibc.malloc.hugetlb=1 madvises
+// them MADV_HUGEPAGE, which is what the kernel's THP mode "madvise" (Debian's default) waits
+// for. On this VM page faults were a fifth of `vismap ba`: 9.25 -> 7.1-7.4 s, bicocca's whole
+// path with every stage 68.8 / 69.1 -> 67.3 / 67.0 s, peak RSS +1 %, the same bytes
+// (docs/performance.md). glibc reads its tunables at startup only, so the first start executes
+// itself again with the tunable added; VISMAP_HUGETLB=0 leaves it off. A failed exec goes on.
+void StartAgainWithHugePages(char** argv) {
+  if (std::getenv("VISMAP_HUGETLB") != nullptr) return;  // set: off, or this is the second start
+  const char* given = std::getenv("GLIBC_TUNABLES");
+  std::string tunables = given != nullptr ? given : "";
+  if (tunables.find("glibc.malloc.hugetlb") != std::string::npos) return;  // the user's choice
+  tunables += (tunables.empty() ? "" : ":") + std::string("glibc.malloc.hugetlb=1");
+  if (setenv("GLIBC_TUNABLES", tunables.c_str(), 1) != 0 || setenv("VISMAP_HUGETLB", "1", 1) != 0) return;
+  execv("/proc/self/exe", argv);
+}
 }  // namespace vismap::app
 
 int main(int argc, char** argv) {
+  vismap::app::StartAgainWithHugePages(argv);
   // glibc serves blocks above a dynamic threshold (128 KiB at first) by mmap and returns the
   // heap's free top above 128 KiB: every BA solve and keyframe then maps and faults its MB of
   // scratch in afresh. Kept in the heap instead (32 MiB is glibc's largest mmap threshold):
@@ -47,6 +67,10 @@ int main(int argc, char** argv) {
     vismap::SetVerbosity(quiet     ? vismap::Verbosity::kQuiet
                          : verbose ? vismap::Verbosity::kVerbose
                                    : vismap::Verbosity::kNormal);
+    const char* tunables = std::getenv("GLIBC_TUNABLES");
+    if (tunables != nullptr && std::string(tunables).find("glibc.malloc.hugetlb=1") != std::string::npos)
+      vismap::LogVerbose(
+          "memory: the heap on transparent huge pages (glibc.malloc.hugetlb=1; VISMAP_HUGETLB=0: off)");
   });
 
   for (auto& [name, register_fn] : vismap::app::CommandRegistry()) register_fn(app);
