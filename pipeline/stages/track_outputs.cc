@@ -356,6 +356,9 @@ frontend::Map MapAsStored(frontend::Map map) {
     }
     p.synthetic = old.synthetic;
     stored.AddPoint(std::move(p));
+    // Freed as it is copied: the track stage's map and its copy are never both whole (on
+    // bicocca with odometry factors that was 62 MiB more peak RSS at the end of the track stage).
+    map.RemovePoint(id);
   }
   return stored;
 }
