@@ -36,7 +36,8 @@ std::string OneLine(std::string text) {
 // for. On this VM page faults were a fifth of `vismap ba`: 9.25 -> 7.1-7.4 s, bicocca's whole
 // path with every stage 68.8 / 69.1 -> 67.3 / 67.0 s, peak RSS +1 %, the same bytes
 // (docs/performance.md). glibc reads its tunables at startup only, so the first start executes
-// itself again with the tunable added; VISMAP_HUGETLB=0 leaves it off. A failed exec goes on.
+// itself again with the tunable added; VISMAP_HUGETLB=0 leaves it off (set it under valgrind or a
+// debugger, which would see the exec). A failed exec goes on.
 void StartAgainWithHugePages(char** argv) {
   if (std::getenv("VISMAP_HUGETLB") != nullptr) return;  // set: off, or this is the second start
   const char* given = std::getenv("GLIBC_TUNABLES");

@@ -427,7 +427,7 @@ bool Solver::Step(double radius, std::vector<Vector6d>* d_pose, std::vector<Eige
     const Eigen::SparseMatrix<double> lower = reduced.Lower(s_.off_blocks);
     if (!sparse_llt_) {
       sparse_llt_ = std::make_unique<SparseLlt>();
-      sparse_llt_->analyzePattern(lower);  // the pattern (and its AMD ordering) of every step
+      sparse_llt_->analyzePattern(lower);  // every step's pattern: CHOLMOD's ordering and symbolic factor
     }
     sparse_llt_->factorize(lower);
     if (sparse_llt_->info() != Eigen::Success) return false;
