@@ -62,34 +62,31 @@ void Run(benchmark::State& state, bool pose_graph, const std::string& solver, in
   }
 }
 
-// Each with Ceres's SPARSE_SCHUR (one thread) and our schur_lm (its reduced system sparse on
-// CHOLMOD) on one and two threads; wall time, since schur_lm's evaluations run on the threads.
-void BM_PoseGraphThenFullBa(benchmark::State& state, const std::string& solver, int threads) {
-  Run(state, true, solver, threads);
-}
-void BM_FullBaFromDrift(benchmark::State& state, const std::string& solver, int threads) {
-  Run(state, false, solver, threads);
-}
-BENCHMARK_CAPTURE(BM_PoseGraphThenFullBa, ceres_sparse_schur, std::string("sparse_schur"), 1)
-    ->Iterations(1)
-    ->UseRealTime()
-    ->Unit(benchmark::kSecond);
-BENCHMARK_CAPTURE(BM_PoseGraphThenFullBa, schur_lm_1_thread, std::string("schur_lm"), 1)
-    ->Iterations(1)
-    ->UseRealTime()
-    ->Unit(benchmark::kSecond);
-BENCHMARK_CAPTURE(BM_PoseGraphThenFullBa, schur_lm_2_threads, std::string("schur_lm"), 2)
-    ->Iterations(1)
-    ->UseRealTime()
-    ->Unit(benchmark::kSecond);
-BENCHMARK_CAPTURE(BM_FullBaFromDrift, ceres_sparse_schur, std::string("sparse_schur"), 1)
-    ->Iterations(1)
-    ->UseRealTime()
-    ->Unit(benchmark::kSecond);
-BENCHMARK_CAPTURE(BM_FullBaFromDrift, schur_lm_2_threads, std::string("schur_lm"), 2)
-    ->Iterations(1)
-    ->UseRealTime()
-    ->Unit(benchmark::kSecond);
+// Each path with Ceres's SPARSE_SCHUR (one thread) and our schur_lm (its reduced system sparse
+// on CHOLMOD) on one and two threads; wall time, since schur_lm's evaluations run on the threads.
+struct Case {
+  const char* name;
+  bool pose_graph;
+  const char* solver;
+  int threads;
+};
+constexpr Case kCases[] = {
+    {"BM_PoseGraphThenFullBa/ceres_sparse_schur", true, "sparse_schur", 1},
+    {"BM_PoseGraphThenFullBa/schur_lm_1_thread", true, "schur_lm", 1},
+    {"BM_PoseGraphThenFullBa/schur_lm_2_threads", true, "schur_lm", 2},
+    {"BM_FullBaFromDrift/ceres_sparse_schur", false, "sparse_schur", 1},
+    {"BM_FullBaFromDrift/schur_lm_2_threads", false, "schur_lm", 2},
+};
+const bool kRegistered = [] {
+  for (const Case& c : kCases) {
+    benchmark::RegisterBenchmark(
+        c.name, [c](benchmark::State& state) { Run(state, c.pose_graph, c.solver, c.threads); })
+        ->Iterations(1)
+        ->UseRealTime()
+        ->Unit(benchmark::kSecond);
+  }
+  return true;
+}();
 
 }  // namespace
 }  // namespace vismap::loop

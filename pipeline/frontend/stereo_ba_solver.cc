@@ -475,11 +475,11 @@ void Solver::Reduce(double radius, Reduced* reduced, Eigen::VectorXd* rhs) const
     reduced->Diagonal(i).diagonal() += l.d_pose[i] / radius;
     rhs->segment<6>(6 * i) = -l.g_pose[i];
   }
-  int pair = 0;  // the couplings in Structure's order (factor_block, then pair_block)
+  int coupled_factor = 0;  // the couplings in Structure's order: factor_block, then pair_block
   for (size_t k = 0; k < p_.factors.size(); ++k) {
     const int sa = s_.free_slot[p_.factors[k].a], sb = s_.free_slot[p_.factors[k].b];
     if (sa < 0 || sb < 0) continue;
-    reduced->AddPair(sa, sb, s_.sparse_reduced ? s_.factor_block[pair++] : -1,
+    reduced->AddPair(sa, sb, s_.sparse_reduced ? s_.factor_block[coupled_factor++] : -1,
                      l.factor_ja[k].transpose() * l.factor_jb[k]);
   }
   // Eliminate each point: S -= W V^-1 W^T, rhs -= W V^-1 (-g_point) (Eq. 3.21). Each point's
@@ -498,7 +498,7 @@ void Solver::Reduce(double radius, Reduced* reduced, Eigen::VectorXd* rhs) const
       for (int a = s_.point_begin[j]; a < s_.point_begin[j + 1]; ++a) wv[a] = l.w[a] * v_inverse[j];
     }
   });
-  pair = 0;
+  int pair = 0;
   for (size_t j = 0; j < nq; ++j) {
     if (!s_.point_active[j]) continue;
     const int begin = s_.point_begin[j], end = s_.point_begin[j + 1];

@@ -160,7 +160,6 @@ FullBaStageResult RunFullBaStage(const FullBaStageInputs& in, std::optional<fron
 
   const std::vector<loop::AcceptedLoop> loops = loop::ReadLoopsFile(loops_path);
   frontend::Map map = local_ba_map ? std::move(*local_ba_map) : ReadMapBinary(local_ba_dir + "/map.bin");
-  local_ba_map.reset();
   const std::vector<FrameAnchor> anchors = ReadFrameAnchors(local_ba_dir + "/frame_anchors.csv");
   for (size_t i = 0; i < loops.size(); ++i) {
     for (frontend::KeyframeId id : {loops[i].query, loops[i].match}) {

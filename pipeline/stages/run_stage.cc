@@ -131,7 +131,6 @@ Json RunPipeline(const RunInputs& in) {
     full_ba.threads = in.threads;
     const std::string result_dir =
         RunFullBaStep(full_ba, variant.full_ba_given, &stages, std::move(tracked.map));
-    tracked.map.reset();
 
     const std::unique_ptr<StereoDataset> dataset = OpenDataset(in.dataset_descriptor, in.segment);
     Json metrics;

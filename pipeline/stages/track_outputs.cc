@@ -308,15 +308,9 @@ frontend::Map ReadMapBinary(const std::string& path) {
 }
 
 frontend::Map MapAsStored(frontend::Map map) {
-  ByteWriter w;
-  PutCamera(&w, map.rig().left);
-  PutCamera(&w, map.rig().right);
-  PutPose(&w, map.rig().right_from_left);
-  ByteReader r(w.bytes(), "map");
-  frontend::StereoRig rig;
-  rig.left = GetCamera(&r);
-  rig.right = GetCamera(&r);
-  rig.right_from_left = GetPose(&r);
+  // PutCamera stores every field of a camera; GetPose normalizes the stored quaternion again.
+  frontend::StereoRig rig = map.rig();
+  rig.right_from_left = Rigid3d(rig.right_from_left.rotation, rig.right_from_left.translation);
   frontend::Map stored(rig);
   std::map<frontend::KeyframeId, frontend::KeyframeId> keyframe_ids;
   std::vector<frontend::KeyframeId> old_keyframes;
@@ -326,7 +320,6 @@ frontend::Map MapAsStored(frontend::Map map) {
     frontend::Keyframe kf;
     kf.frame_index = old.frame_index;
     kf.timestamp = old.timestamp;
-    // As GetPose builds it: the stored quaternion normalized again.
     kf.world_from_left = Rigid3d(old.world_from_left.rotation, old.world_from_left.translation);
     for (int side = 0; side < 2; ++side) {
       kf.features[side].keypoints = std::move(old.features[side].keypoints);
