@@ -12,6 +12,7 @@
 #include "datasets/synth/synth.h"
 #include "pipeline/core/artifact.h"
 #include "pipeline/core/log.h"
+#include "pipeline/loop/loop_types.h"
 #include "pipeline/stages/features_stage.h"
 #include "pipeline/stages/run_stage.h"
 #include "pipeline/stages/track_stage.h"
@@ -31,6 +32,29 @@ std::string VariantPath(const std::string& file) {
   return std::string(VISMAP_SOURCE_DIR) + "/pipeline/variants/" + file;
 }
 
+// `vismap run` of the variant into a new scratch folder, on `threads` threads; the folder.
+std::string RunInto(const std::string& descriptor, const std::string& variant_path, const std::string& name,
+                    int threads) {
+  RunInputs in;
+  in.dataset_descriptor = descriptor;
+  in.variant_path = variant_path;
+  in.out_dir = testing::ScratchDir(name);
+  in.threads = threads;
+  RunPipeline(in);
+  return in.out_dir;
+}
+
+// `vismap track --force` of the variant on the run folder's cached features.
+void Retrack(const std::string& descriptor, const Variant& variant, const std::string& run_dir, int threads) {
+  TrackStageInputs retrack;
+  retrack.dataset_descriptor = descriptor;
+  retrack.variant = variant;
+  retrack.run_dir = run_dir;
+  retrack.force = true;
+  retrack.threads = threads;
+  RunTrackStage(retrack);
+}
+
 uintmax_t FolderBytes(const std::string& dir) {
   uintmax_t bytes = 0;
   for (const auto& e : fs::recursive_directory_iterator(dir))
@@ -42,13 +66,17 @@ TEST(FrontendFast, CornersDescribedByTheTrackerGiveTheSameBytes) {
   const std::string descriptor = RenderTiny(40, "fast_lazy_data");
   Json variant = Json::parse(std::ifstream(VariantPath("surf_ptam.json")));
   ASSERT_GT(variant["features"]["corner_surf_scale"].get<double>(), 0.0);
+  const std::string variants = testing::ScratchDir("fast_lazy_variants");
+  variant["features"]["corner_descriptors"] = "stored";  // read from the features stage's files
+  const std::string stored_path = variants + "/stored.json";
+  std::ofstream(stored_path) << variant.dump(2);
   variant["features"]["corner_surf_scale"] = 0.0;
-  const std::string lazy_path = testing::ScratchDir("fast_lazy_variant") + "/lazy.json";
+  const std::string lazy_path = variants + "/lazy.json";
   std::ofstream(lazy_path) << variant.dump(2);
 
   RunInputs in;
   in.dataset_descriptor = descriptor;
-  in.variant_path = VariantPath("surf_ptam.json");
+  in.variant_path = stored_path;
   in.out_dir = testing::ScratchDir("fast_lazy_stored");
   RunPipeline(in);
   const std::string stored = in.out_dir;
@@ -71,6 +99,44 @@ TEST(FrontendFast, CornersDescribedByTheTrackerGiveTheSameBytes) {
   EXPECT_EQ(ReadFileBytes(described + "/local_ba/map.bin"), ReadFileBytes(stored + "/local_ba/map.bin"));
   // Corners only on disk: measured 37 vs 537 KB a frame (bicocca); here under a fifth.
   EXPECT_LT(FolderBytes(described + "/features") * 5, FolderBytes(stored + "/features"));
+}
+
+// features.corner_descriptors "memory": the features stage hands its corner descriptors to the
+// tracker beside it and writes frame files without them. The bytes of stored descriptors through
+// the feed, through `vismap track` on those files with the prefetch describing (2 threads) and
+// with the tracker describing (1 thread), at a fraction of the disk.
+TEST(FrontendFast, CornerDescriptorsKeptInMemoryGiveTheSameBytes) {
+  const std::string descriptor = RenderTiny(40, "fast_memory_data");
+  Json variant = Json::parse(std::ifstream(VariantPath("surf_ptam.json")));
+  ASSERT_GT(variant["features"]["corner_surf_scale"].get<double>(), 0.0);
+  const std::string variants = testing::ScratchDir("fast_memory_variants");
+  variant["features"]["corner_descriptors"] = "memory";
+  const std::string memory_path = variants + "/memory.json";
+  std::ofstream(memory_path) << variant.dump(2);
+  variant["features"]["corner_descriptors"] = "stored";
+  const std::string stored_path = variants + "/stored.json";
+  std::ofstream(stored_path) << variant.dump(2);
+
+  const std::string stored = RunInto(descriptor, stored_path, "fast_memory_stored", 2);
+  // Features beside the tracker: the feed's path.
+  const std::string memory = RunInto(descriptor, memory_path, "fast_memory_memory", 2);
+  const char* files[] = {"local_ba/trajectory_frames.tum", "local_ba/map.bin", "keyframes/keyframes.bin"};
+  for (const char* file : files) {
+    EXPECT_EQ(ReadFileBytes(memory + "/" + file), ReadFileBytes(stored + "/" + file)) << file;
+  }
+  const features::FrameFeatures on_disk = stages::ReadFeaturesFrame(memory + "/features", 3);
+  EXPECT_FALSE(on_disk.left.corners.empty());
+  EXPECT_TRUE(on_disk.left.corner_descriptors.empty());
+  EXPECT_FALSE(stages::ReadFeaturesFrame(stored + "/features", 3).left.corner_descriptors.empty());
+  // Corners only on disk (bicocca: 552 -> 56 KB a frame); here under a fifth.
+  EXPECT_LT(FolderBytes(memory + "/features") * 5, FolderBytes(stored + "/features"));
+  for (int threads : {2, 1}) {
+    Retrack(descriptor, LoadVariant(memory_path), memory, threads);
+    for (const char* file : files) {
+      EXPECT_EQ(ReadFileBytes(memory + "/" + file), ReadFileBytes(stored + "/" + file))
+          << file << " " << threads;
+    }
+  }
 }
 
 TEST(FrontendFast, RightCornersDetectedAtKeyframesGiveTheSameBytes) {
@@ -114,15 +180,44 @@ TEST(FrontendFast, RightCornersDetectedAtKeyframesGiveTheSameBytes) {
   EXPECT_FALSE(stages::ReadFeaturesFrame(every + "/features", 0).right.corners.empty());
   EXPECT_LT(FolderBytes(keyframes + "/features") * 10, FolderBytes(every + "/features") * 6);
   // `vismap track` on those cached features (the reading path, 2 threads): the bytes again.
-  TrackStageInputs retrack;
-  retrack.dataset_descriptor = descriptor;
-  retrack.variant = LoadVariant(VariantPath("surf_ptam_fast.json"));
-  retrack.run_dir = keyframes;
-  retrack.force = true;
-  retrack.threads = 2;
-  RunTrackStage(retrack);
+  Retrack(descriptor, LoadVariant(VariantPath("surf_ptam_fast.json")), keyframes, 2);
   for (const char* file : files) {
     EXPECT_EQ(ReadFileBytes(keyframes + "/" + file), ReadFileBytes(every + "/" + file)) << file;
+  }
+}
+
+// The loop variants take the right camera at keyframes only (2026-12-25, sixth session), with
+// the coarse SURF pass on every frame, fusion, online loop closing and full BA: every output is
+// that of the right camera's features from the features stage, through the feed and through
+// `vismap track` on the cached features.
+TEST(FrontendFast, LoopVariantTakesTheRightCameraAtKeyframesWithTheSameBytes) {
+  // tiny driven twice, past lap 2's first keyframe (frame 288, revisit_loops_tiny_test.cc).
+  synth::SynthConfig config = synth::PresetConfig("tiny");
+  config.motion.laps = 2;
+  config.max_frames = 320;
+  const std::string descriptor =
+      synth::WriteSynthDataset(config, testing::ScratchDir("loops_right_data")).descriptor_path;
+  Json variant = Json::parse(std::ifstream(VariantPath("surf_ptam_loops.json")));
+  ASSERT_EQ(variant["features"]["right_camera"], "keyframes");
+  ASSERT_EQ(variant["track"]["patch_tracking"]["coarse_when"], "always");
+  variant["features"].erase("right_camera");
+  const std::string every_path = testing::ScratchDir("loops_right_variant") + "/every_frame.json";
+  std::ofstream(every_path) << variant.dump(2);
+
+  const std::string every = RunInto(descriptor, every_path, "loops_right_every", 2);
+  const std::string keyframes =
+      RunInto(descriptor, VariantPath("surf_ptam_loops.json"), "loops_right_keyframes", 2);
+  const char* files[] = {"local_ba/trajectory_frames.tum", "local_ba/map.bin", "keyframes/keyframes.bin",
+                         "loop_candidates/loops.json",     "full_ba/map.bin",  "eval/errors.csv"};
+  for (const char* file : files) {
+    EXPECT_EQ(ReadFileBytes(keyframes + "/" + file), ReadFileBytes(every + "/" + file)) << file;
+  }
+  // A loop was closed, so the loop detector's and full BA's bytes are covered too.
+  EXPECT_GE(loop::ReadLoopsFile(keyframes + "/loop_candidates/loops.json").size(), 1u);
+  EXPECT_TRUE(stages::ReadFeaturesFrame(keyframes + "/features", 0).right.corners.empty());
+  Retrack(descriptor, LoadVariant(VariantPath("surf_ptam_loops.json")), keyframes, 2);
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(ReadFileBytes(keyframes + "/" + files[k]), ReadFileBytes(every + "/" + files[k])) << files[k];
   }
 }
 

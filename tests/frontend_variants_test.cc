@@ -96,10 +96,11 @@ TEST(Variants, FastVariantDiffersFromSurfPtamOnlyInTheCoarsePolicy) {
   EXPECT_EQ(track, base.TrackJson());
   EXPECT_EQ(fast.features.corner_surf_scale, 0.0);
   EXPECT_TRUE(fast.features.right_camera_keyframes_only);
-  EXPECT_FALSE(base.features.right_camera_keyframes_only);
+  EXPECT_TRUE(base.features.right_camera_keyframes_only);
+  EXPECT_FALSE(base.features.corner_descriptors_stored);  // computed beside the tracker, not stored
   features::FeatureOptions options = fast.features;
   options.corner_surf_scale = base.features.corner_surf_scale;
-  options.right_camera_keyframes_only = false;
+  options.corner_descriptors_stored = false;
   EXPECT_EQ(options.ToJson(), base.FeaturesJson());
 }
 

@@ -194,6 +194,9 @@ FeatureOptions FeatureOptions::FromJson(const Json& json, const std::string& sou
   std::string right_camera = o.right_camera_keyframes_only ? "keyframes" : "every_frame";
   fields.ReadChoice("right_camera", {"every_frame", "keyframes"}, &right_camera);
   o.right_camera_keyframes_only = right_camera == "keyframes";
+  std::string corner_descriptors = o.corner_descriptors_stored ? "stored" : "memory";
+  fields.ReadChoice("corner_descriptors", {"stored", "memory"}, &corner_descriptors);
+  o.corner_descriptors_stored = corner_descriptors == "stored";
   fields.Finish();
   std::string error;
   if (!o.Check(&error)) ThrowInputError(source, 0, error);
@@ -218,6 +221,8 @@ Json FeatureOptions::ToJson() const {
   if (corner_surf_scale > 0) j["corner_surf_cameras"] = corner_surf_both_cameras ? "both" : "left";
   if (corner_surf_upright) j["corner_surf_upright"] = true;  // absent when off: hashes as before
   if (right_camera_keyframes_only) j["right_camera"] = "keyframes";  // likewise
+  // Likewise, and only with corner descriptors (without, the files are the same).
+  if (!corner_descriptors_stored && corner_surf_scale > 0) j["corner_descriptors"] = "memory";
   if (surf_keypoints)
     j["surf"] = {{"hessian_threshold", surf.hessian_threshold},
                  {"octaves", surf.octaves},

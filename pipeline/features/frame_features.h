@@ -65,6 +65,12 @@ struct FeatureOptions {
   // computes the left camera only and the tracker detects the right corners (and describes
   // them) itself at the frames it makes keyframes, the only ones that read them (issue 12).
   bool right_camera_keyframes_only = false;
+  // "corner_descriptors": "stored" (default) | "memory". With "memory" the features stage still
+  // computes the corner descriptors and hands them to a tracker beside it, but its frame files
+  // hold none (≈ 9 in 10 of their bytes): a track stage on those files makes them again from the
+  // left image and the corners, the same values (issue 12: disk a frame). No effect without
+  // corner descriptors.
+  bool corner_descriptors_stored = true;
 
   // Reads the keys it knows ("surf": {...}, "corners": {...}, "patch_size", ...); unknown
   // keys are errors naming them (JsonFields::Finish).

@@ -183,6 +183,17 @@ TEST(FeatureOptions, JsonRoundTripAndUnknownKeys) {
   EXPECT_EQ(FeatureOptions::FromJson(Json{{"right_camera", "every_frame"}}, "cfg").ToJson(),
             FeatureOptions().ToJson());
   EXPECT_THROW(FeatureOptions::FromJson(Json{{"right_camera", "never"}}, "cfg"), InputError);
+  // corner_descriptors: likewise only when "memory", and with corner descriptors to keep.
+  const FeatureOptions memory =
+      FeatureOptions::FromJson(Json{{"corner_surf_scale", 2.0}, {"corner_descriptors", "memory"}}, "cfg");
+  EXPECT_FALSE(memory.corner_descriptors_stored);
+  EXPECT_EQ(memory.ToJson()["corner_descriptors"], "memory");
+  EXPECT_FALSE(FeatureOptions().ToJson().contains("corner_descriptors"));
+  EXPECT_EQ(FeatureOptions::FromJson(Json{{"corner_descriptors", "stored"}}, "cfg").ToJson(),
+            FeatureOptions().ToJson());
+  EXPECT_EQ(FeatureOptions::FromJson(Json{{"corner_descriptors", "memory"}}, "cfg").ToJson(),
+            FeatureOptions().ToJson());  // no corner descriptors: the same files
+  EXPECT_THROW(FeatureOptions::FromJson(Json{{"corner_descriptors", "disk"}}, "cfg"), InputError);
 }
 
 }  // namespace

@@ -5,7 +5,7 @@
 // reads in the same order, so the same bytes; a failed read reaches the tracker when it takes
 // that frame, as the read in its own loop would.
 //
-//   FeaturesPrefetch prefetch(dataset, run_dir + "/features", n);
+//   FeaturesPrefetch prefetch(dataset, run_dir + "/features", n, variant.features);
 //   for (i...) FeedFrame f = prefetch.feed().Take(i);
 //   prefetch.Finish();  // or the destructor: cancels the reader and joins it
 #pragma once
@@ -14,14 +14,18 @@
 #include <thread>
 
 #include "datasets/dataset.h"
+#include "pipeline/features/frame_features.h"
 #include "pipeline/stages/features_feed.h"
 
 namespace vismap::stages {
 
 class FeaturesPrefetch {
  public:
-  // `dataset` must outlive this; LoadImage is called from the reader thread.
-  FeaturesPrefetch(const StereoDataset& dataset, std::string features_dir, int frames, int max_ahead = 8);
+  // `dataset` must outlive this; LoadImage is called from the reader thread. With `features`
+  // keeping the corner descriptors in memory only (corner_descriptors "memory"), the reader
+  // also makes the left image's descriptors again, as the features stage made them.
+  FeaturesPrefetch(const StereoDataset& dataset, std::string features_dir, int frames,
+                   const features::FeatureOptions& features, int max_ahead = 8);
   FeaturesPrefetch(const FeaturesPrefetch&) = delete;
   FeaturesPrefetch& operator=(const FeaturesPrefetch&) = delete;
   ~FeaturesPrefetch();

@@ -51,6 +51,19 @@ bool FrameFileValid(const std::string& path) {
   }
 }
 
+// The frame file's bytes: without the corner descriptors when the options keep them in memory
+// only (`frame` holds them again on return, for the tracker beside the stage).
+std::string SerializeAsStored(features::FrameFeatures* frame, const features::FeatureOptions& options) {
+  if (options.corner_descriptors_stored) return features::SerializeFrameFeatures(*frame);
+  cv::Mat kept[2] = {std::move(frame->left.corner_descriptors), std::move(frame->right.corner_descriptors)};
+  frame->left.corner_descriptors = cv::Mat();
+  frame->right.corner_descriptors = cv::Mat();
+  std::string bytes = features::SerializeFrameFeatures(*frame);
+  frame->left.corner_descriptors = std::move(kept[0]);
+  frame->right.corner_descriptors = std::move(kept[1]);
+  return bytes;
+}
+
 }  // namespace
 
 int FeaturesFrameCount(const StereoDataset& dataset, int max_frames) {
@@ -206,7 +219,7 @@ FeaturesStageSummary RunFeaturesStage(const std::string& descriptor, const std::
           if (!left_only)
             frame.right = features::ComputeCameraFeatures(item.image[1], options.features, true);
           WriteBinaryArtifact(path, features::kFrameFeaturesMagic, features::kFrameFeaturesVersion,
-                              features::SerializeFrameFeatures(frame));
+                              SerializeAsStored(&frame, options.features));
         }
         const double ms = watch.Seconds() * 1e3;
         surf_count[i] = static_cast<int64_t>(frame.left.surf.size() + frame.right.surf.size());

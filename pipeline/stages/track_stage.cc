@@ -201,7 +201,7 @@ TrackStageResult RunTrackStage(const TrackStageInputs& in) {
   // images decoded beside the tracker (features_prefetch.h); the same bytes.
   std::unique_ptr<stages::FeaturesPrefetch> prefetch;
   if (!in.features_feed && have_features && tracker_threads > 1)
-    prefetch = std::make_unique<stages::FeaturesPrefetch>(*dataset, features_dir, n);
+    prefetch = std::make_unique<stages::FeaturesPrefetch>(*dataset, features_dir, n, in.variant.features);
   stages::FeaturesFeed* const feed = in.features_feed ? in.features_feed
                                      : prefetch       ? &prefetch->feed()
                                                       : nullptr;
