@@ -271,11 +271,14 @@ CameraFeatures ComputeCameraFeatures(const cv::Mat& grey, const FeatureOptions& 
       c.patches.insert(c.patches.end(), row, row + options.patch_size);
     }
   }
-  if (options.corner_surf_scale > 0 && (!right_camera || options.corner_surf_both_cameras)) {
-    c.corner_descriptors =
-        DescribeCornersWithSurf(grey, c.corners, options.corner_surf_scale, options.corner_surf_upright);
-  }
+  if (options.corner_surf_scale > 0 && (!right_camera || options.corner_surf_both_cameras))
+    c.corner_descriptors = DescribeCornersAsOptions(grey, c.corners, options);
   return c;
+}
+
+cv::Mat DescribeCornersAsOptions(const cv::Mat& grey, const std::vector<Corner>& corners,
+                                 const FeatureOptions& options) {
+  return DescribeCornersWithSurf(grey, corners, options.corner_surf_scale, options.corner_surf_upright);
 }
 
 std::vector<SurfKeypoint> CornerSurfKeypoints(const std::vector<Corner>& corners, double surf_scale) {

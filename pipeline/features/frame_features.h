@@ -109,6 +109,11 @@ std::vector<SurfKeypoint> CornerSurfKeypoints(const std::vector<Corner>& corners
 cv::Mat DescribeCornersWithSurf(const cv::Mat& grey, const std::vector<Corner>& corners, double surf_scale,
                                 bool upright = false, int threads = 1);
 
+// The corner descriptors ComputeCameraFeatures makes for `options` (corner_surf_scale > 0): also
+// what a reader of files without them (corner_descriptors "memory") makes again.
+cv::Mat DescribeCornersAsOptions(const cv::Mat& grey, const std::vector<Corner>& corners,
+                                 const FeatureOptions& options);
+
 std::string SerializeFrameFeatures(const FrameFeatures& frame);
 FrameFeatures ParseFrameFeatures(const std::string& payload, const std::string& source);
 

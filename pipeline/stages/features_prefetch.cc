@@ -11,24 +11,24 @@ FeaturesPrefetch::FeaturesPrefetch(const StereoDataset& dataset, std::string fea
                                    const features::FeatureOptions& features, int max_ahead)
     : feed_(max_ahead) {
   const bool describe = !features.corner_descriptors_stored && features.corner_surf_scale > 0;
-  reader_ = std::thread([this, &dataset, dir = std::move(features_dir), frames, describe,
-                         scale = features.corner_surf_scale, upright = features.corner_surf_upright] {
-    try {
-      for (int i = 0; i < frames && feed_.WaitForRoom(i); ++i) {
-        FeedFrame item;
-        // The left image only, as the loop read it: the right one when a keyframe needs it.
-        dataset.LoadImage(i, 0, &item.image[0]);
-        item.features = ReadFeaturesFrame(dir, i);
-        features::CameraFeatures& left = item.features.left;
-        if (describe && left.corner_descriptors.empty())  // ComputeCameraFeatures' call
-          left.corner_descriptors =
-              features::DescribeCornersWithSurf(item.image[0], left.corners, scale, upright);
-        feed_.Put(i, std::move(item));
-      }
-    } catch (...) {
-      feed_.Fail(std::current_exception());
-    }
-  });
+  reader_ =
+      std::thread([this, &dataset, dir = std::move(features_dir), frames, describe, options = features] {
+        try {
+          for (int i = 0; i < frames && feed_.WaitForRoom(i); ++i) {
+            FeedFrame item;
+            // The left image only, as the loop read it: the right one when a keyframe needs it.
+            dataset.LoadImage(i, 0, &item.image[0]);
+            item.features = ReadFeaturesFrame(dir, i);
+            features::CameraFeatures& left = item.features.left;
+            if (describe && left.corner_descriptors.empty())
+              left.corner_descriptors =
+                  features::DescribeCornersAsOptions(item.image[0], left.corners, options);
+            feed_.Put(i, std::move(item));
+          }
+        } catch (...) {
+          feed_.Fail(std::current_exception());
+        }
+      });
 }
 
 void FeaturesPrefetch::Finish() {
