@@ -128,7 +128,7 @@ TEST(FrontendFast, CornerDescriptorsKeptInMemoryGiveTheSameBytes) {
   EXPECT_FALSE(on_disk.left.corners.empty());
   EXPECT_TRUE(on_disk.left.corner_descriptors.empty());
   EXPECT_FALSE(stages::ReadFeaturesFrame(stored + "/features", 3).left.corner_descriptors.empty());
-  // Corners only on disk (bicocca: 552 -> 56 KB a frame); here under a fifth.
+  // Corners only on disk (bicocca: 552 -> 19 KB a frame of features); here under a fifth.
   EXPECT_LT(FolderBytes(memory + "/features") * 5, FolderBytes(stored + "/features"));
   for (int threads : {2, 1}) {
     Retrack(descriptor, LoadVariant(memory_path), memory, threads);
