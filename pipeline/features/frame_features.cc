@@ -222,7 +222,7 @@ Json FeatureOptions::ToJson() const {
   if (corner_surf_upright) j["corner_surf_upright"] = true;  // absent when off: hashes as before
   if (right_camera_keyframes_only) j["right_camera"] = "keyframes";  // likewise
   // Likewise, and only with corner descriptors (without, the files are the same).
-  if (!corner_descriptors_stored && corner_surf_scale > 0) j["corner_descriptors"] = "memory";
+  if (CornerDescriptorsInMemoryOnly()) j["corner_descriptors"] = "memory";
   if (surf_keypoints)
     j["surf"] = {{"hessian_threshold", surf.hessian_threshold},
                  {"octaves", surf.octaves},

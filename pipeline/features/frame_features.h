@@ -71,6 +71,8 @@ struct FeatureOptions {
   // left image and the corners, the same values (issue 12: disk a frame). No effect without
   // corner descriptors.
   bool corner_descriptors_stored = true;
+  // "memory" with corner descriptors to keep: the files hold none, a reader makes them again.
+  bool CornerDescriptorsInMemoryOnly() const { return !corner_descriptors_stored && corner_surf_scale > 0; }
 
   // Reads the keys it knows ("surf": {...}, "corners": {...}, "patch_size", ...); unknown
   // keys are errors naming them (JsonFields::Finish).

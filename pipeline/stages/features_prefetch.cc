@@ -10,7 +10,7 @@ namespace vismap::stages {
 FeaturesPrefetch::FeaturesPrefetch(const StereoDataset& dataset, std::string features_dir, int frames,
                                    const features::FeatureOptions& features, int max_ahead)
     : feed_(max_ahead) {
-  const bool describe = !features.corner_descriptors_stored && features.corner_surf_scale > 0;
+  const bool describe = features.CornerDescriptorsInMemoryOnly();
   reader_ =
       std::thread([this, &dataset, dir = std::move(features_dir), frames, describe, options = features] {
         try {

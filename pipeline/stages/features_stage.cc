@@ -8,6 +8,7 @@
 #include <mutex>
 #include <opencv2/core.hpp>
 #include <thread>
+#include <utility>
 
 #include "datasets/dataset.h"
 #include "pipeline/core/artifact.h"
@@ -54,13 +55,13 @@ bool FrameFileValid(const std::string& path) {
 // The frame file's bytes: without the corner descriptors when the options keep them in memory
 // only (`frame` holds them again on return, for the tracker beside the stage).
 std::string SerializeAsStored(features::FrameFeatures* frame, const features::FeatureOptions& options) {
-  if (options.corner_descriptors_stored) return features::SerializeFrameFeatures(*frame);
-  cv::Mat kept[2] = {std::move(frame->left.corner_descriptors), std::move(frame->right.corner_descriptors)};
-  frame->left.corner_descriptors = cv::Mat();
-  frame->right.corner_descriptors = cv::Mat();
+  if (!options.CornerDescriptorsInMemoryOnly()) return features::SerializeFrameFeatures(*frame);
+  cv::Mat kept[2];  // swapped out and back: no frame copied
+  std::swap(kept[0], frame->left.corner_descriptors);
+  std::swap(kept[1], frame->right.corner_descriptors);
   std::string bytes = features::SerializeFrameFeatures(*frame);
-  frame->left.corner_descriptors = std::move(kept[0]);
-  frame->right.corner_descriptors = std::move(kept[1]);
+  std::swap(kept[0], frame->left.corner_descriptors);
+  std::swap(kept[1], frame->right.corner_descriptors);
   return bytes;
 }
 
